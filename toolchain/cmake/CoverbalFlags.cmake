@@ -35,6 +35,12 @@ endfunction()
 #   coverbal_add_test(NAME robot_model_test SOURCES a.cpp LIBS coverbal_model [LABELS unit])
 function(coverbal_add_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  # Tests labelled no-sanitizer (allocation counters that interpose malloc, timing-dependent
+  # process tests) would crash or mislead under ASan/TSan, and gtest discovery runs them at
+  # build time: under a sanitizer they are not built at all.
+  if(COVERBAL_SANITIZE AND "no-sanitizer" IN_LIST T_LABELS)
+    return()
+  endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} coverbal_flags GTest::gtest GTest::gtest_main)
   if(NOT T_TIMEOUT)
