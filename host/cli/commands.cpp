@@ -4,6 +4,10 @@ namespace coverbal::cli {
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
+      {"perform",
+       "perform a MURML utterance on the simulated robot (or a coverbal-target): speech, motion, "
+       "plots, sync",
+       runPerform},
       {"robot", "load a URDF and hardware file and print the chains, limits and capsules",
        runRobot},
       {"check",

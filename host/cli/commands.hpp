@@ -22,5 +22,6 @@ int runAnalyze(const std::vector<std::string>& args);  // host/study
 int runPlan(const std::vector<std::string>& args);     // host/scheduler/plan_command.cpp
 int runBuses(const std::vector<std::string>& args);    // host/hardware
 int runStudy(const std::vector<std::string>& args);    // host/study
+int runPerform(const std::vector<std::string>& args);  // host/perform/perform_command.cpp
 
 }  // namespace coverbal::cli

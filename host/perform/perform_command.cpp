@@ -1,0 +1,224 @@
+// `coverbal perform FILE.murml`: performs an utterance on the simulated robot (default) or on a
+// running coverbal-target over DDS (--target), writes the output folder and prints the summary.
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "host/cli/commands.hpp"
+#include "host/perform/perform_engine.hpp"
+#include "host/perform/perform_report.hpp"
+#include "host/perform/target_performer.hpp"
+#include "shared/config/hardware_config.hpp"
+
+namespace coverbal::cli {
+
+namespace {
+
+void performUsage(std::FILE* out) {
+  std::fprintf(
+      out,
+      "usage: coverbal perform FILE.murml [options]\n"
+      "Performs the utterance: speech synthesis, scheduling, and the robot's motion. By default "
+      "on\n"
+      "the simulated robot in this process (the target's controller, CiA 402 drives on virtual\n"
+      "CAN, the Simbody plant), deterministically; writes an output folder and prints a summary\n"
+      "(per gesture: affiliate onset, planned and executed stroke onset and their error; wrist\n"
+      "tracking error; limit and supervisor events).\n\n"
+      "options:\n"
+      "  --out DIR              output folder (default: a new folder under ./coverbal-out/)\n"
+      "                         speech.wav trace.csv timeline.json summary.json wrists.svg\n"
+      "                         timeline.svg\n"
+      "  --json                 print the summary as JSON (as summary.json)\n"
+      "  --condition C          unimodal | congruent (default) | incongruent (study conditions;\n"
+      "                         incongruent needs the study scenario: --scenario or one beside\n"
+      "                         FILE)\n"
+      "  --scenario FILE        study scenario (*.scenario.json): variants and place bindings\n"
+      "  --bind NAME=VALUE      bind a $NAME placeholder to a MURML value text (repeatable)\n"
+      "  --voice NAME           espeak-ng voice (default en)\n"
+      "  --rate WPM             speech rate, words per minute (default 175)\n"
+      "  --sampling 1|2|3       frame sampling strategy: segment ends, every n-th, adaptive\n"
+      "                         (default 3)\n"
+      "  --frame-rate HZ        frame sampling rate r (default 20)\n"
+      "  --no-forward-model     schedule as ACE did on a virtual body (no robot lag)\n"
+      "  --stroke-lead S        stroke onset S seconds before the affiliate (default 0)\n"
+      "  --utterance N          which utterance of FILE (default 1)\n"
+      "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
+      "  --sim-config FILE      sim config (default sim/config/default_sim.json)\n"
+      "  --controller target|stand-in  control loop in the sim (default target: target/rt)\n"
+      "  --require-sync         exit 1 unless every stroke onset is within +-20 ms\n"
+      "  --target               perform on a running coverbal-target over DDS instead, with\n"
+      "                         live audio (see --dds-*, --lead)\n"
+      "  --robot NAME           --target: the robot's DDS partition (default coverbal)\n"
+      "  --domain N             --target: DDS domain id (default 0)\n"
+      "  --lead S               --target: plan time 0 this long after START (default 1.0)\n"
+      "  --wait S               --target: how long to wait for the target (default 10)\n"
+      "  --quiet                no progress on stderr\n"
+      "exit codes: 0 performed, 1 the job failed (bad input, I/O, target unreachable), 2 usage\n");
+}
+
+double number(const std::string& opt, const std::string& v) {
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !std::isfinite(d))
+    throw std::invalid_argument(opt + " expects a number, got '" + v + "'");
+  return d;
+}
+
+}  // namespace
+
+int runPerform(const std::vector<std::string>& args) {
+  perform::PerformOptions o;
+  perform::TargetOptions target;
+  bool as_json = false, quiet = false, use_target = false, require_sync = false;
+  std::string out_dir;
+  try {
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      auto next = [&]() -> const std::string& {
+        if (i + 1 >= args.size()) throw std::invalid_argument("option " + a + " needs a value");
+        return args[++i];
+      };
+      if (a == "--help" || a == "-h") {
+        performUsage(stdout);
+        return 0;
+      } else if (a == "--json") {
+        as_json = true;
+      } else if (a == "--quiet") {
+        quiet = true;
+      } else if (a == "--out") {
+        out_dir = next();
+      } else if (a == "--condition") {
+        const auto c = study::parseConditionArg(next());
+        if (!c)
+          throw std::invalid_argument(
+              "--condition takes unimodal, congruent or incongruent, got '" + args[i] + "'");
+        o.condition = *c;
+      } else if (a == "--scenario") {
+        o.scenario_path = next();
+      } else if (a == "--bind") {
+        const std::string& b = next();
+        const auto eq = b.find('=');
+        if (eq == std::string::npos || eq == 0)
+          throw std::invalid_argument("--bind takes NAME=VALUE");
+        o.bindings[b.substr(0, eq)] = b.substr(eq + 1);
+      } else if (a == "--voice") {
+        o.voice.name = next();
+      } else if (a == "--rate") {
+        const double r = number(a, next());
+        if (r < 80 || r > 450 || r != static_cast<int>(r))
+          throw std::invalid_argument("--rate takes words per minute, 80..450");
+        o.voice.rate_wpm = static_cast<int>(r);
+      } else if (a == "--sampling") {
+        const std::string& v = next();
+        if (v != "1" && v != "2" && v != "3")
+          throw std::invalid_argument("--sampling takes 1, 2 or 3, got '" + v + "'");
+        o.planner.sampling.strategy = static_cast<motor::SamplingStrategy>(v[0] - '0');
+      } else if (a == "--frame-rate") {
+        o.planner.sampling.rate_hz = number(a, next());
+        if (o.planner.sampling.rate_hz <= 0.0)
+          throw std::invalid_argument("--frame-rate must be positive");
+      } else if (a == "--no-forward-model") {
+        o.planner.use_forward_model = false;
+      } else if (a == "--stroke-lead") {
+        o.planner.stroke_lead_s = number(a, next());
+        if (o.planner.stroke_lead_s < 0.0)
+          throw std::invalid_argument("--stroke-lead must be >= 0 (with or before the word)");
+      } else if (a == "--utterance") {
+        const double n = number(a, next());
+        if (n < 1 || n != static_cast<std::size_t>(n))
+          throw std::invalid_argument("--utterance takes 1, 2, ...");
+        o.utterance = static_cast<std::size_t>(n) - 1;
+      } else if (a == "--urdf") {
+        o.urdf_path = next();
+      } else if (a == "--hardware") {
+        o.hardware_path = next();
+      } else if (a == "--sim-config") {
+        o.sim_config_path = next();
+      } else if (a == "--controller") {
+        const std::string& v = next();
+        if (v == "target")
+          o.controller = perform::ControllerKind::kTarget;
+        else if (v == "stand-in")
+          o.controller = perform::ControllerKind::kStandIn;
+        else
+          throw std::invalid_argument("--controller takes target or stand-in, got '" + v + "'");
+      } else if (a == "--require-sync") {
+        require_sync = true;
+      } else if (a == "--target") {
+        use_target = true;
+      } else if (a == "--robot") {
+        target.robot = next();
+      } else if (a == "--domain") {
+        const double d = number(a, next());
+        if (d < 0 || d > 232 || d != static_cast<int>(d))
+          throw std::invalid_argument("--domain takes 0..232");
+        target.domain = static_cast<int>(d);
+      } else if (a == "--lead") {
+        target.lead_s = number(a, next());
+        if (target.lead_s < 0.05) throw std::invalid_argument("--lead must be >= 0.05 s");
+      } else if (a == "--wait") {
+        target.wait_s = number(a, next());
+        if (target.wait_s < 0.0) throw std::invalid_argument("--wait must be >= 0");
+      } else if (!a.empty() && a[0] == '-') {
+        throw std::invalid_argument("unknown option " + a);
+      } else if (o.murml_path.empty()) {
+        o.murml_path = a;
+      } else {
+        throw std::invalid_argument("only one FILE (got '" + o.murml_path + "' and '" + a + "')");
+      }
+    }
+    if (o.murml_path.empty()) throw std::invalid_argument("FILE.murml is required");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coverbal perform: %s\n\n", e.what());
+    performUsage(stderr);
+    return 2;
+  }
+  o.out_dir = out_dir.empty() ? perform::defaultOutDir("coverbal-out", o.murml_path) : out_dir;
+  perform::ProgressFn progress;
+  if (!quiet)
+    progress = [](const perform::PerformProgress& p) {
+      if (p.stage == "simulate" && p.sim_duration_s > 0.0) {
+        std::fprintf(stderr, "\rcoverbal perform: simulating %.1f / %.1f s", p.sim_time_s,
+                     p.sim_duration_s);
+        if (p.sim_time_s >= p.sim_duration_s) std::fputc('\n', stderr);
+      } else if (p.stage == "speech") {
+        std::fprintf(stderr, "coverbal perform: synthesising speech\n");
+      } else if (p.stage == "plan") {
+        std::fprintf(stderr, "coverbal perform: scheduling\n");
+      } else if (p.stage == "measure") {
+        std::fprintf(stderr, "coverbal perform: measuring\n");
+      } else if (p.stage == "write") {
+        std::fprintf(stderr, "coverbal perform: writing plots and summary\n");
+      } else if (p.stage != "simulate") {
+        std::fprintf(stderr, "coverbal perform: %s\n", p.stage.c_str());
+      }
+      std::fflush(stderr);
+    };
+  try {
+    if (use_target) {
+      const perform::TargetRunResult t = perform::performOnTarget(o, target, progress);
+      for (const auto& w : t.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+      std::fputs((as_json ? t.json : t.text).c_str(), stdout);
+      return 0;
+    }
+    const perform::PerformResult r = perform::perform(o, progress);
+    for (const auto& w : r.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+    std::fputs((as_json ? perform::summaryJson(r) : perform::summaryText(r)).c_str(), stdout);
+    if (require_sync && !perform::strokeOnsetsWithinBound(r)) {
+      std::fprintf(stderr, "coverbal perform: a stroke onset is missed or outside +-20 ms\n");
+      return 1;
+    }
+    return 0;
+  } catch (const perform::PerformError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    if (e.usage()) return 2;
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coverbal perform: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace coverbal::cli

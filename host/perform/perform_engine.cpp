@@ -1,0 +1,408 @@
+#include "host/perform/perform_engine.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "host/murml/parser.hpp"
+#include "host/perform/perform_plots.hpp"
+#include "host/perform/perform_report.hpp"
+#include "host/perform/planned_frame_source.hpp"
+#include "host/perform/sim_controller_factory.hpp"
+#include "host/perform/trace_series.hpp"
+#include "host/speech/wav_io.hpp"
+#include "host/study/scenario.hpp"
+#include "shared/config/hardware_config.hpp"
+#include "sim/config/sim_config.hpp"
+#include "sim/harness/sim_harness.hpp"
+
+namespace coverbal::perform {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw PerformError(path + ": error: cannot read the file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The scenario to take incongruent variants (and place bindings) from: the given one, else a
+// *.scenario.json beside the MURML file that lists it.
+std::optional<study::Scenario> findScenario(const PerformOptions& o, std::string* utterance_id) {
+  std::vector<fs::path> candidates;
+  if (!o.scenario_path.empty()) {
+    candidates.push_back(o.scenario_path);
+  } else {
+    std::error_code ec;
+    const fs::path dir = fs::path(o.murml_path).parent_path().empty()
+                             ? fs::path(".")
+                             : fs::path(o.murml_path).parent_path();
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 14 && name.ends_with(".scenario.json")) candidates.push_back(e.path());
+    }
+    std::sort(candidates.begin(), candidates.end());
+  }
+  std::error_code ec;
+  const fs::path me = fs::weakly_canonical(o.murml_path, ec);
+  for (const auto& c : candidates) {
+    study::Scenario s;
+    try {
+      s = study::loadScenario(c.string());
+    } catch (const std::exception& e) {
+      if (!o.scenario_path.empty()) throw PerformError(e.what());
+      continue;
+    }
+    for (const auto& u : s.utterances)
+      if (fs::weakly_canonical(u.file, ec) == me) {
+        *utterance_id = u.id;
+        return s;
+      }
+    if (!o.scenario_path.empty())
+      throw PerformError(o.scenario_path + ": error: the scenario does not list " + o.murml_path,
+                         true);
+  }
+  return std::nullopt;
+}
+
+std::string effectorsText(unsigned e) {
+  std::string arms = (e & scheduler::kLeftArm) && (e & scheduler::kRightArm) ? "both arms"
+                     : (e & scheduler::kLeftArm)                             ? "left arm"
+                     : (e & scheduler::kRightArm)                            ? "right arm"
+                                                                             : "";
+  if (e & scheduler::kHead) arms += arms.empty() ? "head" : " + head";
+  return arms.empty() ? "none" : arms;
+}
+
+std::string fmt(const char* f, double a, double b = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+}  // namespace
+
+std::string defaultOutDir(const std::string& parent, const std::string& murml_path) {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  const std::string base =
+      (fs::path(parent) / (std::string(stamp) + "-" + fs::path(murml_path).stem().string()))
+          .string();
+  std::string dir = base;
+  for (int n = 2; fs::exists(dir); ++n) dir = base + "-" + std::to_string(n);
+  return dir;
+}
+
+std::string conditionedMurml(const PerformOptions& o) {
+  const std::string text = readText(o.murml_path);
+  switch (o.condition) {
+    case study::Condition::kCongruent:
+      return text;
+    case study::Condition::kUnimodal: {
+      study::ConditionPlan plan;
+      plan.condition = study::Condition::kUnimodal;
+      try {
+        return study::applyToMurml(text, plan, o.murml_path);
+      } catch (const std::exception&) {
+        return text;  // not XML: the parser reports where
+      }
+    }
+    case study::Condition::kIncongruent: {
+      std::string utterance_id;
+      const auto s = findScenario(o, &utterance_id);
+      if (!s)
+        throw PerformError(
+            "--condition incongruent needs the study scenario that names each gesture's "
+            "non-matching variant: give --scenario FILE.scenario.json (none beside " +
+                o.murml_path + " lists it)",
+            true);
+      const study::ConditionPlan plan = study::planCondition(*s, study::Condition::kIncongruent);
+      return study::applyToMurml(text, plan, utterance_id);
+    }
+  }
+  return text;
+}
+
+PreparedUtterance prepareUtterance(const PerformOptions& o, const ProgressFn& progress) {
+  auto report = [&](const char* stage) {
+    if (progress) progress({stage, 0.0, 0.0});
+  };
+  PreparedUtterance out;
+  // 1. MURML, after the condition's transform; placeholders bound.
+  murml::ParseResult parsed = murml::parse(conditionedMurml(o), o.murml_path);
+  std::string diagnostics;
+  for (const auto& d : parsed.diagnostics) {
+    if (d.severity == murml::Severity::kError)
+      diagnostics += (diagnostics.empty() ? "" : "\n") + d.str();
+    else
+      out.warnings.push_back(d.str());
+  }
+  if (!parsed.ok()) throw PerformError(diagnostics);
+  murml::Document doc = std::move(*parsed.document);
+  out.urdf_path = o.urdf_path.empty() ? config::referenceUrdfPath() : o.urdf_path;
+  out.hardware_path = o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path;
+  out.hw = config::loadHardwareConfig(out.hardware_path);
+  out.robot = std::make_unique<model::RobotModel>(config::loadRobot(out.urdf_path, out.hw));
+  scheduler::PlannerConfig pc = o.planner;
+  pc.sampling.utterance_id = 1;
+  out.planner = std::make_unique<scheduler::UtterancePlanner>(*out.robot, out.hw, pc);
+  {
+    std::map<std::string, std::string> bindings = o.bindings;
+    std::string utterance_id;
+    if (const auto s = findScenario(o, &utterance_id))  // the study's places
+      for (const auto& place : s->places)
+        if (!bindings.count(place.name))
+          bindings[place.name] = murml::format(
+              murml::ValueData(out.planner->taskSpace().locationOfPoint_W(place.p_W_m)));
+    std::string errors;
+    for (const auto& d : murml::bind(doc, bindings)) {
+      if (d.severity == murml::Severity::kError)
+        errors += (errors.empty() ? "" : "\n") + d.str();
+      else
+        out.warnings.push_back(d.str());
+    }
+    if (!errors.empty()) throw PerformError(errors);
+  }
+  if (doc.utterances.empty())
+    throw PerformError(o.murml_path + ": error: the file holds no utterance");
+  if (o.utterance >= doc.utterances.size())
+    throw PerformError(o.murml_path + ": error: utterance " + std::to_string(o.utterance + 1) +
+                           " requested; the file holds " + std::to_string(doc.utterances.size()),
+                       true);
+  const murml::Utterance& u = doc.utterances[o.utterance];
+
+  // 2. Speech and plan.
+  report("speech");
+  const speech::SpeechInput input = scheduler::UtterancePlanner::speechInput(u);
+  for (const auto& item : input.items)
+    if (item.kind == speech::SpeechItem::Kind::kText) {
+      std::string t = item.text;
+      const auto b = t.find_first_not_of(" \t\n\r"), e = t.find_last_not_of(" \t\n\r");
+      if (b == std::string::npos) continue;
+      out.text += (out.text.empty() ? "" : " ") + t.substr(b, e - b + 1);
+    }
+  speech::Utterance audio = speech::synthesize(input, o.voice);
+  report("plan");
+  out.plan = out.planner->plan(u, std::move(audio));
+  out.warnings.insert(out.warnings.end(), out.plan.warnings.begin(), out.plan.warnings.end());
+  out.command_lead_s =
+      pc.use_forward_model ? out.planner->forwardModel().config().servo_lag_s : 0.0;
+  return out;
+}
+
+std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p) {
+  std::vector<std::string> out;
+  for (const auto& a : p.timing.adaptations)
+    out.push_back("chunk " + std::to_string(a.chunk) + " " + toString(a.kind) + " " +
+                  fmt("%.3f s", a.amount_s) + ": " + a.reason);
+  return out;
+}
+
+void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
+                   const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
+                   const StrokeOnsetCriterion& criterion, PerformResult& r) {
+  const double lead = r.command_lead_s;
+  for (const auto& g : p.gestures) {
+    GestureOutcome out;
+    out.id = g.id;
+    out.effectors = effectorsText(g.form.effectors);
+    out.affiliate_onset_s = g.phases.affiliate_onset_s;
+    out.planned_stroke_onset_s = g.phases.stroke_start_s;
+    out.preparation_start_s = g.phases.preparation_start_s;
+    out.stroke_end_s = g.phases.stroke_end_s;
+    out.hold_end_s = g.phases.hold_end_s;
+    out.retraction_end_s = g.phases.retraction_end_s;
+    out.retracts = g.phases.retracts;
+    motor::PlanSample at_stroke;
+    p.motion.evaluate(g.phases.stroke_start_s - g.command_lead_s, at_stroke);
+    bool missed = false;
+    for (int s = 0; s < 2; ++s) {
+      const unsigned bit = s == 0 ? scheduler::kLeftArm : scheduler::kRightArm;
+      if (!(g.form.effectors & bit)) continue;
+      ArmOnset a;
+      a.side = s;
+      a.p_star_W = at_stroke.arm[static_cast<std::size_t>(s)].p_WH;
+      a.measured =
+          measureStrokeOnset(t_plan, p_act_W[static_cast<std::size_t>(s)], a.p_star_W,
+                             g.phases.preparation_start_s, g.phases.stroke_start_s, criterion);
+      if (!a.measured.onset_s) {
+        missed = true;
+      } else if (!out.executed_stroke_onset_s ||
+                 *a.measured.onset_s > *out.executed_stroke_onset_s) {
+        out.executed_stroke_onset_s = a.measured.onset_s;
+      }
+      out.arms.push_back(a);
+    }
+    if (out.arms.empty()) {
+      out.note = "moves no arm: no wrist stroke onset";
+    } else if (missed) {
+      out.executed_stroke_onset_s.reset();
+      for (const auto& a : out.arms)
+        if (!a.measured.onset_s)
+          out.note += std::string(out.note.empty() ? "" : "; ") + "MISSED: the " +
+                      (a.side == 0 ? "left" : "right") + " wrist never came within " +
+                      fmt("%.0f mm", criterion.radius_m * 1000.0) + " of its stroke start by " +
+                      fmt("%.3f s", g.phases.stroke_start_s + criterion.window_after_s) +
+                      fmt(" (closest %.1f mm at %.3f s)", a.measured.closest_m * 1000.0,
+                          a.measured.closest_at_s);
+    } else {
+      for (const auto& a : out.arms)
+        if (a.measured.inside_at_search_start)
+          out.note = "a wrist was already within the radius when its preparation began";
+    }
+    r.gestures.push_back(std::move(out));
+  }
+  // Wrist tracking: actual against the plan in executed time (the plan at t − command lead),
+  // over the ticks in which the plan commands the arm.
+  for (int s = 0; s < 2; ++s) {
+    TrackingError te;
+    te.side = s;
+    double sum = 0.0;
+    motor::PlanSample ps;
+    for (std::size_t i = 0; i < t_plan.size(); ++i) {
+      if (t_plan[i] < p.motion.startTime() + lead || t_plan[i] > p.motion.endTime() + lead)
+        continue;
+      p.motion.evaluate(t_plan[i] - lead, ps);
+      const auto& arm = ps.arm[static_cast<std::size_t>(s)];
+      if (!arm.active) continue;
+      const double e = (p_act_W[static_cast<std::size_t>(s)][i] - arm.p_WH).norm();
+      sum += e * e;
+      ++te.samples;
+      if (e > te.max_m) {
+        te.max_m = e;
+        te.max_at_s = t_plan[i];
+      }
+    }
+    if (te.samples == 0) continue;
+    te.rms_m = std::sqrt(sum / static_cast<double>(te.samples));
+    r.tracking.push_back(te);
+  }
+}
+
+PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
+  auto report = [&](const char* stage, double t = 0.0, double d = 0.0) {
+    if (progress) progress({stage, t, d});
+  };
+  PerformResult r;
+  r.murml_path = o.murml_path;
+  r.condition = study::toString(o.condition);
+  r.forward_model = o.planner.use_forward_model;
+  const PreparedUtterance prepared = prepareUtterance(o, progress);
+  const scheduler::PlannedUtterance& p = prepared.plan;
+  const std::string& urdf = prepared.urdf_path;
+  const std::string& hardware = prepared.hardware_path;
+  r.utterance_text = prepared.text;
+  r.warnings = prepared.warnings;
+  r.adaptations = adaptationLines(p);
+  r.audio_s = p.speech.durationMs() / 1000.0;
+  r.pause_s = p.timing.total_pause_s;
+  r.plan_end_s = p.end_s;
+  r.frames = p.frames.size();
+  r.chunks = p.chunks.size();
+  r.command_lead_s = prepared.command_lead_s;
+
+  // 3. Output folder: speech and timeline.
+  r.out_dir = o.out_dir;
+  std::error_code ec;
+  fs::create_directories(r.out_dir, ec);
+  if (ec || !fs::is_directory(r.out_dir))
+    throw PerformError(r.out_dir + ": error: cannot create the output folder (" + ec.message() +
+                       ")");
+  auto file = [&](const std::string& role, const std::string& name) {
+    r.files[role] = (fs::path(r.out_dir) / name).string();
+    return r.files[role];
+  };
+  speech::writeWav(file("speech", "speech.wav"), p.speech.pcm, p.speech.sample_rate_hz);
+  {
+    std::ofstream t(file("timeline", "timeline.json"), std::ios::binary);
+    t << scheduler::UtterancePlanner::timelineJson(p);
+    t.close();
+    if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
+  }
+
+  // 4. The simulated robot: the target's controller, CiA 402 drives on virtual CAN, the plant.
+  sim::SimSetup setup;
+  setup.urdf_path = urdf;
+  setup.hardware_path = hardware;
+  setup.config = sim::loadSimConfig(o.sim_config_path.empty() ? sim::defaultSimConfigPath()
+                                                              : o.sim_config_path);
+  setup.backend = sim::DriveBackend::kCia402;
+  sim::SimHarness harness(setup);
+  double first_frame_s = 0.0;
+  if (!p.frames.empty()) first_frame_s = 1e-9 * static_cast<double>(p.frames.front().plan_time_ns);
+  r.epoch_s = std::max(o.epoch_s, o.epoch_s - first_frame_s);
+  sim::SimRunOptions run;
+  run.epoch_s = r.epoch_s;
+  run.duration_s = r.epoch_s + p.end_s + o.settle_s;
+  run.trace_path = file("trace", "trace.csv");
+  run.progress_interval_s = 0.5;
+  run.progress = [&](const sim::SimProgress& sp) {
+    report("simulate", sp.sim_time_s, sp.duration_s);
+  };
+  SimControllerHandle ctl = makeSimController(o.controller, harness, r.epoch_s, 1);
+  sim::SimController* controller = ctl.controller.get();
+  r.controller = controller->describe();
+  PlannedFrameSource frames(p.frames,
+                            "planned frames of " + o.murml_path + " (utterance " +
+                                std::to_string(o.utterance + 1) + ", " +
+                                std::to_string(p.frames.size()) + " frames)",
+                            ctl.end_of_stream);
+  report("simulate", 0.0, run.duration_s);
+  const sim::SimRunResult sr = harness.run(*controller, frames, run);
+  r.sim_s = sr.sim_time_s;
+  r.trace_rows = static_cast<std::size_t>(sr.trace_rows);
+  r.end_stop_clamps = sr.stop_clamps;
+  r.max_joint_limit_excess_rad = sr.max_joint_limit_excess_rad;
+  r.last_drive_return = static_cast<int>(sr.last_drive_return);
+  if (ctl.counters) r.controller_counters = ctl.counters();
+
+  // 5. Measure, from the trace.
+  report("measure");
+  const TraceSeries ts = readTraceSeries(run.trace_path);
+  r.limited_ticks = ts.limited_ticks;
+  r.limit_episodes = ts.limit_episodes.size();
+  {
+    const LimitEpisode* worst = nullptr;
+    for (const auto& e : ts.limit_episodes)
+      if (!worst || e.max_difference_rad > worst->max_difference_rad) worst = &e;
+    if (worst)
+      r.worst_limit = worst->joint + fmt(" cut by %.4f rad", worst->max_difference_rad) +
+                      fmt(" at %.3f s (plan time)", worst->t_begin_s - r.epoch_s);
+  }
+  for (const auto& e : ts.supervisor_events)
+    r.supervisor_events.push_back(fmt("%.3f s: ", e.t_s - r.epoch_s) +
+                                  (e.from.empty() ? std::string("(start)") : e.from) + " -> " +
+                                  e.to);
+  // Plan time of each row's actual sample.
+  std::vector<double> t_plan(ts.t_s.size());
+  for (std::size_t i = 0; i < t_plan.size(); ++i) t_plan[i] = ts.actualTime(i) - r.epoch_s;
+  measureMotion(p, t_plan, ts.p_act_W, o.onset, r);
+
+  // 6. Plots and summary.
+  report("write");
+  PlotInput pi{p, ts, r, t_plan};
+  r.plot_points_per_series = writeWristPlot(file("wrists_svg", "wrists.svg"), pi);
+  writeTimelinePlot(file("timeline_svg", "timeline.svg"), pi);
+  file("summary", "summary.json");
+  {
+    std::ofstream s(r.files["summary"], std::ios::binary);
+    s << summaryJson(r);
+    s.close();
+    if (!s) throw PerformError(r.files["summary"] + ": error: cannot write the file");
+  }
+  return r;
+}
+
+}  // namespace coverbal::perform

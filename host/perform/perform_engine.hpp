@@ -1,0 +1,154 @@
+// `coverbal perform`'s engine: one MURML utterance performed on the simulated robot in one
+// process, deterministically, and measured.
+//
+//   MURML file ─► (study condition transform) ─► parse, bind placeholders ─► espeak-ng speech ─►
+//   UtterancePlanner::plan (chunks, phases, motor plan, frames) ─► SimHarness (the target's
+//   controller on CiA 402 drives over virtual CAN and the Simbody plant, lock-step) ─► trace ─►
+//   measurements (stroke onsets, wrist tracking, limit and supervisor events) ─► output folder.
+//
+// Output folder: speech.wav, trace.csv, timeline.json, summary.json, wrists.svg (plan against
+// executed wrist x, y, z: the paper's Fig. 8 view), timeline.svg (words, chunks, gesture phases:
+// its Fig. 7 view). Configure-time host code; throws PerformError with a message naming
+// file:line where there is one.
+#pragma once
+
+#include <functional>
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "host/perform/sim_controller_factory.hpp"
+#include "host/perform/stroke_onset.hpp"
+#include "host/scheduler/utterance_planner.hpp"
+#include "host/speech/espeak_synthesizer.hpp"
+#include "host/study/conditions.hpp"
+#include "shared/config/hardware_config.hpp"
+
+namespace coverbal::perform {
+
+// A failure of the job (bad input, I/O). `usage` marks a usage error (exit code 2).
+class PerformError : public std::runtime_error {
+ public:
+  explicit PerformError(const std::string& what, bool usage = false)
+      : std::runtime_error(what), usage_(usage) {}
+  bool usage() const { return usage_; }
+
+ private:
+  bool usage_;
+};
+
+struct PerformOptions {
+  std::string murml_path;
+  std::size_t utterance = 0;  // index into the document's utterances
+  std::string out_dir;        // created if missing
+  study::Condition condition = study::Condition::kCongruent;
+  std::string scenario_path;  // incongruent: the study scenario naming the variants
+  std::map<std::string, std::string> bindings;  // $NAME placeholders
+  speech::EspeakVoice voice;
+  scheduler::PlannerConfig planner;
+  std::string urdf_path, hardware_path;  // empty: the reference robot
+  std::string sim_config_path;           // empty: sim/config/default_sim.json
+  ControllerKind controller = ControllerKind::kTarget;
+  StrokeOnsetCriterion onset;
+  double epoch_s = 0.5;   // plan time 0 this far into the simulation (drives boot and enable)
+  double settle_s = 0.5;  // simulated after the utterance's last activity
+};
+
+struct ArmOnset {
+  int side = 1;  // model::Side
+  Eigen::Vector3d p_star_W = Eigen::Vector3d::Zero();
+  StrokeOnsetMeasurement measured;
+};
+
+struct GestureOutcome {
+  std::string id;
+  std::string effectors;  // "right arm", "both arms", "head", ...
+  double affiliate_onset_s = 0.0;
+  double planned_stroke_onset_s = 0.0;
+  double preparation_start_s = 0.0;
+  double stroke_end_s = 0.0, hold_end_s = 0.0, retraction_end_s = 0.0;
+  bool retracts = true;
+  std::vector<ArmOnset> arms;  // one per arm the gesture moves
+  // The stroke has begun when every arm it moves is at its stroke start: the latest arm's onset.
+  // nullopt: missed by some arm, or the gesture moves no arm (head only).
+  std::optional<double> executed_stroke_onset_s;
+  std::string note;  // why there is no executed onset, or what is special
+  std::optional<double> errorS() const {
+    if (!executed_stroke_onset_s) return std::nullopt;
+    return *executed_stroke_onset_s - planned_stroke_onset_s;
+  }
+};
+
+struct TrackingError {
+  int side = 1;
+  std::size_t samples = 0;
+  double rms_m = 0.0, max_m = 0.0, max_at_s = 0.0;
+};
+
+struct PerformResult {
+  std::string murml_path, out_dir, condition, controller;
+  std::string robot = "the simulated robot";  // where it was performed
+  bool forward_model = true;
+  std::string utterance_text;
+  double audio_s = 0.0, pause_s = 0.0, plan_end_s = 0.0, sim_s = 0.0;
+  double epoch_s = 0.0, command_lead_s = 0.0;
+  std::size_t frames = 0, chunks = 0, trace_rows = 0;
+  std::vector<GestureOutcome> gestures;
+  std::vector<TrackingError> tracking;  // per active arm, actual vs plan in executed time
+  std::vector<std::string> warnings;    // the planner's, in order
+  std::vector<std::string> adaptations;
+  // Events.
+  std::int64_t limited_ticks = 0;
+  std::size_t limit_episodes = 0;
+  std::string worst_limit;  // "joint r_elbow 0.012 rad at 1.234 s"
+  std::int64_t end_stop_clamps = 0;
+  double max_joint_limit_excess_rad = 0.0;
+  std::vector<std::string> supervisor_events;    // "0.000 s: STARTING → HOLDING"
+  std::vector<std::string> controller_counters;  // "name=value" where the controller has them
+  int last_drive_return = 0;
+  std::map<std::string, std::string> files;  // role → path
+  std::size_t plot_points_per_series = 0;    // of the actual series in wrists.svg
+};
+
+struct PerformProgress {
+  std::string stage;  // "speech", "plan", "simulate", "measure", "write"
+  double sim_time_s = 0.0, sim_duration_s = 0.0;
+};
+using ProgressFn = std::function<void(const PerformProgress&)>;
+
+// Everything before the robot moves: the conditioned, bound utterance, its speech and its plan.
+struct PreparedUtterance {
+  std::string urdf_path, hardware_path;
+  config::HardwareConfig hw;
+  std::unique_ptr<model::RobotModel> robot;
+  std::unique_ptr<scheduler::UtterancePlanner> planner;  // uses *robot
+  scheduler::PlannedUtterance plan;
+  std::string text;                   // the speech text
+  std::vector<std::string> warnings;  // parser, binding and planner warnings
+  double command_lead_s = 0.0;        // frames run this much ahead of the executed motion
+};
+PreparedUtterance prepareUtterance(const PerformOptions& options, const ProgressFn& progress = {});
+std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p);
+
+// Fills r.gestures (stroke onsets) and r.tracking from the actual wrist positions p_act_W
+// sampled at plan times t_plan (increasing), against the plan; r.command_lead_s must be set.
+void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
+                   const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
+                   const StrokeOnsetCriterion& criterion, PerformResult& r);
+
+// The MURML text after the condition's transform (unimodal: gestures stripped; incongruent: the
+// scenario's variants). Throws PerformError.
+std::string conditionedMurml(const PerformOptions& options);
+
+// Runs everything and writes the output folder. Throws PerformError (or the planner's and
+// harness's std::runtime_error, which name file:line).
+PerformResult perform(const PerformOptions& options, const ProgressFn& progress = {});
+
+// A new folder name under `parent`: parent/YYYYmmdd-HHMMSS-<stem>[-N] (UTC, not yet existing).
+std::string defaultOutDir(const std::string& parent, const std::string& murml_path);
+
+}  // namespace coverbal::perform

@@ -1,0 +1,197 @@
+#include "host/perform/perform_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "shared/util/json.hpp"
+
+namespace coverbal::perform {
+
+namespace {
+
+constexpr const char* kOnsetDefinition =
+    "executed stroke onset: the first time after the gesture's preparation starts that the actual "
+    "wrist (FK of the plant's joints) comes within 10 mm of the planned stroke-start position; "
+    "not by planned onset + 500 ms: missed (an error)";
+
+std::string ms(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", s * 1000.0);
+  return b;
+}
+
+std::string jnum(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string jms(double s) {
+  if (!std::isfinite(s)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.3f", s * 1000.0);
+  return b;
+}
+
+const char* sideName(int s) {
+  return s == 0 ? "left" : "right";
+}
+
+}  // namespace
+
+bool strokeOnsetsWithinBound(const PerformResult& r, double bound_s) {
+  for (const auto& g : r.gestures) {
+    if (g.arms.empty()) continue;
+    const auto e = g.errorS();
+    if (!e || std::abs(*e) > bound_s) return false;
+  }
+  return true;
+}
+
+std::string summaryText(const PerformResult& r) {
+  std::ostringstream o;
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "performed %s (%s, %s) on %s\n"
+                "  speech %.3f s (%.3f s of inserted pauses), %zu chunks, %zu frames, simulated "
+                "%.3f s\n"
+                "  controller: %s\n",
+                r.murml_path.c_str(), r.condition.c_str(),
+                r.forward_model ? "forward model" : "no forward model", r.robot.c_str(), r.audio_s,
+                r.pause_s, r.chunks, r.frames, r.sim_s, r.controller.c_str());
+  o << b;
+  if (r.gestures.empty())
+    o << "  no gestures (speech only)\n";
+  else {
+    o << "  gesture              arms          affiliate   planned  executed    error  (ms, plan "
+         "time)\n";
+    for (const auto& g : r.gestures) {
+      std::snprintf(
+          b, sizeof b, "  %-20s %-12s %10s %9s %9s %8s", g.id.c_str(), g.effectors.c_str(),
+          ms(g.affiliate_onset_s).c_str(), ms(g.planned_stroke_onset_s).c_str(),
+          g.executed_stroke_onset_s ? ms(*g.executed_stroke_onset_s).c_str() : "-",
+          g.errorS() ? (std::string(*g.errorS() >= 0 ? "+" : "") + ms(*g.errorS())).c_str()
+                     : (g.arms.empty() ? "n/a" : "MISSED"));
+      o << b;
+      if (g.errorS())
+        o << (std::abs(*g.errorS()) <= kStrokeOnsetBound_s ? "  ok (±20 ms)" : "  OUTSIDE ±20 ms");
+      if (!g.note.empty()) o << "\n      " << g.note;
+      o << "\n";
+    }
+    o << "  (" << kOnsetDefinition << ")\n";
+  }
+  for (const auto& t : r.tracking) {
+    std::snprintf(b, sizeof b,
+                  "  %s wrist tracking error vs plan: RMS %.1f mm, max %.1f mm at %.3f s (%zu "
+                  "ticks)\n",
+                  sideName(t.side), t.rms_m * 1000.0, t.max_m * 1000.0, t.max_at_s, t.samples);
+    o << b;
+  }
+  std::snprintf(b, sizeof b,
+                "  limits: %lld ticks limited in %zu stretches%s%s; end-stop clamps %lld; max "
+                "joint-limit excess %.3g rad\n",
+                static_cast<long long>(r.limited_ticks), r.limit_episodes,
+                r.worst_limit.empty() ? "" : ", worst: ", r.worst_limit.c_str(),
+                static_cast<long long>(r.end_stop_clamps), r.max_joint_limit_excess_rad);
+  o << b;
+  o << "  supervisor:";
+  for (std::size_t i = 0; i < r.supervisor_events.size(); ++i)
+    o << (i ? "; " : " ") << r.supervisor_events[i];
+  o << "\n";
+  if (!r.controller_counters.empty()) {
+    o << "  controller counters:";
+    for (const auto& c : r.controller_counters) o << " " << c;
+    o << "\n";
+  }
+  for (const auto& a : r.adaptations) o << "  adaptation: " << a << "\n";
+  o << "  files: " << r.out_dir << "/ {";
+  bool first = true;
+  for (const auto& [role, path] : r.files) {
+    const auto slash = path.find_last_of('/');
+    o << (first ? "" : ", ") << (slash == std::string::npos ? path : path.substr(slash + 1));
+    first = false;
+  }
+  o << "}\n";
+  return o.str();
+}
+
+std::string summaryJson(const PerformResult& r) {
+  std::ostringstream o;
+  o << "{\n  \"murml\": " << json::quote(r.murml_path) << ",\n  \"robot\": " << json::quote(r.robot)
+    << ",\n  \"condition\": " << json::quote(r.condition)
+    << ",\n  \"forward_model\": " << (r.forward_model ? "true" : "false")
+    << ",\n  \"controller\": " << json::quote(r.controller)
+    << ",\n  \"text\": " << json::quote(r.utterance_text) << ",\n  \"audio_s\": " << jnum(r.audio_s)
+    << ",\n  \"inserted_pause_s\": " << jnum(r.pause_s)
+    << ",\n  \"plan_end_s\": " << jnum(r.plan_end_s) << ",\n  \"simulated_s\": " << jnum(r.sim_s)
+    << ",\n  \"epoch_s\": " << jnum(r.epoch_s)
+    << ",\n  \"command_lead_ms\": " << jms(r.command_lead_s) << ",\n  \"frames\": " << r.frames
+    << ",\n  \"chunks\": " << r.chunks << ",\n  \"trace_rows\": " << r.trace_rows
+    << ",\n  \"stroke_onset_definition\": " << json::quote(kOnsetDefinition)
+    << ",\n  \"stroke_onset_bound_ms\": " << jms(kStrokeOnsetBound_s)
+    << ",\n  \"all_within_bound\": " << (strokeOnsetsWithinBound(r) ? "true" : "false")
+    << ",\n  \"gestures\": [";
+  for (std::size_t i = 0; i < r.gestures.size(); ++i) {
+    const auto& g = r.gestures[i];
+    const double nan = std::nan("");
+    o << (i ? "," : "") << "\n    {\"id\": " << json::quote(g.id)
+      << ", \"effectors\": " << json::quote(g.effectors)
+      << ", \"affiliate_onset_ms\": " << jms(g.affiliate_onset_s)
+      << ", \"planned_stroke_onset_ms\": " << jms(g.planned_stroke_onset_s)
+      << ", \"executed_stroke_onset_ms\": " << jms(g.executed_stroke_onset_s.value_or(nan))
+      << ", \"stroke_onset_error_ms\": " << jms(g.errorS().value_or(nan))
+      << ", \"missed\": " << (!g.arms.empty() && !g.executed_stroke_onset_s ? "true" : "false")
+      << ",\n     \"preparation_start_ms\": " << jms(g.preparation_start_s)
+      << ", \"stroke_end_ms\": " << jms(g.stroke_end_s)
+      << ", \"hold_end_ms\": " << jms(g.hold_end_s)
+      << ", \"retraction_end_ms\": " << jms(g.retraction_end_s)
+      << ", \"retracts\": " << (g.retracts ? "true" : "false")
+      << ", \"note\": " << json::quote(g.note) << ",\n     \"arms\": [";
+    for (std::size_t k = 0; k < g.arms.size(); ++k) {
+      const auto& a = g.arms[k];
+      o << (k ? ", " : "") << "{\"side\": \"" << sideName(a.side) << "\", \"stroke_start_W_m\": ["
+        << jnum(a.p_star_W.x()) << ", " << jnum(a.p_star_W.y()) << ", " << jnum(a.p_star_W.z())
+        << "], \"executed_stroke_onset_ms\": " << jms(a.measured.onset_s.value_or(nan))
+        << ", \"closest_mm\": " << jnum(a.measured.closest_m * 1000.0)
+        << ", \"closest_at_ms\": " << jms(a.measured.closest_at_s) << "}";
+    }
+    o << "]}";
+  }
+  o << "\n  ],\n  \"tracking\": [";
+  for (std::size_t i = 0; i < r.tracking.size(); ++i) {
+    const auto& t = r.tracking[i];
+    o << (i ? ", " : "") << "\n    {\"side\": \"" << sideName(t.side)
+      << "\", \"samples\": " << t.samples << ", \"rms_mm\": " << jnum(t.rms_m * 1000.0)
+      << ", \"max_mm\": " << jnum(t.max_m * 1000.0) << ", \"max_at_ms\": " << jms(t.max_at_s)
+      << "}";
+  }
+  o << "\n  ],\n  \"limits\": {\"limited_ticks\": " << r.limited_ticks
+    << ", \"stretches\": " << r.limit_episodes << ", \"worst\": " << json::quote(r.worst_limit)
+    << ", \"end_stop_clamps\": " << r.end_stop_clamps
+    << ", \"max_joint_limit_excess_rad\": " << jnum(r.max_joint_limit_excess_rad)
+    << "},\n  \"supervisor_events\": [";
+  for (std::size_t i = 0; i < r.supervisor_events.size(); ++i)
+    o << (i ? ", " : "") << json::quote(r.supervisor_events[i]);
+  o << "],\n  \"controller_counters\": [";
+  for (std::size_t i = 0; i < r.controller_counters.size(); ++i)
+    o << (i ? ", " : "") << json::quote(r.controller_counters[i]);
+  o << "],\n  \"last_drive_return\": " << r.last_drive_return << ",\n  \"adaptations\": [";
+  for (std::size_t i = 0; i < r.adaptations.size(); ++i)
+    o << (i ? ", " : "") << json::quote(r.adaptations[i]);
+  o << "],\n  \"warnings\": [";
+  for (std::size_t i = 0; i < r.warnings.size(); ++i)
+    o << (i ? ", " : "") << "\n    " << json::quote(r.warnings[i]);
+  o << "],\n  \"plot_points_per_series\": " << r.plot_points_per_series
+    << ",\n  \"out_dir\": " << json::quote(r.out_dir) << ",\n  \"files\": {";
+  bool first = true;
+  for (const auto& [role, path] : r.files) {
+    o << (first ? "" : ", ") << json::quote(role) << ": " << json::quote(path);
+    first = false;
+  }
+  o << "}\n}\n";
+  return o.str();
+}
+
+}  // namespace coverbal::perform
