@@ -49,7 +49,7 @@ void performUsage(std::FILE* out) {
       "  --controller target|stand-in  control loop in the sim (default target: target/rt)\n"
       "  --require-sync         exit 1 unless every stroke onset is within +-20 ms\n"
       "  --target               perform on a running coverbal-target over DDS instead, with\n"
-      "                         live audio (see --dds-*, --lead)\n"
+      "                         live audio (see --robot, --domain, --lead, --wait)\n"
       "  --robot NAME           --target: the robot's DDS partition (default coverbal)\n"
       "  --domain N             --target: DDS domain id (default 0)\n"
       "  --lead S               --target: plan time 0 this long after START (default 1.0)\n"

@@ -29,7 +29,7 @@ namespace {
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw PerformError(path + ": error: cannot read the file");
+  if (!in) throw PerformError(path + ":0:0: error: cannot open the file");
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();

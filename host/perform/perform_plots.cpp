@@ -142,8 +142,9 @@ std::size_t writeWristPlot(const std::string& path, const PlotInput& in) {
         const double s0 = std::clamp(g.planned_stroke_onset_s, t0, t1);
         const double s1 = std::clamp(g.stroke_end_s, t0, t1);
         const double h1 = std::clamp(g.hold_end_s, t0, t1);
-        svg.rect(x(s0), y_top, x(s1) - x(s0), panel_h, {"none", kStrokeColour, 1.0, 0.35},
-                 "stroke of " + g.id);
+        // A static posture's stroke is an instant: drawn 3 px wide so it shows.
+        svg.rect(x(s0), y_top, std::max(3.0, x(s1) - x(s0)), panel_h,
+                 {"none", kStrokeColour, 1.0, 0.35}, "stroke of " + g.id);
         if (h1 > s1)
           svg.rect(x(s1), y_top, x(h1) - x(s1), panel_h, {"none", kHoldColour, 1.0, 0.45},
                    "post-stroke hold of " + g.id);
@@ -267,6 +268,10 @@ void writeTimelinePlot(const std::string& path, const PlotInput& in) {
                {"#999", "#dddddd", 0.8, 1.0, "3 2"},
                "pause inserted before chunk " + std::to_string(c) + ": " +
                    seconds(t.pause_before_s) + " s");
+    if (t.pause_before_s > 0.0 && x(t.speech_start_s) - x(t.speech_start_s - t.pause_before_s) > 70)
+      svg.text(x(t.speech_start_s - t.pause_before_s) + 4, y_chunks + row_h * 0.62,
+               "pause " + seconds(t.pause_before_s) + " s", 10, SvgDocument::Anchor::kStart,
+               "#555");
     svg.rect(x(t.speech_start_s), y_chunks, x(t.speech_end_s) - x(t.speech_start_s), row_h,
              {"#555", c % 2 ? "#e8eef8" : "#dfe8f5", 1.0},
              "chunk " + std::to_string(c) + " " + seconds(t.speech_start_s) + "–" +
@@ -287,8 +292,9 @@ void writeTimelinePlot(const std::string& path, const PlotInput& in) {
                "#555");
     svg.beginGroup("gesture-" + g.id);
     auto phase = [&](double a, double b, const char* colour, const std::string& name) {
-      if (b <= a) return;
-      svg.rect(x(a), y, x(b) - x(a), row_h, {"#555", colour, 0.8},
+      if (b < a || (b == a && name != "stroke")) return;
+      // A static posture's stroke is an instant: drawn 3 px wide so it shows.
+      svg.rect(x(a), y, std::max(x(b) - x(a), 3.0), row_h, {"#555", colour, 0.8},
                name + " " + seconds(a) + "–" + seconds(b) + " s");
       if (x(b) - x(a) > 6.5 * static_cast<double>(name.size()) + 6)
         svg.text(0.5 * (x(a) + x(b)), y + row_h * 0.62, name, 10, SvgDocument::Anchor::kMiddle);

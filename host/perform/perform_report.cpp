@@ -1,5 +1,6 @@
 #include "host/perform/perform_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>

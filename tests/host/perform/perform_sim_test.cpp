@@ -1,0 +1,229 @@
+// `coverbal perform` on the simulated robot (target controller, CiA 402 drives on virtual CAN,
+// Simbody plant): every example performs, its executed stroke onsets meet the scheduler's ±20 ms
+// bound (issue #9's sim-in-loop check), the plots are well-formed SVG holding the plotted series,
+// and a run is bit-identical to the next.
+#include <gtest/gtest.h>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "host/perform/perform_engine.hpp"
+#include "host/perform/perform_plots.hpp"
+#include "host/perform/perform_report.hpp"
+#include "shared/util/json.hpp"
+
+namespace coverbal::perform {
+namespace {
+
+namespace fs = std::filesystem;
+
+PerformResult run(const std::string& example, bool forward_model = true,
+                  const std::string& tag = "") {
+  PerformOptions o;
+  o.murml_path = "examples/" + example + ".murml";
+  o.planner.use_forward_model = forward_model;
+  o.out_dir =
+      (fs::path(COVERBAL_PERFORM_TEST_OUT) / (example + (forward_model ? "" : "-no-fm") + tag))
+          .string();
+  fs::remove_all(o.out_dir);
+  return perform(o);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct XmlDoc {
+  explicit XmlDoc(const std::string& path)
+      : doc(xmlReadFile(path.c_str(), nullptr,
+                        XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING)) {}
+  ~XmlDoc() {
+    if (doc) xmlFreeDoc(doc);
+  }
+  xmlDocPtr doc;
+};
+
+std::string prop(xmlNode* n, const char* name) {
+  xmlChar* v = xmlGetProp(n, BAD_CAST name);
+  std::string s = v ? reinterpret_cast<const char*>(v) : "";
+  xmlFree(v);
+  return s;
+}
+
+void collect(xmlNode* n, const char* element, std::map<std::string, xmlNode*>& by_id) {
+  for (; n; n = n->next) {
+    if (n->type != XML_ELEMENT_NODE) continue;
+    if (!xmlStrcmp(n->name, BAD_CAST element)) by_id[prop(n, "id")] = n;
+    collect(n->children, element, by_id);
+  }
+}
+
+std::size_t countChildren(xmlNode* g, const char* element) {
+  std::size_t n = 0;
+  for (xmlNode* c = g->children; c; c = c->next)
+    n += c->type == XML_ELEMENT_NODE && !xmlStrcmp(c->name, BAD_CAST element);
+  return n;
+}
+
+// Points in a polyline's points="x,y x,y ..." attribute.
+std::size_t points(xmlNode* polyline) {
+  std::istringstream s(prop(polyline, "points"));
+  std::string pair;
+  std::size_t n = 0;
+  while (s >> pair) {
+    EXPECT_NE(pair.find(','), std::string::npos) << pair;
+    ++n;
+  }
+  return n;
+}
+
+void expectWithinBound(const PerformResult& r) {
+  ASSERT_FALSE(r.gestures.empty());
+  for (const auto& g : r.gestures) {
+    ASSERT_FALSE(g.arms.empty()) << g.id;
+    ASSERT_TRUE(g.executed_stroke_onset_s) << g.id << ": " << g.note;
+    EXPECT_LE(std::abs(*g.errorS()), kStrokeOnsetBound_s)
+        << r.murml_path << " " << g.id << ": executed " << *g.executed_stroke_onset_s
+        << " s, planned " << g.planned_stroke_onset_s << " s";
+    // The scheduler puts the planned stroke on the affiliate (no stroke lead by default).
+    EXPECT_NEAR(g.planned_stroke_onset_s, g.affiliate_onset_s, 1e-3);
+  }
+  EXPECT_TRUE(strokeOnsetsWithinBound(r));
+  EXPECT_EQ(r.last_drive_return, 0);  // drives ok at the end
+  EXPECT_EQ(r.max_joint_limit_excess_rad, 0.0);
+}
+
+void expectPlots(const PerformResult& r) {
+  {
+    XmlDoc svg(r.files.at("wrists_svg"));
+    ASSERT_NE(svg.doc, nullptr) << "wrists.svg is not well-formed";
+    std::map<std::string, xmlNode*> lines;
+    collect(xmlDocGetRootElement(svg.doc), "polyline", lines);
+    for (const auto& t : r.tracking) {
+      const std::string side = t.side == 0 ? "l" : "r";
+      for (const char* axis : {"x", "y", "z"}) {
+        const auto it = lines.find("actual-" + side + "-" + axis);
+        ASSERT_NE(it, lines.end()) << "no actual series for " << side << axis;
+        EXPECT_EQ(points(it->second), r.plot_points_per_series);
+        EXPECT_EQ(prop(it->second, "data-points"), std::to_string(r.plot_points_per_series));
+        ASSERT_NE(lines.find("plan-" + side + "-" + axis + "-0"), lines.end());
+      }
+    }
+    // The actual series spans the run at the plot's spacing: one point per 10 ms of the trace.
+    EXPECT_NEAR(static_cast<double>(r.plot_points_per_series),
+                static_cast<double>(r.trace_rows) / 10.0, 25.0);
+  }
+  {
+    XmlDoc svg(r.files.at("timeline_svg"));
+    ASSERT_NE(svg.doc, nullptr) << "timeline.svg is not well-formed";
+    std::map<std::string, xmlNode*> groups;
+    collect(xmlDocGetRootElement(svg.doc), "g", groups);
+    const json::Value tl = json::parseFile(r.files.at("timeline"));
+    ASSERT_TRUE(groups.count("words"));
+    EXPECT_EQ(countChildren(groups["words"], "rect"), tl.at("words").asArray().size());
+    ASSERT_TRUE(groups.count("chunks"));
+    EXPECT_GE(countChildren(groups["chunks"], "rect"), tl.at("chunks").asArray().size());
+    for (const auto& g : r.gestures) {
+      ASSERT_TRUE(groups.count("gesture-" + g.id)) << g.id;
+      EXPECT_GE(countChildren(groups["gesture-" + g.id], "rect"), 2u);  // preparation, stroke, ...
+    }
+  }
+  // summary.json is JSON with the per-gesture fields.
+  const json::Value s = json::parseFile(r.files.at("summary"));
+  const auto& gs = s.at("gestures").asArray();
+  ASSERT_EQ(gs.size(), r.gestures.size());
+  for (const auto& g : gs)
+    for (const char* k : {"affiliate_onset_ms", "planned_stroke_onset_ms",
+                          "executed_stroke_onset_ms", "stroke_onset_error_ms"})
+      EXPECT_TRUE(g.at(k).isNumber()) << k;
+  EXPECT_TRUE(fs::file_size(r.files.at("speech")) > 44);
+}
+
+class PerformExample : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PerformExample, PerformsWithinTheSyncBound) {
+  const PerformResult r = run(GetParam());
+  std::printf("%s", summaryText(r).c_str());
+  expectWithinBound(r);
+  expectPlots(r);
+  ASSERT_FALSE(r.tracking.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, PerformExample,
+                         ::testing::Values("bathroom", "pointing_first_word", "iconic_path", "beat",
+                                           "two_handed", "wave_keyframes"));
+
+// Issue #9's side-by-side: with the forward model the executed stroke meets the affiliate; without
+// it (ACE on a virtual body: no command lead), the plant's servo lag makes the stroke late.
+TEST(PerformForwardModel, SideBySide) {
+  for (const char* example : {"bathroom", "pointing_first_word"}) {
+    const PerformResult with = run(example, true);
+    const PerformResult without = run(example, false);
+    ASSERT_EQ(with.gestures.size(), 1u);
+    ASSERT_EQ(without.gestures.size(), 1u);
+    const auto& g = with.gestures[0];
+    const auto& h = without.gestures[0];
+    std::printf("%s: with forward model %+.1f ms, without %s\n", example,
+                1000.0 * g.errorS().value_or(NAN),
+                h.errorS() ? (std::to_string(1000.0 * *h.errorS()) + " ms").c_str() : "MISSED");
+    expectWithinBound(with);
+    ASSERT_TRUE(h.executed_stroke_onset_s) << h.note;
+    EXPECT_GT(*h.errorS(), kStrokeOnsetBound_s) << "without the forward model the stroke lags";
+    EXPECT_GT(*h.errorS(), *g.errorS());
+  }
+}
+
+TEST(PerformDeterminism, TwoRunsGiveBitIdenticalTraces) {
+  const PerformResult a = run("two_handed", true, "-a");
+  const PerformResult b = run("two_handed", true, "-b");
+  const std::string ta = readFile(a.files.at("trace")), tb = readFile(b.files.at("trace"));
+  ASSERT_GT(ta.size(), 1000u);
+  EXPECT_TRUE(ta == tb) << "trace.csv differs between two identical runs";
+  EXPECT_EQ(readFile(a.files.at("wrists_svg")), readFile(b.files.at("wrists_svg")));
+  EXPECT_EQ(readFile(a.files.at("speech")), readFile(b.files.at("speech")));
+}
+
+TEST(PerformConditions, UnimodalStripsEveryGesture) {
+  PerformOptions o;
+  o.murml_path = "examples/two_handed.murml";
+  o.condition = study::Condition::kUnimodal;
+  o.out_dir = (fs::path(COVERBAL_PERFORM_TEST_OUT) / "two_handed-unimodal").string();
+  const PerformResult r = perform(o);
+  EXPECT_TRUE(r.gestures.empty());
+  EXPECT_TRUE(r.tracking.empty());
+  EXPECT_GT(r.audio_s, 1.0);
+  XmlDoc svg(r.files.at("wrists_svg"));
+  EXPECT_NE(svg.doc, nullptr);
+}
+
+TEST(PerformErrors, BadInputNamesFileAndLine) {
+  PerformOptions o;
+  o.out_dir = (fs::path(COVERBAL_PERFORM_TEST_OUT) / "bad").string();
+  o.murml_path = "tests/host/perform/fixtures/malformed.murml";
+  try {
+    perform(o);
+    FAIL() << "no error";
+  } catch (const PerformError& e) {
+    EXPECT_FALSE(e.usage());
+    EXPECT_NE(std::string(e.what()).find("malformed.murml:7:"), std::string::npos) << e.what();
+  }
+  o.murml_path = "examples/bathroom.murml";
+  o.condition = study::Condition::kIncongruent;  // no scenario names its variants
+  try {
+    perform(o);
+    FAIL() << "no error";
+  } catch (const PerformError& e) {
+    EXPECT_TRUE(e.usage()) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace coverbal::perform

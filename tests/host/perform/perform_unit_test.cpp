@@ -1,0 +1,133 @@
+// Unit tests of the perform engine's parts that need no simulation: the SVG writer, the
+// executed-stroke-onset definition, the trace reader.
+#include <gtest/gtest.h>
+#include <libxml/parser.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "host/perform/stroke_onset.hpp"
+#include "host/perform/svg_writer.hpp"
+#include "host/perform/trace_series.hpp"
+
+namespace coverbal::perform {
+namespace {
+
+TEST(SvgWriter, EscapesAndIsWellFormed) {
+  SvgDocument svg(200, 100, "a <title> & \"quotes\"");
+  svg.beginGroup("g1");
+  svg.text(10, 20, "x < y & 'z'");
+  svg.polyline("p", {{0, 0}, {1.005, 2.5}, {3, 4}}, {"#000", "none", 1.0});
+  svg.rect(0, 0, 10, 10, {"none", "red"}, "tip <1>");
+  svg.endGroup();
+  const std::string s = svg.str();
+  EXPECT_NE(s.find("x &lt; y &amp; &apos;z&apos;"), std::string::npos);
+  EXPECT_NE(s.find("data-points=\"3\""), std::string::npos);
+  xmlDocPtr doc = xmlReadMemory(s.data(), static_cast<int>(s.size()), "t.svg", nullptr,
+                                XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING);
+  ASSERT_NE(doc, nullptr) << s;
+  xmlFreeDoc(doc);
+}
+
+TEST(SvgWriter, NiceTicks) {
+  const auto t = niceTicks(-0.23, 3.61, 10);
+  ASSERT_GE(t.size(), 5u);
+  EXPECT_NEAR(t[1] - t[0], 0.5, 1e-12);
+  EXPECT_GE(t.front(), -0.23);
+  EXPECT_LE(t.back(), 3.61);
+  EXPECT_EQ(tickLabel(0.5, 0.5), "0.5");
+  EXPECT_EQ(tickLabel(-1e-17, 0.5), "0.0");
+  EXPECT_EQ(tickLabel(2.0, 1.0), "2");
+  const LinearScale y{0.0, 1.0, 100.0, 0.0};  // reversed: y up
+  EXPECT_DOUBLE_EQ(y(0.25), 75.0);
+}
+
+// A wrist moving along x at 1 m/s from x = 0, sampled every 1 ms.
+struct Ramp {
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> p;
+  explicit Ramp(double t_end_s, double stop_at_m = 1e9) {
+    for (int i = 0; i * 1e-3 <= t_end_s; ++i) {
+      t.push_back(i * 1e-3);
+      p.emplace_back(std::min(i * 1e-3, stop_at_m), 0.0, 0.0);
+    }
+  }
+};
+
+TEST(StrokeOnset, FirstEntryIntoTheBallInterpolated) {
+  const Ramp r(1.0);
+  // p* at x = 0.5005: the wrist is within 10 mm from x = 0.4905, i.e. t = 0.4905 s (between two
+  // samples: interpolated, not quantised to the tick).
+  const auto m = measureStrokeOnset(r.t, r.p, {0.5005, 0, 0}, 0.0, 0.5);
+  ASSERT_TRUE(m.onset_s);
+  EXPECT_NEAR(*m.onset_s, 0.4905, 1e-9);
+  EXPECT_FALSE(m.inside_at_search_start);
+}
+
+TEST(StrokeOnset, MissedIsNotANumber) {
+  const Ramp r(1.0, 0.3);  // stops 200 mm short
+  const auto m = measureStrokeOnset(r.t, r.p, {0.5, 0, 0}, 0.0, 0.5);
+  EXPECT_FALSE(m.onset_s);
+  EXPECT_NEAR(m.closest_m, 0.2, 1e-9);
+}
+
+TEST(StrokeOnset, LateArrivalBeyondTheWindowIsMissed) {
+  const Ramp r(2.0);
+  StrokeOnsetCriterion c;
+  c.window_after_s = 0.1;  // the wrist arrives at 0.99 s; planned 0.5 s + 0.1 s window
+  EXPECT_FALSE(measureStrokeOnset(r.t, r.p, {1.0, 0, 0}, 0.0, 0.5, c).onset_s);
+  c.window_after_s = 0.5;
+  EXPECT_NEAR(*measureStrokeOnset(r.t, r.p, {1.0, 0, 0}, 0.0, 0.5, c).onset_s, 0.99, 1e-9);
+}
+
+TEST(StrokeOnset, InsideWhenTheSearchStarts) {
+  const Ramp r(1.0);
+  const auto m = measureStrokeOnset(r.t, r.p, {0.3, 0, 0}, 0.295, 0.5);
+  ASSERT_TRUE(m.onset_s);
+  EXPECT_TRUE(m.inside_at_search_start);
+  EXPECT_NEAR(*m.onset_s, 0.295, 1e-9);
+}
+
+TEST(TraceSeries, ReadsTransitionsAndLimits) {
+  const std::string path = ::testing::TempDir() + "perform_trace_test.csv";
+  {
+    std::ofstream f(path);
+    f << "# coverbal-sim trace v1\n# control_period_ns: 1000000\n"
+         "tick,t_s,ref_valid,ref_l_active,ref_l_px,ref_l_py,ref_l_pz,ref_r_active,ref_r_px,"
+         "ref_r_py,ref_r_pz,ik_j1,cmd_j1,act_l_wrist_px,act_l_wrist_py,act_l_wrist_pz,"
+         "act_r_wrist_px,act_r_wrist_py,act_r_wrist_pz,supervisor,drives\n"
+         "0,0,0,0,0,0,0,0,0,0,0,nan,nan,0,0,0,1,2,3,STARTING,1\n"
+         "1,0.001,1,0,0,0,0,1,1,2,3,0.5,0.4,0,0,0,1,2,3,TRACKING,0\n"
+         "2,0.002,1,0,0,0,0,1,1,2,3,0.5,0.5,0,0,0,1.5,2,3,TRACKING,0\n";
+  }
+  const TraceSeries ts = readTraceSeries(path);
+  ASSERT_EQ(ts.t_s.size(), 3u);
+  EXPECT_EQ(ts.control_period_ns, 1000000);
+  EXPECT_DOUBLE_EQ(ts.actualTime(1), 0.002);
+  ASSERT_EQ(ts.supervisor_events.size(), 2u);
+  EXPECT_EQ(ts.supervisor_events[1].to, "TRACKING");
+  EXPECT_EQ(ts.limited_ticks, 1);
+  ASSERT_EQ(ts.limit_episodes.size(), 1u);
+  EXPECT_EQ(ts.limit_episodes[0].joint, "j1");
+  EXPECT_NEAR(ts.p_act_W[1][2].x(), 1.5, 1e-12);
+  std::remove(path.c_str());
+}
+
+TEST(TraceSeries, MalformedNamesFileAndLine) {
+  const std::string path = ::testing::TempDir() + "perform_trace_bad.csv";
+  {
+    std::ofstream f(path);
+    f << "# control_period_ns: 1000000\ntick,t_s,ref_valid,ref_l_active,ref_l_px,ref_r_active,"
+         "ref_r_px,act_l_wrist_px,act_r_wrist_px,supervisor,drives\n1,2\n";
+  }
+  try {
+    readTraceSeries(path);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace coverbal::perform
