@@ -27,6 +27,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// target::ControllerConfig's default stream timeout (s).
+constexpr double kTargetStreamTimeout_s = 0.1;
+
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw PerformError(path + ":0:0: error: cannot open the file");
@@ -345,6 +348,16 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   r.epoch_s = std::max(o.epoch_s, o.epoch_s - first_frame_s);
   sim::SimRunOptions run;
   run.epoch_s = r.epoch_s;
+  // Frames reach the target ahead of their plan time, as the host's publisher sends them: far
+  // enough ahead that the target always holds the frame after the one it interpolates towards
+  // (its supervisor stops a stream starved for longer than its stream timeout, 100 ms by
+  // default), however sparse the sampling strategy makes the frames.
+  double max_gap_s = 0.0;
+  for (std::size_t i = 1; i < p.frames.size(); ++i)
+    max_gap_s = std::max(max_gap_s, 1e-9 * static_cast<double>(p.frames[i].plan_time_ns -
+                                                               p.frames[i - 1].plan_time_ns));
+  run.frame_lead_s = std::max(0.1, max_gap_s - kTargetStreamTimeout_s + 0.05);
+  r.frame_lead_s = run.frame_lead_s;
   run.duration_s = r.epoch_s + p.end_s + o.settle_s;
   run.trace_path = file("trace", "trace.csv");
   run.progress_interval_s = 0.5;
@@ -358,7 +371,7 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
                             "planned frames of " + o.murml_path + " (utterance " +
                                 std::to_string(o.utterance + 1) + ", " +
                                 std::to_string(p.frames.size()) + " frames)",
-                            ctl.end_of_stream);
+                            {});
   report("simulate", 0.0, run.duration_s);
   const sim::SimRunResult sr = harness.run(*controller, frames, run);
   r.sim_s = sr.sim_time_s;

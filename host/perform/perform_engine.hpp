@@ -96,6 +96,7 @@ struct PerformResult {
   std::string utterance_text;
   double audio_s = 0.0, pause_s = 0.0, plan_end_s = 0.0, sim_s = 0.0;
   double epoch_s = 0.0, command_lead_s = 0.0;
+  double frame_lead_s = 0.0;  // frames handed to the controller this long before their time
   std::size_t frames = 0, chunks = 0, trace_rows = 0;
   std::vector<GestureOutcome> gestures;
   std::vector<TrackingError> tracking;  // per active arm, actual vs plan in executed time

@@ -128,7 +128,8 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"inserted_pause_s\": " << jnum(r.pause_s)
     << ",\n  \"plan_end_s\": " << jnum(r.plan_end_s) << ",\n  \"simulated_s\": " << jnum(r.sim_s)
     << ",\n  \"epoch_s\": " << jnum(r.epoch_s)
-    << ",\n  \"command_lead_ms\": " << jms(r.command_lead_s) << ",\n  \"frames\": " << r.frames
+    << ",\n  \"command_lead_ms\": " << jms(r.command_lead_s)
+    << ",\n  \"frame_lead_ms\": " << jms(r.frame_lead_s) << ",\n  \"frames\": " << r.frames
     << ",\n  \"chunks\": " << r.chunks << ",\n  \"trace_rows\": " << r.trace_rows
     << ",\n  \"stroke_onset_definition\": " << json::quote(kOnsetDefinition)
     << ",\n  \"stroke_onset_bound_ms\": " << jms(kStrokeOnsetBound_s)

@@ -3,10 +3,7 @@
 #include <stdexcept>
 
 #include "sim/controllers/stand_in_controller.hpp"
-#if __has_include("sim/controllers/target_sim_controller.hpp")
 #include "sim/controllers/target_sim_controller.hpp"
-#define COVERBAL_PERFORM_HAVE_TARGET_SIM 1
-#endif
 
 namespace coverbal::perform {
 
@@ -18,24 +15,38 @@ SimControllerHandle makeSimController(ControllerKind kind, sim::SimHarness& harn
         harness.model(), harness.hardware(), harness.drives(), harness.initialPose(), epoch_s);
     return h;
   }
-#ifdef COVERBAL_PERFORM_HAVE_TARGET_SIM
+  // START(utterance, epoch) is sent by the constructor; END by the harness when the frame
+  // source is exhausted (SimController::endOfStream).
   auto c = std::make_unique<sim::TargetSimController>(harness.model(), harness.hardware(),
                                                       harness.drives(), epoch_s, utterance_id);
-  sim::TargetSimController* raw = c.get();
-  h.end_of_stream = [raw, utterance_id] {
-    msgs::UtteranceCommand end{};
-    end.kind = msgs::CommandKind::kEnd;
-    end.utterance_id = utterance_id;
-    raw->sendCommand(end);
+  const sim::TargetSimController* raw = c.get();
+  h.counters = [raw] {
+    const target::ControllerCounters& k = raw->controller().counters();
+    std::vector<std::string> out;
+    auto add = [&](const char* name, std::uint64_t v) {
+      out.push_back(std::string(name) + "=" + std::to_string(v));
+    };
+    add("ticks", k.ticks);
+    add("frames_accepted", k.frames_accepted);
+    for (std::size_t c = 1; c < k.frames_rejected.size(); ++c)  // by reason; 0 is kOk
+      if (k.frames_rejected[c])
+        add((std::string("frames_rejected_") +
+             target::toString(static_cast<target::FrameCheck>(c)))
+                .c_str(),
+            k.frames_rejected[c]);
+    add("frames_dropped_queue_full", k.frames_dropped_queue_full);
+    add("starts", k.starts);
+    add("ends", k.ends);
+    add("stops", k.stops);
+    add("stream_timeouts", k.stream_timeouts);
+    add("drive_faults", k.drive_faults);
+    add("limited_ticks", k.limited_ticks);
+    add("ik_invalid", k.ik_invalid);
+    add("ik_collision_ticks", k.ik_collision_ticks);
+    return out;
   };
   h.controller = std::move(c);
   return h;
-#else
-  (void)utterance_id;
-  throw std::invalid_argument(
-      "this build has no TargetSimController (sim/controllers/target_sim_controller.hpp); use "
-      "--controller stand-in");
-#endif
 }
 
 }  // namespace coverbal::perform

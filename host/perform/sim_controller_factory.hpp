@@ -18,12 +18,11 @@ enum class ControllerKind {
 
 struct SimControllerHandle {
   std::unique_ptr<sim::SimController> controller;
-  std::function<void()> end_of_stream;  // sends END for the utterance (may be empty)
   // "name=value" lines of the controller's counters after a run (empty if it has none).
   std::function<std::vector<std::string>()> counters;
 };
 
-// Throws std::invalid_argument when the kind is not available in this build.
+// Throws what the controller's constructor throws (std::invalid_argument for a bad epoch).
 SimControllerHandle makeSimController(ControllerKind kind, sim::SimHarness& harness, double epoch_s,
                                       std::uint64_t utterance_id);
 
