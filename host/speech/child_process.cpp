@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "host/speech/monotonic_ms.hpp"
 #include "host/speech/speech_error.hpp"
 
 extern char** environ;
@@ -20,11 +21,6 @@ extern char** environ;
 namespace coverbal::speech {
 
 namespace {
-std::int64_t nowMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000 + ts.tv_nsec / 1000000;
-}
 
 class Fd {
  public:
@@ -122,7 +118,7 @@ ChildResult runChild(const std::string& program, const std::vector<std::string>&
   setNonBlocking(err_parent.get());
 
   ChildResult r;
-  const std::int64_t deadline = nowMs() + timeout_ms;
+  const std::int64_t deadline = monotonicNowMs() + timeout_ms;
   std::size_t written = 0;
   if (stdin_bytes.empty()) {
     ::shutdown(in_parent.get(), SHUT_WR);
@@ -131,7 +127,7 @@ ChildResult runChild(const std::string& program, const std::vector<std::string>&
   bool out_open = true, err_open = true;
   bool killed = false;
   while (out_open || err_open) {
-    const std::int64_t left = deadline - nowMs();
+    const std::int64_t left = deadline - monotonicNowMs();
     if (left <= 0) {
       r.timed_out = true;
       break;
@@ -190,7 +186,7 @@ ChildResult runChild(const std::string& program, const std::vector<std::string>&
     if (w == pid) break;
     if (w < 0 && errno != EINTR) break;
     if (w == 0) {
-      if (nowMs() >= deadline) {
+      if (monotonicNowMs() >= deadline) {
         r.timed_out = true;
         ::kill(pid, SIGKILL);
         killed = true;

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <vector>
 
+#include "host/speech/monotonic_ms.hpp"
 #include "host/speech/speech_error.hpp"
 #include "host/speech/worker_protocol.hpp"
 
@@ -21,11 +22,6 @@ extern char** environ;
 namespace coverbal::speech {
 
 namespace {
-std::int64_t nowMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000 + ts.tv_nsec / 1000000;
-}
 
 std::uint32_t le32(const char* p) {
   std::uint32_t v = 0;
@@ -45,7 +41,7 @@ std::string describeStatus(int status) {
 // Reads exactly n bytes before the deadline. Returns "" or the reason it could not.
 std::string readExact(int fd, char* dst, std::size_t n, std::int64_t deadline, int timeout_ms) {
   while (n > 0) {
-    const std::int64_t left = deadline - nowMs();
+    const std::int64_t left = deadline - monotonicNowMs();
     if (left <= 0) return "timed out after " + std::to_string(timeout_ms) + " ms";
     pollfd p{fd, POLLIN, 0};
     const int pr = ::poll(&p, 1, static_cast<int>(left));
@@ -66,7 +62,7 @@ std::string readExact(int fd, char* dst, std::size_t n, std::int64_t deadline, i
 std::string writeAll(int fd, const std::string& data, std::int64_t deadline, int timeout_ms) {
   std::size_t off = 0;
   while (off < data.size()) {
-    const std::int64_t left = deadline - nowMs();
+    const std::int64_t left = deadline - monotonicNowMs();
     if (left <= 0) return "timed out after " + std::to_string(timeout_ms) + " ms";
     pollfd p{fd, POLLOUT, 0};
     const int pr = ::poll(&p, 1, static_cast<int>(left));
@@ -158,7 +154,7 @@ bool SynthesisZygote::alive() {
 }
 
 std::string SynthesisZygote::run(const std::string& request, int timeout_ms) {
-  const std::int64_t deadline = nowMs() + timeout_ms;
+  const std::int64_t deadline = monotonicNowMs() + timeout_ms;
   if (!alive()) start();
   auto fail = [&](const std::string& why) -> std::string {
     stop();

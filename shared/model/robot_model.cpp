@@ -154,8 +154,9 @@ class ModelBuilder {
     buildChain(m, m.arms_[0], "left_arm", options_.left_arm, 0);
     buildChain(m, m.arms_[1], "right_arm", options_.right_arm, 1);
     buildChain(m, m.head_, "head", options_.head, 2);
-    m.hand_joint_[0] = addHand(m, options_.left_arm, 0);
-    m.hand_joint_[1] = addHand(m, options_.right_arm, 1);
+    // Hand joint indices are known only once the joint order is fixed (below).
+    addHand(options_.left_arm, 0);
+    addHand(options_.right_arm, 1);
     // Joint order: left arm, right arm, hands, head (the joint-vector order everywhere).
     std::vector<Joint> ordered;
     auto take = [&](const std::string& name) {
@@ -299,7 +300,7 @@ class ModelBuilder {
     (void)m;
   }
 
-  int addHand(RobotModel& m, const ChainSpec& spec, int arm) {
+  void addHand(const ChainSpec& spec, int arm) {
     const std::string what = std::string(arm == 0 ? "left" : "right") + " hand";
     if (spec.hand_joint.empty())
       throw ModelError(where(source_, lines_.robot) + what +
@@ -319,8 +320,6 @@ class ModelBuilder {
                        "' is not below the arm tip link '" + spec.tip + "'");
     addJoint(*j, JointRole::kHand, arm, 0);
     hand_names_[arm] = j->name;
-    (void)m;
-    return -1;
   }
 
   // Which chain segment (joint frame) a link moves with: walk up until a chain joint's child link.
