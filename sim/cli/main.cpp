@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/controllers/stand_in_controller.hpp"
+#include "sim/controllers/target_sim_controller.hpp"
 #include "sim/harness/sim_harness.hpp"
 
 namespace {
@@ -28,6 +29,7 @@ constexpr const char* kUsage =
     "  --config FILE                 sim config (default sim/config/default_sim.json)\n"
     "  --backend cia402|direct       drives over virtual CAN (default) or the direct bridge\n"
     "  --fault T:JOINT               the drive of JOINT faults at T s of sim time (repeatable)\n"
+    "  --controller target|stand-in  the target's RT controller (default) or the sim's stand-in\n"
     "  --quiet                       no progress\n";
 
 int usage(const std::string& why) {
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   std::string frames_path, trace_path = "sim_trace.csv";
   sim::ReferenceMotion::Kind kind = sim::ReferenceMotion::Kind::kCircle;
   double duration_s = 5.0, frame_rate_hz = 50.0;
-  bool quiet = false;
+  bool quiet = false, stand_in = false;
   std::vector<std::pair<double, std::string>> faults;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -93,6 +95,13 @@ int main(int argc, char** argv) {
         setup.backend = sim::DriveBackend::kDirect;
       else
         return usage("--backend: expected cia402 or direct, got '" + v + "'");
+    } else if (a == "--controller") {
+      if (v == "target")
+        stand_in = false;
+      else if (v == "stand-in")
+        stand_in = true;
+      else
+        return usage("--controller: expected target or stand-in, got '" + v + "'");
     } else if (a == "--fault") {
       const auto colon = v.find(':');
       double t = 0.0;
@@ -132,8 +141,14 @@ int main(int argc, char** argv) {
       frames = sim::makeReferenceSource(motion, frame_rate_hz, duration_s);
     else
       frames = std::make_unique<sim::CsvFrameSource>(frames_path);
-    sim::StandInController controller(harness.model(), harness.hardware(), harness.drives(),
-                                      harness.initialPose(), options.epoch_s);
+    std::unique_ptr<sim::SimController> controller;
+    if (stand_in)
+      controller = std::make_unique<sim::StandInController>(harness.model(), harness.hardware(),
+                                                            harness.drives(), harness.initialPose(),
+                                                            options.epoch_s);
+    else
+      controller = std::make_unique<sim::TargetSimController>(harness.model(), harness.hardware(),
+                                                              harness.drives(), options.epoch_s);
     if (!quiet) {
       options.progress = [](const sim::SimProgress& p) {
         const double rtf = p.wall_time_s > 0.0 ? p.sim_time_s / p.wall_time_s : 0.0;
@@ -144,12 +159,27 @@ int main(int argc, char** argv) {
     }
     for (const auto& n : harness.rig().plant().notes())
       std::fprintf(stderr, "coverbal-sim: note: %s\n", n.c_str());
-    const sim::SimRunResult r = harness.run(controller, *frames, options);
+    const sim::SimRunResult r = harness.run(*controller, *frames, options);
     if (!quiet) std::fputc('\n', stderr);
     std::printf("simulated %.3f s (%lld ticks) in %.2f s wall: %.1fx real time\n", r.sim_time_s,
                 static_cast<long long>(r.ticks), r.wall_time_s, r.realtime_factor);
-    std::printf("controller: %s\n", controller.describe().c_str());
+    std::printf("controller: %s\n", controller->describe().c_str());
     std::printf("frames: %s\n", frames->describe().c_str());
+    if (const auto* t = dynamic_cast<const sim::TargetSimController*>(controller.get())) {
+      const target::ControllerCounters& c = t->controller().counters();
+      std::uint64_t rejected = 0;
+      for (const auto n : c.frames_rejected) rejected += n;
+      std::printf(
+          "supervisor: %s; frames accepted %llu, rejected %llu, dropped %llu; stream timeouts "
+          "%llu; drive faults %llu; limited ticks %llu\n",
+          target::toString(t->controller().state()),
+          static_cast<unsigned long long>(c.frames_accepted),
+          static_cast<unsigned long long>(rejected),
+          static_cast<unsigned long long>(c.frames_dropped_queue_full),
+          static_cast<unsigned long long>(c.stream_timeouts),
+          static_cast<unsigned long long>(c.drive_faults),
+          static_cast<unsigned long long>(c.limited_ticks));
+    }
     std::printf(
         "drives: %s, last return %d; end-stop clamps: %lld; max joint-limit excess: %.3g rad\n",
         setup.backend == sim::DriveBackend::kCia402 ? "Cia402Drives over virtual CAN" : "direct",

@@ -1,5 +1,6 @@
 #include "sim/harness/frame_source.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <map>
@@ -46,7 +47,12 @@ void referenceAt(double t, const void* p, frames::TaskFrame& f) {
     case ReferenceMotion::Kind::kHold:
       break;
     case ReferenceMotion::Kind::kStep:
-      if (t >= m.step_at_s) f.arm[1].p_WH += m.step_m;
+      if (t >= m.step_at_s) {
+        // Minimum jerk: s(u) = 10u^3 - 15u^4 + 6u^5, u in [0, 1]; peak speed 1.875 |step| / T.
+        const double u =
+            m.step_duration_s > 0.0 ? std::min(1.0, (t - m.step_at_s) / m.step_duration_s) : 1.0;
+        f.arm[1].p_WH += u * u * u * (10.0 - 15.0 * u + 6.0 * u * u) * m.step_m;
+      }
       break;
     case ReferenceMotion::Kind::kCircle: {
       // Ease in over the first period so the reference starts at rest on the circle's edge.
@@ -78,7 +84,8 @@ std::unique_ptr<FrameSource> makeReferenceSource(const ReferenceMotion& motion, 
       break;
     case ReferenceMotion::Kind::kStep:
       d << "step of the right wrist by (" << motion.step_m.x() << ", " << motion.step_m.y() << ", "
-        << motion.step_m.z() << ") m at " << motion.step_at_s << " s";
+        << motion.step_m.z() << ") m at " << motion.step_at_s << " s over "
+        << motion.step_duration_s << " s (minimum jerk)";
       break;
     case ReferenceMotion::Kind::kCircle:
       d << "circle r " << motion.circle_radius_m << " m, period " << motion.circle_period_s

@@ -49,8 +49,14 @@ struct ReferenceMotion {
   Eigen::Vector3d p_W_rest_right = Eigen::Vector3d::Zero();
   Eigen::Quaterniond R_W_rest_left = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond R_W_rest_right = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d step_m = Eigen::Vector3d(0.15, 0.0, 0.15);  // kStep: right wrist offset
+  // kStep: the right wrist moves by step_m, starting at step_at_s, along a minimum-jerk profile
+  // lasting step_duration_s. The default is a step the arm can follow (peak 0.33 m/s; the elbow
+  // at ~2/3 of its velocity limit and ~1/2 of its acceleration limit), as the host's forward
+  // model makes its references; the target's frame check rejects implied wrist speeds above
+  // 5 m/s, so an instantaneous jump would be refused.
+  Eigen::Vector3d step_m = Eigen::Vector3d(0.15, 0.0, 0.15);
   double step_at_s = 0.5;
+  double step_duration_s = 1.2;
   double circle_radius_m = 0.08;  // kCircle: both wrists, in the x-z plane
   double circle_period_s = 2.0;
   Eigen::Vector3d circle_centre_offset_m = Eigen::Vector3d(0.2, 0.0, 0.2);

@@ -106,6 +106,7 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
   model::ArmJoints q_arm;
   frames::TaskFrame pending;
   bool have_pending = frames.next(pending);
+  bool stream_ended = false;
   SimRunResult result;
   const auto wall_start = std::chrono::steady_clock::now();
   auto wall = [&] {
@@ -118,6 +119,10 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
     while (have_pending && epoch_ns + pending.plan_time_ns - lead_ns <= now) {
       controller.deliver(pending);
       have_pending = frames.next(pending);
+    }
+    if (!have_pending && !stream_ended) {
+      controller.endOfStream();
+      stream_ended = true;
     }
     for (std::size_t i = 0; i < o.faults.size(); ++i)
       if (fault_tick[i] == k) injectFault(o.faults[i]);

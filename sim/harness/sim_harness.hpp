@@ -41,6 +41,9 @@ class SimController {
   // What the tick did: reference frame, IK targets, commanded and measured joints, supervisor
   // state, drive return (the harness fills tick, time, actual joints and wrist poses).
   virtual void record(TickRecord& out) const = 0;
+  // The frame source is exhausted (called once, right after the last frame was delivered): the
+  // host's "all frames sent" (END). Default: nothing.
+  virtual void endOfStream() {}
 };
 
 enum class DriveBackend {

@@ -127,6 +127,12 @@ class Controller final : public RtPort, public Tickable {
   const JointLimiter& limiter() const { return limiter_; }
   const ik::IkData& ikData() const { return ikd_; }
   double dt() const { return dt_s_; }
+  // The reference interpolated at the last tick (sampled outside STARTING and FAULT only).
+  const Reference& reference() const { return ref_; }
+  // The joint targets (IK, gaze, hand presets) the last TRACKING tick gave the limiter, rad.
+  const std::array<double, kMaxJoints>& jointTarget() const { return target_; }
+  std::int64_t planTimeNs() const { return plan_ns_; }  // plan time of the last tick
+  const FrameBuffer& frameBuffer() const { return frames_; }
 
  private:
   void handleCommand(const msgs::UtteranceCommand& c, std::int64_t now_ns);

@@ -11,7 +11,7 @@
 #include <sys/utsname.h>
 
 #include "sim/harness/sim_harness.hpp"
-#include "sim/controllers/stand_in_controller.hpp"
+#include "sim/controllers/target_sim_controller.hpp"
 
 namespace coverbal::sim {
 namespace {
@@ -52,7 +52,7 @@ void runLoop(benchmark::State& state, DriveBackend backend, bool trace) {
     SimRunOptions o;
     o.duration_s = kSimSeconds;
     if (trace) o.trace_path = path;
-    StandInController c(h.model(), h.hardware(), h.drives(), h.initialPose(), o.epoch_s);
+    TargetSimController c(h.model(), h.hardware(), h.drives(), o.epoch_s);
     const ReferenceMotion m = circle(h);
     auto frames = makeReferenceSource(m, 50.0, kSimSeconds);
     state.ResumeTiming();
