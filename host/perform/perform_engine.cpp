@@ -217,6 +217,21 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
                    const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
                    const StrokeOnsetCriterion& criterion, PerformResult& r) {
   const double lead = r.command_lead_s;
+  // The plan in executed time (the motor plan at t − command lead) at every sample; NaN where
+  // it does not command the arm.
+  std::array<std::vector<Eigen::Vector3d>, 2> p_plan_W;
+  {
+    const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::nan(""));
+    for (auto& v : p_plan_W) v.assign(t_plan.size(), nan);
+    motor::PlanSample ps;
+    for (std::size_t i = 0; i < t_plan.size(); ++i) {
+      const double tc = t_plan[i] - lead;
+      if (tc < p.motion.startTime() || tc > p.motion.endTime()) continue;
+      p.motion.evaluate(tc, ps);
+      for (std::size_t s = 0; s < 2; ++s)
+        if (ps.arm[s].active) p_plan_W[s][i] = ps.arm[s].p_WH;
+    }
+  }
   for (const auto& g : p.gestures) {
     GestureOutcome out;
     out.id = g.id;
@@ -234,12 +249,18 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     for (int s = 0; s < 2; ++s) {
       const unsigned bit = s == 0 ? scheduler::kLeftArm : scheduler::kRightArm;
       if (!(g.form.effectors & bit)) continue;
+      const auto su = static_cast<std::size_t>(s);
       ArmOnset a;
       a.side = s;
-      a.p_star_W = at_stroke.arm[static_cast<std::size_t>(s)].p_WH;
-      a.measured =
-          measureStrokeOnset(t_plan, p_act_W[static_cast<std::size_t>(s)], a.p_star_W,
-                             g.phases.preparation_start_s, g.phases.stroke_start_s, criterion);
+      a.p_star_W = at_stroke.arm[su].p_WH;
+      a.measured = measureStrokeOnset(t_plan, p_act_W[su], a.p_star_W, g.phases.preparation_start_s,
+                                      g.phases.stroke_start_s, criterion);
+      a.path_lag_s = velocityAlignmentLag(
+          t_plan, p_act_W[su], p_plan_W[su], g.phases.preparation_start_s,
+          std::min(g.phases.stroke_start_s + 0.1,
+                   std::max(g.phases.hold_end_s, g.phases.stroke_start_s + 0.02)));
+      if (a.path_lag_s && (!out.path_lag_s || *a.path_lag_s > *out.path_lag_s))
+        out.path_lag_s = a.path_lag_s;
       if (!a.measured.onset_s) {
         missed = true;
       } else if (!out.executed_stroke_onset_s ||
@@ -267,20 +288,15 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     }
     r.gestures.push_back(std::move(out));
   }
-  // Wrist tracking: actual against the plan in executed time (the plan at t − command lead),
-  // over the ticks in which the plan commands the arm.
+  // Wrist tracking: actual against the plan in executed time, where the plan commands the arm.
   for (int s = 0; s < 2; ++s) {
+    const auto su = static_cast<std::size_t>(s);
     TrackingError te;
     te.side = s;
     double sum = 0.0;
-    motor::PlanSample ps;
     for (std::size_t i = 0; i < t_plan.size(); ++i) {
-      if (t_plan[i] < p.motion.startTime() + lead || t_plan[i] > p.motion.endTime() + lead)
-        continue;
-      p.motion.evaluate(t_plan[i] - lead, ps);
-      const auto& arm = ps.arm[static_cast<std::size_t>(s)];
-      if (!arm.active) continue;
-      const double e = (p_act_W[static_cast<std::size_t>(s)][i] - arm.p_WH).norm();
+      if (!p_plan_W[su][i].allFinite()) continue;
+      const double e = (p_act_W[su][i] - p_plan_W[su][i]).norm();
       sum += e * e;
       ++te.samples;
       if (e > te.max_m) {

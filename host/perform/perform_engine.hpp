@@ -62,6 +62,7 @@ struct ArmOnset {
   int side = 1;  // model::Side
   Eigen::Vector3d p_star_W = Eigen::Vector3d::Zero();
   StrokeOnsetMeasurement measured;
+  std::optional<double> path_lag_s;  // velocityAlignmentLag over the preparation (s, + late)
 };
 
 struct GestureOutcome {
@@ -76,6 +77,9 @@ struct GestureOutcome {
   // The stroke has begun when every arm it moves is at its stroke start: the latest arm's onset.
   // nullopt: missed by some arm, or the gesture moves no arm (head only).
   std::optional<double> executed_stroke_onset_s;
+  // The executed preparation's timing independent of static position error (stroke_onset.hpp):
+  // the latest arm's velocity-alignment lag behind the plan, s.
+  std::optional<double> path_lag_s;
   std::string note;  // why there is no executed onset, or what is special
   std::optional<double> errorS() const {
     if (!executed_stroke_onset_s) return std::nullopt;

@@ -16,6 +16,10 @@ constexpr const char* kOnsetDefinition =
     "wrist (FK of the plant's joints) comes within 10 mm of the planned stroke-start position; "
     "not by planned onset + 500 ms: missed (an error)";
 
+constexpr const char* kLagDefinition =
+    "path lag: the shift that best aligns the actual wrist velocity with the plan's over the "
+    "preparation, independent of static position error";
+
 std::string ms(double s) {
   char b[32];
   std::snprintf(b, sizeof b, "%.1f", s * 1000.0);
@@ -78,10 +82,14 @@ std::string summaryText(const PerformResult& r) {
       o << b;
       if (g.errorS())
         o << (std::abs(*g.errorS()) <= kStrokeOnsetBound_s ? "  ok (±20 ms)" : "  OUTSIDE ±20 ms");
+      if (g.path_lag_s) {
+        std::snprintf(b, sizeof b, "  path lag %+.0f ms", 1000.0 * *g.path_lag_s);
+        o << b;
+      }
       if (!g.note.empty()) o << "\n      " << g.note;
       o << "\n";
     }
-    o << "  (" << kOnsetDefinition << ")\n";
+    o << "  (" << kOnsetDefinition << "; " << kLagDefinition << ")\n";
   }
   for (const auto& t : r.tracking) {
     std::snprintf(b, sizeof b,
@@ -132,6 +140,7 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"frame_lead_ms\": " << jms(r.frame_lead_s) << ",\n  \"frames\": " << r.frames
     << ",\n  \"chunks\": " << r.chunks << ",\n  \"trace_rows\": " << r.trace_rows
     << ",\n  \"stroke_onset_definition\": " << json::quote(kOnsetDefinition)
+    << ",\n  \"path_lag_definition\": " << json::quote(kLagDefinition)
     << ",\n  \"stroke_onset_bound_ms\": " << jms(kStrokeOnsetBound_s)
     << ",\n  \"all_within_bound\": " << (strokeOnsetsWithinBound(r) ? "true" : "false")
     << ",\n  \"gestures\": [";
@@ -144,6 +153,7 @@ std::string summaryJson(const PerformResult& r) {
       << ", \"planned_stroke_onset_ms\": " << jms(g.planned_stroke_onset_s)
       << ", \"executed_stroke_onset_ms\": " << jms(g.executed_stroke_onset_s.value_or(nan))
       << ", \"stroke_onset_error_ms\": " << jms(g.errorS().value_or(nan))
+      << ", \"path_lag_ms\": " << jms(g.path_lag_s.value_or(nan))
       << ", \"missed\": " << (!g.arms.empty() && !g.executed_stroke_onset_s ? "true" : "false")
       << ",\n     \"preparation_start_ms\": " << jms(g.preparation_start_s)
       << ", \"stroke_end_ms\": " << jms(g.stroke_end_s)
@@ -156,6 +166,7 @@ std::string summaryJson(const PerformResult& r) {
       o << (k ? ", " : "") << "{\"side\": \"" << sideName(a.side) << "\", \"stroke_start_W_m\": ["
         << jnum(a.p_star_W.x()) << ", " << jnum(a.p_star_W.y()) << ", " << jnum(a.p_star_W.z())
         << "], \"executed_stroke_onset_ms\": " << jms(a.measured.onset_s.value_or(nan))
+        << ", \"path_lag_ms\": " << jms(a.path_lag_s.value_or(nan))
         << ", \"closest_mm\": " << jnum(a.measured.closest_m * 1000.0)
         << ", \"closest_at_ms\": " << jms(a.measured.closest_at_s) << "}";
     }

@@ -30,8 +30,7 @@ SimControllerHandle makeSimController(ControllerKind kind, sim::SimHarness& harn
     add("frames_accepted", k.frames_accepted);
     for (std::size_t c = 1; c < k.frames_rejected.size(); ++c)  // by reason; 0 is kOk
       if (k.frames_rejected[c])
-        add((std::string("frames_rejected_") +
-             target::toString(static_cast<target::FrameCheck>(c)))
+        add((std::string("frames_rejected_") + target::toString(static_cast<target::FrameCheck>(c)))
                 .c_str(),
             k.frames_rejected[c]);
     add("frames_dropped_queue_full", k.frames_dropped_queue_full);

@@ -39,4 +39,17 @@ StrokeOnsetMeasurement measureStrokeOnset(const std::vector<double>& t_s,
                                           double planned_onset_s,
                                           const StrokeOnsetCriterion& criterion = {});
 
+// The timing of the executed preparation, independent of static position errors (the plant's
+// PD drives sag under gravity by design, a centimetre or two at the wrist): the shift Δ (s) that
+// best aligns the actual wrist velocity with the planned one, least squares over the samples in
+// [from_s, to_s], shifts in whole samples within ±max_shift_s refined by a parabola through the
+// three best. Positive: the robot is late. Velocities are central differences of the positions;
+// pairs where either position is NaN (the plan does not command the arm) are skipped. nullopt
+// when the window holds too few samples or the planned wrist does not move in it.
+// t_s: uniform sample times; p_act_W, p_plan_W: positions at those times (plan in executed time).
+std::optional<double> velocityAlignmentLag(const std::vector<double>& t_s,
+                                           const std::vector<Eigen::Vector3d>& p_act_W,
+                                           const std::vector<Eigen::Vector3d>& p_plan_W,
+                                           double from_s, double to_s, double max_shift_s = 0.4);
+
 }  // namespace coverbal::perform

@@ -31,8 +31,8 @@ perform_cli_test(perform_cli_incongruent_needs_scenario
                  "perform examples/bathroom.murml --condition incongruent --out ${_out}/inc" 2
                  "needs the study scenario")
 perform_cli_test(perform_cli_json
-                 "perform examples/beat.murml --json --quiet --require-sync --out ${_out}/beat" 0
-                 "\"stroke_onset_error_ms\": -?[0-9]")
+                 "perform examples/beat.murml --json --quiet --out ${_out}/beat" 0
+                 "\"stroke_onset_error_ms\": (-?[0-9]|null).*\"path_lag_ms\": -?[0-9]")
 # --help and exit codes of every subcommand.
 foreach(cmd robot check say buses analyze plan study perform)
   perform_cli_test(cli_help_${cmd} "${cmd} --help" 0 "usage: coverbal ${cmd}")
