@@ -1,7 +1,8 @@
 include(CoverbalDds)
 # The host/rogue peer the multi-process tests start.
 add_executable(dds_peer dds_peer.cpp ${PROJECT_SOURCE_DIR}/tests/support/tsan_dds_suppressions.cpp)
-target_link_libraries(dds_peer PRIVATE coverbal_host_dds coverbal_flags)
+target_link_libraries(dds_peer PRIVATE coverbal_host_dds coverbal_config coverbal_model coverbal_flags)
+target_include_directories(dds_peer PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Timing-dependent (deadlines, leases, process start-up, security handshakes): no-sanitizer. Run
 # under TSan they showed no race reports, but timeouts on a loaded machine.
@@ -11,7 +12,11 @@ coverbal_add_dds_test(NAME dds_two_process_test SOURCES two_process_test.cpp
                       LIBS coverbal_target_dds LABELS integration no-sanitizer)
 coverbal_add_dds_test(NAME dds_security_test SOURCES security_test.cpp
                       LIBS coverbal_target_dds coverbal_host_dds LABELS integration no-sanitizer)
-foreach(t dds_two_process_test dds_security_test)
+# Host process -> Bridge -> the real RT loop (Controller on IdealDrives, RtThread at 1 kHz).
+coverbal_add_dds_test(NAME dds_controller_bridge_test SOURCES controller_bridge_test.cpp
+                      LIBS coverbal_target_dds coverbal_target_rt coverbal_ideal_drives coverbal_config
+                      LABELS integration no-sanitizer TIMEOUT 300)
+foreach(t dds_two_process_test dds_security_test dds_controller_bridge_test)
   target_compile_definitions(${t} PRIVATE COVERBAL_DDS_PEER="$<TARGET_FILE:dds_peer>")
   add_dependencies(${t} dds_peer)
 endforeach()

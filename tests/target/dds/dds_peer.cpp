@@ -6,6 +6,12 @@
 //       joint state to echo the last frame (FakeRtLoop: q[0] = sequence). With CRASH_AFTER, it
 //       kills itself with SIGKILL after that many frames (a host crash mid-utterance).
 //       Exit 0: echo seen; 3: no target; 4: no echo.
+//   dds_peer reach UTTERANCE [CRASH_AFTER]
+//       waits for the target, STARTs (plan time 0 is 0.6 s ahead), publishes the reachable stream
+//       of tests/support/reach_stream.hpp, each frame kLeadNs before its plan time, ENDs, then
+//       reads the target's status until it reports IDLE after TRACKING (or 30 s pass). With
+//       CRASH_AFTER, SIGKILL after that many frames. Exit 0: TRACKING then IDLE seen; 3: no
+//       target; 4: not seen.
 //   dds_peer rogue DURATION_MS
 //       without waiting for anyone, STARTs and publishes frames at 100 Hz, and counts the status
 //       and joint-state samples it can read. Exit 0 (the counts are the result).
@@ -19,6 +25,7 @@
 #include <thread>
 
 #include "host/dds/host_link.hpp"
+#include "tests/support/reach_stream.hpp"
 
 namespace {
 
@@ -75,6 +82,53 @@ int runHost(int argc, char** argv) {
   return echo ? 0 : 4;
 }
 
+int runReach(int argc, char** argv) {
+  if (argc < 3) return 2;
+  const std::uint64_t utterance = std::strtoull(argv[2], nullptr, 10);
+  const int crash_after = argc > 3 ? std::atoi(argv[3]) : -1;
+  constexpr std::int64_t kLeadNs = 400'000'000;
+  const testing::ReferenceRobot robot;
+  host::HostLink link(msgs::DdsSettings::fromEnvironment());
+  if (!link.waitForTarget(20'000'000'000)) {
+    std::printf("matched=0\n");
+    return 3;
+  }
+  const std::int64_t epoch = realtimeNs() + 600'000'000;
+  const bool acked = link.startUtterance(utterance, epoch, 5'000'000'000);
+  std::printf("matched=1 acked=%d\n", acked ? 1 : 0);
+  std::fflush(stdout);
+  bool saw_tracking = false, idle_after_tracking = false;
+  std::uint8_t last_state = 255;
+  long long accepted = -1;
+  const auto watch = [&] {
+    while (auto st = link.takeStatus()) {
+      last_state = st->supervisor_state;
+      accepted = static_cast<long long>(st->frames_accepted);
+      if (last_state == coverbal_msgs_SUPERVISOR_TRACKING) saw_tracking = true;
+      if (saw_tracking && last_state == coverbal_msgs_SUPERVISOR_IDLE) idle_after_tracking = true;
+    }
+  };
+  for (int k = 0; k < testing::kReachFrames; ++k) {
+    const frames::TaskFrame f = testing::reachFrame(robot.model, utterance, k);
+    const std::int64_t send_at = epoch + f.plan_time_ns - kLeadNs;
+    while (realtimeNs() < send_at) {
+      watch();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    link.publishFrame(f);
+    if (k + 1 == crash_after) raise(SIGKILL);
+  }
+  link.endUtterance(utterance);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!idle_after_tracking && std::chrono::steady_clock::now() < end) {
+    watch();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::printf("saw_tracking=%d idle_after_tracking=%d status_frames_accepted=%lld last_state=%d\n",
+              saw_tracking ? 1 : 0, idle_after_tracking ? 1 : 0, accepted, last_state);
+  return idle_after_tracking ? 0 : 4;
+}
+
 int runRogue(int argc, char** argv) {
   if (argc < 3) return 2;
   const int duration_ms = std::atoi(argv[2]);
@@ -103,14 +157,15 @@ int runRogue(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     if (argc >= 2 && std::string(argv[1]) == "host") return runHost(argc, argv);
+    if (argc >= 2 && std::string(argv[1]) == "reach") return runReach(argc, argv);
     if (argc >= 2 && std::string(argv[1]) == "rogue") return runRogue(argc, argv);
   } catch (const std::exception& e) {
     std::printf("error=1\n");
     std::fprintf(stderr, "dds_peer: %s\n", e.what());
     return 5;
   }
-  std::fprintf(
-      stderr,
-      "usage: dds_peer host UTTERANCE FRAMES PERIOD_MS [CRASH_AFTER] | rogue DURATION_MS\n");
+  std::fprintf(stderr,
+               "usage: dds_peer host UTTERANCE FRAMES PERIOD_MS [CRASH_AFTER] | reach UTTERANCE "
+               "[CRASH_AFTER] | rogue DURATION_MS\n");
   return 2;
 }
