@@ -1,0 +1,15 @@
+include(CoverbalDds)
+coverbal_add_test(NAME target_options_test SOURCES target_options_test.cpp
+                  LIBS coverbal_target_app LABELS unit)
+# The binary's command line, configuration errors and exit codes (no DDS participant is made).
+coverbal_add_test(NAME coverbal_target_cli_test SOURCES coverbal_target_cli_test.cpp
+                  LIBS coverbal_config LABELS "integration;no-sanitizer")
+target_include_directories(coverbal_target_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The binary over DDS: a host sees its status and drives it; SIGTERM/SIGINT stop it safely.
+coverbal_add_dds_test(NAME dds_coverbal_target_test SOURCES coverbal_target_dds_test.cpp
+                      LIBS coverbal_host_dds LABELS integration no-sanitizer TIMEOUT 300)
+foreach(t coverbal_target_cli_test dds_coverbal_target_test)
+  target_compile_definitions(${t} PRIVATE COVERBAL_TARGET_BIN="$<TARGET_FILE:coverbal-target>"
+                                          COVERBAL_DDS_PEER="$<TARGET_FILE:dds_peer>")
+  add_dependencies(${t} coverbal-target dds_peer)
+endforeach()
