@@ -16,17 +16,22 @@ target_link_libraries(coverbal-target PRIVATE coverbal_target_app coverbal_flags
 #   share/coverbal/robots/   reference URDF + hardware file (the defaults of --urdf/--hardware)
 #   share/coverbal/dds/      Cyclone profiles (loopback: the default of --dds; network; secure)
 #   lib/systemd/system/coverbal-target.service
+# `cmake --install <build> --component coverbal-target` installs only these (the robot PC).
 include(GNUInstallDirs)
-install(TARGETS coverbal-target RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS coverbal-target RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT coverbal-target)
 install(FILES ${PROJECT_SOURCE_DIR}/shared/robots/coverbal_upper_body.urdf
               ${PROJECT_SOURCE_DIR}/shared/robots/coverbal_upper_body.hardware.json
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/coverbal/robots)
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/coverbal/robots COMPONENT coverbal-target)
 install(FILES ${PROJECT_SOURCE_DIR}/shared/msgs/dds/loopback.xml
               ${PROJECT_SOURCE_DIR}/shared/msgs/dds/network.xml
               ${PROJECT_SOURCE_DIR}/shared/msgs/dds/secure.xml
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/coverbal/dds)
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/coverbal/dds COMPONENT coverbal-target)
 set(COVERBAL_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING
     "Where cmake --install puts coverbal-target.service (relative to the prefix)")
-configure_file(coverbal-target.service.in ${CMAKE_CURRENT_BINARY_DIR}/coverbal-target.service @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/coverbal-target.service
-        DESTINATION ${COVERBAL_SYSTEMD_UNIT_DIR})
+# The unit names the binary by the prefix given at install time (cmake --install --prefix).
+install(CODE "set(COVERBAL_PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
+  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/coverbal-target.service.in\"
+                 \"${CMAKE_CURRENT_BINARY_DIR}/install/coverbal-target.service\" @ONLY)"
+        COMPONENT coverbal-target)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/install/coverbal-target.service
+        DESTINATION ${COVERBAL_SYSTEMD_UNIT_DIR} COMPONENT coverbal-target)

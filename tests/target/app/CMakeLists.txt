@@ -13,3 +13,9 @@ foreach(t coverbal_target_cli_test dds_coverbal_target_test)
                                           COVERBAL_DDS_PEER="$<TARGET_FILE:dds_peer>")
   add_dependencies(${t} coverbal-target dds_peer)
 endforeach()
+# cmake --install of the robot PC component into a scratch prefix.
+add_test(NAME coverbal_target_install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-check -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
+set_tests_properties(coverbal_target_install PROPERTIES LABELS "integration" TIMEOUT 120)
