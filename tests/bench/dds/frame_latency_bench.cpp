@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -40,6 +41,9 @@ namespace {
 using namespace coverbal;
 
 int g_ddsperf_seconds = 5;
+// Frames per second BM_FrameOneWayLatency/0 achieved (one in flight; the next goes when the
+// echo is in): the rate-matched ddsperf reference pings at this rate.
+double g_frame_rate_hz = 0.0;
 
 std::int64_t monoNs() {
   timespec ts;
@@ -234,6 +238,7 @@ void BM_FrameOneWayLatency(benchmark::State& state) {
   };
   for (int i = 0; i < 200; ++i) ping();  // warm-up: discovery settled, caches hot
   int lost = 0;
+  const std::int64_t t0 = monoNs();
   for (auto _ : state) {
     const double ns = ping();
     if (ns < 0) {
@@ -249,15 +254,25 @@ void BM_FrameOneWayLatency(benchmark::State& state) {
   state.counters["p99_us"] = percentile(latencies_us, 0.99);
   state.counters["p99.9_us"] = percentile(latencies_us, 0.999);
   state.counters["lost"] = lost;
+  const double rate_hz = static_cast<double>(state.iterations()) * 1e9 /
+                         static_cast<double>(std::max<std::int64_t>(1, monoNs() - t0));
+  state.counters["rate_hz"] = rate_hz;
+  if (!secure) g_frame_rate_hz = rate_hz;
   state.SetLabel(secure ? "DDS Security on" : "no security");
 }
 BENCHMARK(BM_FrameOneWayLatency)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 // Cyclone's ddsperf ping/pong, waitset mode, 256-byte samples (our frame is 248 bytes of XCDR1
-// payload),
-// same profile: the per-second "50%"/"99%" figures it prints (half round trip), median over
-// the seconds of the run.
+// payload), same profile: the per-second "50%"/"99%" figures it prints (half round trip), median
+// over the seconds of the run. Arg 0: ddsperf's own pace (the next ping as soon as the pong is
+// in: ~30 us cycles, both processes stay hot on their CPUs). Arg 1: ping at the rate the frame
+// benchmark achieved (its echo comes through the bridge's state thread, so it runs at ~1 kHz):
+// every sample then finds the receiving thread asleep, as every frame at the robot's 20-50 Hz
+// does; this is the like-for-like reference.
 void BM_ReferenceDdsperfPingPong(benchmark::State& state) {
+  const bool matched = state.range(0) != 0;
+  const int rate_hz =
+      matched ? static_cast<int>(std::lround(g_frame_rate_hz > 0 ? g_frame_rate_hz : 1000.0)) : 0;
   const std::string domain = std::to_string(1 + (getpid() + 2) % 200);
   const std::string secs = std::to_string(g_ddsperf_seconds);
   const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", msgs::profileUri("loopback")}};
@@ -269,8 +284,10 @@ void BM_ReferenceDdsperfPingPong(benchmark::State& state) {
                                  env);
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    const auto ping = testing::runProcess(
-        {"/usr/bin/ddsperf", "-i", domain, "-D", secs, "ping", "size", "256", "waitset"}, env);
+    std::vector<std::string> ping_args = {"/usr/bin/ddsperf", "-i", domain, "-D", secs, "ping"};
+    if (matched) ping_args.push_back(std::to_string(rate_hz) + "Hz");
+    for (const char* a : {"size", "256", "waitset"}) ping_args.push_back(a);
+    const auto ping = testing::runProcess(ping_args, env);
     t.join();
     std::vector<double> p50, p99;
     std::istringstream in(ping.out);
@@ -288,10 +305,14 @@ void BM_ReferenceDdsperfPingPong(benchmark::State& state) {
     state.counters["median_us"] = percentile(p50, 0.5);
     state.counters["p99_us"] = percentile(p99, 0.5);
     state.counters["seconds"] = static_cast<double>(p50.size());
+    state.counters["rate_hz"] = rate_hz;
+    state.SetLabel(matched ? "rate-matched to BM_FrameOneWayLatency/0" : "ddsperf's own pace");
     state.SetIterationTime(percentile(p50, 0.5) * 1e-6);
   }
 }
 BENCHMARK(BM_ReferenceDdsperfPingPong)
+    ->Arg(0)
+    ->Arg(1)
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
