@@ -1,3 +1,7 @@
+# The host side of every test here is host/dds (HostLink): not in a target-only build.
+if(NOT COVERBAL_BUILD_HOST)
+  return()
+endif()
 include(CoverbalDds)
 # The host/rogue peer the multi-process tests start.
 add_executable(dds_peer dds_peer.cpp ${PROJECT_SOURCE_DIR}/tests/support/tsan_dds_suppressions.cpp)
