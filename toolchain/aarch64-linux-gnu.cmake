@@ -17,8 +17,12 @@ set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig)
-# Tests run through qemu-user with the arm64 sysroot.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64;-L;/usr/aarch64-linux-gnu)
+# Tests run through qemu-user with the arm64 sysroot (qemu-user: qemu-aarch64; qemu-user-static:
+# qemu-aarch64-static).
+find_program(COVERBAL_QEMU_AARCH64 NAMES qemu-aarch64 qemu-aarch64-static)
+if(COVERBAL_QEMU_AARCH64)
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${COVERBAL_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu)
+endif()
 set(COVERBAL_BUILD_HOST OFF CACHE BOOL "")
 set(COVERBAL_BUILD_SIM OFF CACHE BOOL "")
 set(COVERBAL_BUILD_BENCHMARKS OFF CACHE BOOL "")
