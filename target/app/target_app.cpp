@@ -95,6 +95,29 @@ class VirtualCanStack final : public DriveStack {
 
 }  // namespace
 
+// The controller stamps its ticks with CLOCK_REALTIME (the time base of utterance epochs), which
+// may be slewed or stepped by PTP/chrony; the CAN bus schedule (SYNC period, heartbeat and SDO
+// timeouts) must not jump with it. The drives see CLOCK_MONOTONIC instead, read once per cycle.
+class TargetApp::MonotonicDrives final : public hal::JointDrives {
+ public:
+  MonotonicDrives(hal::JointDrives& inner, const Clock& clock) : inner_(inner), clock_(clock) {}
+  int numJoints() const override { return inner_.numJoints(); }
+  hal::DriveReturn cycle(std::int64_t now_ns, const double* q_command_rad,
+                         double* q_actual_rad) override {
+    (void)now_ns;
+    last_ns_ = clock_.nowNs();
+    return inner_.cycle(last_ns_, q_command_rad, q_actual_rad);
+  }
+  void stopAll() override { inner_.stopAll(); }
+  hal::DriveFault fault() const override { return inner_.fault(); }
+  std::int64_t lastNs() const { return last_ns_; }  // the time of the last cycle
+
+ private:
+  hal::JointDrives& inner_;
+  const Clock& clock_;
+  std::int64_t last_ns_ = 0;
+};
+
 std::string shippedFile(const std::string& relative) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -112,15 +135,17 @@ std::string shippedFile(const std::string& relative) {
 // The RT thread's tick: the controller, then whatever the drive stack must do after the cycle.
 class TargetApp::Loop final : public Tickable {
  public:
-  Loop(Controller& c, DriveStack& s) : controller_(c), stack_(s) {}
+  Loop(Controller& c, DriveStack& s, const MonotonicDrives& d)
+      : controller_(c), stack_(s), drives_(d) {}
   void tick(std::int64_t now_ns, const TickTiming& timing) override {
     controller_.tick(now_ns, timing);
-    stack_.afterCycle(now_ns);
+    stack_.afterCycle(drives_.lastNs());
   }
 
  private:
   Controller& controller_;
   DriveStack& stack_;
+  const MonotonicDrives& drives_;
 };
 
 TargetApp::TargetApp(TargetOptions options) : options_(std::move(options)) {}
@@ -209,8 +234,9 @@ void TargetApp::start() {
   }
   ControllerConfig cc;
   cc.rate_hz = rate_hz_;
-  controller_ = std::make_unique<Controller>(*model_, hw_, stack_->drives(), cc);
-  loop_ = std::make_unique<Loop>(*controller_, *stack_);
+  drives_ = std::make_unique<MonotonicDrives>(stack_->drives(), deadline_clock_);
+  controller_ = std::make_unique<Controller>(*model_, hw_, *drives_, cc);
+  loop_ = std::make_unique<Loop>(*controller_, *stack_, *drives_);
 
   BridgeConfig bc;
   bc.dds = dds_;
@@ -272,12 +298,10 @@ ShutdownReport TargetApp::shutdown() {
   std::vector<double> actual(none.size(), 0.0);
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate_hz_));
   const std::int64_t end = monotonicNs() + 1'000'000'000;
-  std::int64_t now = stamp_clock_.nowNs();
   int cycles_stopped = 0;
   while (monotonicNs() < end && cycles_stopped < 20) {
-    now = std::max(now + period_ns, stamp_clock_.nowNs());
-    d.cycle(now, none.data(), actual.data());
-    stack_->afterCycle(now);
+    drives_->cycle(0, none.data(), actual.data());
+    stack_->afterCycle(drives_->lastNs());
     cycles_stopped = stack_->allStopped() ? cycles_stopped + 1 : 0;
     std::this_thread::sleep_for(std::chrono::nanoseconds(period_ns));
   }

@@ -81,6 +81,7 @@ class TargetApp {
 
  private:
   class Loop;
+  class MonotonicDrives;
 
   TargetOptions options_;
   std::string urdf_path_, hardware_path_;
@@ -90,6 +91,7 @@ class TargetApp {
   double rate_hz_ = 1000.0;
 
   std::unique_ptr<DriveStack> stack_;
+  std::unique_ptr<MonotonicDrives> drives_;
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<Loop> loop_;
   std::unique_ptr<Bridge> bridge_;
