@@ -4,9 +4,9 @@
 //
 // WorkspaceFeasibility is the reach/workspace-based checker: it knows the region the wrist can
 // reach (sampled once from forward kinematics within the joint limits) and the torso it must stay
-// out of, but not the orientation a 5-DOF arm can hold there. An IK-based checker (shared/ik, on
-// the host's copy of the model) implements the same interface to add joint limits and orientation
-// exactly.
+// out of, but not the orientation a 5-DOF arm can hold there. It is fast (no iteration), so the
+// IK-based checker (ik_feasibility.hpp, the planner's default) uses it as a pre-filter between
+// its IK solves.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,15 +25,36 @@ struct FeasibilityResult {
   Eigen::Quaterniond R_WH = Eigen::Quaterniond::Identity();
   double position_error_m = 0.0;  // |asked − reachable|
   double orientation_error_rad = 0.0;
+  // Infeasible only in orientation: the position is reachable and kept (p_WH, R_WH as asked).
+  bool position_reachable = false;
   const char* reason = "";  // static text: "beyond reach", "inside the torso", ...
+};
+
+// One pose of a movement, for FeasibilityChecker::checkPath.
+struct PoseQuery {
+  Eigen::Vector3d p_WH = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond R_WH = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_orientation_H = Eigen::Vector3d::Zero();  // frames::ArmGoal's weights
+  bool key = false;  // a program boundary: always checked in full
 };
 
 class FeasibilityChecker {
  public:
   virtual ~FeasibilityChecker() = default;
+  // One pose, no history: deterministic in its arguments.
   virtual FeasibilityResult check(model::Side side, const Eigen::Vector3d& p_WH,
                                   const Eigen::Quaterniond& R_WH,
                                   const Eigen::Vector3d& w_orientation_H) const = 0;
+  // The poses of one continuous movement of arm `side`, in time order (out gets one result per
+  // pose). The default checks each with check(); a checker may instead follow the movement (warm
+  // starts) and check some poses with a cheaper test, as long as every pose it reports feasible
+  // passed that test and every stretch it reports infeasible was checked in full.
+  virtual void checkPath(model::Side side, const std::vector<PoseQuery>& poses,
+                         std::vector<FeasibilityResult>& out) const {
+    out.resize(poses.size());
+    for (std::size_t i = 0; i < poses.size(); ++i)
+      out[i] = check(side, poses[i].p_WH, poses[i].R_WH, poses[i].w_orientation_H);
+  }
   virtual std::string name() const = 0;
 };
 

@@ -17,36 +17,55 @@ std::int64_t toNs(double t_s) {
   return std::llround(t_s * 1e9);
 }
 
-double angleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const double d = std::min(1.0, std::abs(a.dot(b)));
-  return 2.0 * std::acos(d);
-}
+// Tolerances as the deviation check uses them: 1 / position tolerance, and 1 / the quaternion
+// chord of the orientation tolerance. The chord |q_a − q_b| = 2 sin(θ/4) of a rotation by θ is
+// monotonic in θ and equals θ/2 to 1e-5 relative at a few degrees, so the ratio needs no acos.
+struct Tolerance {
+  double inv_position = 0.0;
+  double inv_chord = 0.0;
+  double inv_angle = 0.0;
+  explicit Tolerance(const SamplingOptions& o)
+      : inv_position(1.0 / o.tolerance_position_m),
+        inv_chord(1.0 / (2.0 * std::sin(0.25 * o.tolerance_orientation_rad))),
+        inv_angle(1.0 / o.tolerance_orientation_rad) {}
+};
+
+// Running worst of one check: the smallest |q_a · q_b| seen (the angle is computed only when it
+// grows).
+struct Worst {
+  Deviation dev;
+  double min_abs_dot = 1.0;
+};
 
 // Adds the deviation of `interp` from `plan` at t; returns the largest tolerance ratio.
 double accumulate(const frames::TaskFrame& interp, const frames::TaskFrame& plan, double t_s,
-                  const SamplingOptions* tol, Deviation& d) {
+                  const Tolerance* tol, const Eigen::Vector3d& p_W_eye, Worst& w) {
+  Deviation& d = w.dev;
   double ratio = 0.0;
   for (int i = 0; i < 2; ++i) {
     if (!plan.arm[i].active) continue;
     const double pe = (interp.arm[i].p_WH - plan.arm[i].p_WH).norm();
-    const double oe = angleBetween(interp.arm[i].R_WH, plan.arm[i].R_WH);
+    const double adot = std::min(1.0, std::abs(interp.arm[i].R_WH.dot(plan.arm[i].R_WH)));
     if (pe > d.position_m) {
       d.position_m = pe;
       d.position_at_s = t_s;
     }
-    if (oe > d.orientation_rad) {
-      d.orientation_rad = oe;
+    if (adot < w.min_abs_dot) {
+      w.min_abs_dot = adot;
+      d.orientation_rad = 2.0 * std::acos(adot);
       d.orientation_at_s = t_s;
     }
     if (tol != nullptr) {
-      ratio =
-          std::max({ratio, pe / tol->tolerance_position_m, oe / tol->tolerance_orientation_rad});
+      const double chord = std::sqrt(std::max(0.0, 2.0 - 2.0 * adot));
+      ratio = std::max({ratio, pe * tol->inv_position, chord * tol->inv_chord});
     }
   }
   if (plan.gaze_active) {
-    const double ge = (interp.p_WG - plan.p_WG).norm();
-    d.gaze_m = std::max(d.gaze_m, ge);
-    if (tol != nullptr) ratio = std::max(ratio, ge / tol->tolerance_position_m);
+    d.gaze_m = std::max(d.gaze_m, (interp.p_WG - plan.p_WG).norm());
+    const Eigen::Vector3d a = interp.p_WG - p_W_eye, b = plan.p_WG - p_W_eye;
+    const double ga = std::atan2(a.cross(b).norm(), a.dot(b));
+    d.gaze_rad = std::max(d.gaze_rad, ga);
+    if (tol != nullptr) ratio = std::max(ratio, ga * tol->inv_angle);
   }
   return ratio;
 }
@@ -67,25 +86,30 @@ struct IntervalResult {
 
 class Core {
  public:
-  Core(const MotorPlan& plan, const SamplingOptions& o) : plan_(plan), o_(o) {
+  Core(const MotorPlan& plan, const SamplingOptions& o) : plan_(plan), o_(o), tol_(o) {
     const double t0 = plan.startTime(), t1 = plan.endTime();
     // Candidates: the rate-r grid, segment/phase boundaries and switches, merged within 1 ms
     // (a switch wins over a boundary, a boundary over a grid point).
-    std::vector<Candidate> all;
+    // Every buffer is sized once: growing vectors of frames by doubling costs a fresh (mmap'ed,
+    // page-faulted) block per doubling, which dominated the sampler's time.
+    const std::vector<double> boundaries = plan.segmentBoundaries();
+    const std::vector<double> switches = plan.switchTimes();
     const long n_grid = static_cast<long>(std::floor((t1 - t0) * o.rate_hz + 1e-9));
+    std::vector<Candidate> all;
+    all.reserve(static_cast<std::size_t>(n_grid + 1) + boundaries.size() + switches.size());
     for (long k = 0; k <= n_grid; ++k) {
       Candidate c;
       c.t_s = t0 + static_cast<double>(k) / o.rate_hz;
       c.grid = k;
       all.push_back(c);
     }
-    for (double t : plan.segmentBoundaries()) {
+    for (double t : boundaries) {
       Candidate c;
       c.t_s = t;
       c.boundary = true;
       all.push_back(c);
     }
-    for (double t : plan.switchTimes()) {
+    for (double t : switches) {
       Candidate c;
       c.t_s = t;
       c.boundary = c.hard = true;
@@ -93,6 +117,7 @@ class Core {
     }
     std::stable_sort(all.begin(), all.end(),
                      [](const Candidate& a, const Candidate& b) { return a.t_s < b.t_s; });
+    cand_.reserve(all.size());
     for (const Candidate& c : all) {
       if (c.t_s < t0 - 1e-12 || c.t_s > t1 + 1e-12) continue;
       if (!cand_.empty() && c.t_s - cand_.back().t_s < 1e-3) {
@@ -116,6 +141,9 @@ class Core {
       cand_[i].frame.sequence = static_cast<std::uint32_t>(i);
     // Check grid.
     const double dt = 1.0 / o.check_rate_hz;
+    const std::size_t n_dense = static_cast<std::size_t>(std::ceil((t1 - t0) / dt)) + 2;
+    dense_ns_.reserve(n_dense);
+    dense_.reserve(n_dense);
     for (double t = t0; t < t1; t += dt) {
       dense_ns_.push_back(toNs(t));
       dense_.push_back(FrameSampler::frameAt(plan, dense_ns_.back()));
@@ -125,7 +153,10 @@ class Core {
   const std::vector<Candidate>& candidates() const { return cand_; }
 
   // Deviation on (a, b) with neighbours p, n (indices into candidates, -1 = none).
-  IntervalResult evalWindow(long p, long a, long b, long n) const {
+  // With a finite `limit` the scan stops at the first point beyond it (r.ratio > limit then, and
+  // the rest of r is partial).
+  IntervalResult evalWindow(long p, long a, long b, long n,
+                            double limit = std::numeric_limits<double>::infinity()) const {
     IntervalResult r;
     const auto& A = cand_[static_cast<std::size_t>(a)].frame;
     const auto& B = cand_[static_cast<std::size_t>(b)].frame;
@@ -134,16 +165,19 @@ class Core {
     auto lo = std::upper_bound(dense_ns_.begin(), dense_ns_.end(), A.plan_time_ns);
     auto hi = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), B.plan_time_ns);
     frames::TaskFrame out;
+    Worst w;
     for (auto it = lo; it < hi; ++it) {
       const std::size_t j = static_cast<std::size_t>(it - dense_ns_.begin());
       frames::interpolateFrames(P, A, B, N, *it, out);
       const double t_s = static_cast<double>(*it) * 1e-9;
-      const double ratio = accumulate(out, dense_[j], t_s, &o_, r.dev);
+      const double ratio = accumulate(out, dense_[j], t_s, &tol_, plan_.gazeOrigin_W(), w);
       if (ratio > r.ratio) {
         r.ratio = ratio;
         r.worst_t_s = t_s;
+        if (ratio > limit) break;
       }
     }
+    r.dev = w.dev;
     return r;
   }
 
@@ -173,6 +207,7 @@ class Core {
       total.dev.orientation_at_s = r.dev.orientation_at_s;
     }
     total.dev.gaze_m = std::max(total.dev.gaze_m, r.dev.gaze_m);
+    total.dev.gaze_rad = std::max(total.dev.gaze_rad, r.dev.gaze_rad);
   }
 
   std::vector<long> adaptive() const {
@@ -219,11 +254,10 @@ class Core {
       };
       const long li = static_cast<long>(i);
       // Windows after removing sel[i]: (i-2, i-1 | i+1), (i-1 | i+1), (i-1 | i+1, i+2).
-      bool ok = cached(at(li - 2), at(li - 1), at(li + 1), at(li + 2)).ratio <= limit;
-      if (ok && li - 2 >= 0)
-        ok = cached(at(li - 3), at(li - 2), at(li - 1), at(li + 1)).ratio <= limit;
+      bool ok = fits(at(li - 2), at(li - 1), at(li + 1), at(li + 2), limit);
+      if (ok && li - 2 >= 0) ok = fits(at(li - 3), at(li - 2), at(li - 1), at(li + 1), limit);
       if (ok && li + 2 < static_cast<long>(sel.size())) {
-        ok = cached(at(li - 1), at(li + 1), at(li + 2), at(li + 3)).ratio <= limit;
+        ok = fits(at(li - 1), at(li + 1), at(li + 2), at(li + 3), limit);
       }
       if (ok) {
         sel.erase(sel.begin() + li);
@@ -258,8 +292,21 @@ class Core {
     return it->second;
   }
 
+  // Whether a window stays within limit; a window that does not is not scanned to its end (and
+  // not cached), one that does is cached in full.
+  bool fits(long p, long a, long b, long n, double limit) const {
+    const std::array<long, 4> k{p, a, b, n};
+    const auto it = cache_.find(k);
+    if (it != cache_.end()) return it->second.ratio <= limit;
+    const IntervalResult r = evalWindow(p, a, b, n, limit);
+    if (r.ratio > limit) return false;
+    cache_.emplace(k, r);
+    return true;
+  }
+
   const MotorPlan& plan_;
   const SamplingOptions& o_;
+  Tolerance tol_;
   std::vector<Candidate> cand_;
   std::vector<std::int64_t> dense_ns_;
   std::vector<frames::TaskFrame> dense_;
@@ -345,6 +392,7 @@ Deviation FrameSampler::measure(const MotorPlan& plan, const std::vector<frames:
   const std::int64_t t0 = fr.front().plan_time_ns, t1 = fr.back().plan_time_ns;
   const double step_ns = 1e9 / rate_hz;
   frames::TaskFrame out;
+  Worst w;
   std::size_t k = 0;
   for (double tt = static_cast<double>(t0); tt <= static_cast<double>(t1); tt += step_ns) {
     const std::int64_t t = static_cast<std::int64_t>(std::llround(tt));
@@ -352,9 +400,10 @@ Deviation FrameSampler::measure(const MotorPlan& plan, const std::vector<frames:
     const frames::TaskFrame* P = k > 0 ? &fr[k - 1] : nullptr;
     const frames::TaskFrame* N = k + 2 < fr.size() ? &fr[k + 2] : nullptr;
     frames::interpolateFrames(P, fr[k], fr[k + 1], N, t, out);
-    accumulate(out, frameAt(plan, t), static_cast<double>(t) * 1e-9, nullptr, d);
+    accumulate(out, frameAt(plan, t), static_cast<double>(t) * 1e-9, nullptr, plan.gazeOrigin_W(),
+               w);
   }
-  return d;
+  return w.dev;
 }
 
 }  // namespace coverbal::motor

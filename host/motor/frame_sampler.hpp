@@ -12,8 +12,9 @@
 //
 // The deviation is that of the target's interpolation (shared/frames/frame_interpolation.hpp, the
 // same code the target runs) from the plan, checked on a grid at check_rate_hz: wrist position
-// (m) and orientation angle (rad) of each active arm, gaze point (m, against the position
-// tolerance). Host-side, allocates; not for the RT path.
+// (m) and orientation angle (rad) of each active arm, and the gaze direction seen from the head
+// (MotorPlan::gazeOrigin_W; rad, against the orientation tolerance: the gaze point itself may be
+// metres away, where 2 mm is no meaningful error). Host-side, allocates; not for the RT path.
 #pragma once
 
 #include <cstdint>
@@ -46,7 +47,8 @@ struct Deviation {
   double position_at_s = 0.0;
   double orientation_rad = 0.0;
   double orientation_at_s = 0.0;
-  double gaze_m = 0.0;
+  double gaze_m = 0.0;    // gaze point distance (m), for reports
+  double gaze_rad = 0.0;  // gaze direction seen from MotorPlan::gazeOrigin_W (checked)
 };
 
 struct SamplingReport {

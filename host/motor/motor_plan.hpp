@@ -41,7 +41,11 @@ struct FeasibilityIssue {
 };
 
 struct PlanReport {
-  std::vector<FeasibilityIssue> infeasible;
+  std::vector<FeasibilityIssue> infeasible;  // positions projected to the nearest reachable ones
+  // Poses whose position is reachable but whose held orientation is not (a 5-DOF arm): reported,
+  // not projected (the target's weighted IK trades the components); worst_position_error_m is
+  // then the worst orientation error in rad.
+  std::vector<FeasibilityIssue> orientation_limited;
   std::vector<std::string> warnings;
   std::string checker;  // which feasibility checker ran
 };
@@ -53,10 +57,14 @@ class MotorPlan {
   double startTime() const { return t_start_s_; }
   double endTime() const { return t_end_s_; }
   const PlanReport& report() const { return report_; }
+  // Where the head looks from (its tip frame at rest, W): gaze errors are angles seen from here.
+  const Eigen::Vector3d& gazeOrigin_W() const { return gaze_origin_W_; }
 
-  // The plan at t (s): MCP states, with infeasible wrist poses replaced by the checker's nearest
-  // reachable pose (projected = true). The checker runs only inside the stretches the planner's
-  // scan found infeasible (widened by one scan step), so feasible stretches cost no check.
+  // The plan at t (s): MCP states, with infeasible wrist poses replaced by the nearest reachable
+  // ones (projected = true). The planner's scan stores the checker's projection at every scan
+  // time of an infeasible stretch (and its feasible neighbours, where the correction is zero); in
+  // between, the correction (offset in position, rotation in orientation) is interpolated, so
+  // evaluation is cheap, deterministic, and continuous where the stretch begins and ends.
   void evaluate(double t_s, PlanSample& out) const;
   // Start/end of every local motor program (segment and phase boundaries) in [start, end].
   std::vector<double> segmentBoundaries() const;
@@ -70,9 +78,17 @@ class MotorPlan {
   MotorControlProgram head_;
   std::shared_ptr<const FeasibilityChecker> checker_;
   double w_position_ = 1.0;
+  Eigen::Vector3d gaze_origin_W_ = Eigen::Vector3d::Zero();
   double t_start_s_ = 0.0, t_end_s_ = 0.0;
   PlanReport report_;
-  std::array<std::vector<std::array<double, 2>>, 2> project_intervals_;
+  // Correction of one infeasible stretch, sampled at the planner's scan times.
+  struct Projection {
+    std::vector<double> t_s;
+    std::vector<Eigen::Vector3d> dp_W;          // reachable − planned position, m
+    std::vector<Eigen::Quaterniond> dR_W;       // reachable · planned⁻¹
+    bool open_begin = false, open_end = false;  // no feasible neighbour on that side: held
+  };
+  std::array<std::vector<Projection>, 2> projections_;
 };
 
 }  // namespace coverbal::motor

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "host/motor/ik_feasibility.hpp"
 #include "host/motor/motor_error.hpp"
 #include "host/motor/symmetry.hpp"
 #include "shared/model/kinematics.hpp"
@@ -76,7 +77,17 @@ MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<dou
     throw MotorError("motor planner: rest pose has " + std::to_string(rest_q.size()) +
                      " joints, the model " + std::to_string(model_.numJoints()));
   }
-  if (!checker_) checker_ = std::make_shared<WorkspaceFeasibility>(model_);
+  if (!checker_) {
+    IkFeasibilityOptions o;
+    for (int s = 0; s < 2; ++s) {
+      const model::ArmChain& chain = model_.arm(static_cast<model::Side>(s));
+      auto& rest = s == 0 ? o.rest_left_rad : o.rest_right_rad;
+      for (int j = 0; j < model::kArmDof; ++j)
+        rest.push_back(
+            rest_q[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]);
+    }
+    checker_ = std::make_shared<IkFeasibility>(model_, o);
+  }
   for (int s = 0; s < 2; ++s) {
     const model::Side side = static_cast<model::Side>(s);
     const model::ArmChain& chain = model_.arm(side);
@@ -104,6 +115,14 @@ MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<dou
   model::forwardKinematics(head, qh, hd);
   // Rest gaze: 1 m along the head's forward axis.
   gaze_rest_.p = hd.X_WT.translation() + hd.X_WT.linear().col(0);
+  gaze_origin_W_ = hd.X_WT.translation();
+  head_speed_rad_s_ = kInf;
+  for (const auto& l : head.limits)
+    head_speed_rad_s_ = std::min(head_speed_rad_s_, l.velocity_rad_s);
+  head_speed_rad_s_ *= options_.head_velocity_fraction;
+  if (!(head_speed_rad_s_ > 0.0)) {
+    throw MotorError("motor planner: the head's joints need velocity limits > 0");
+  }
 }
 
 std::vector<MotorPlanner::Segment> MotorPlanner::buildSegments(const GestureSpec& g,
@@ -439,12 +458,28 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
   return {t_prep, t_end};
 }
 
+double MotorPlanner::gazeShiftDuration(const Eigen::Vector3d& from_W,
+                                       const Eigen::Vector3d& to_W) const {
+  // The gaze direction turns by the angle between the two points seen from the head; a quintic
+  // move peaks at 15/8 of its mean speed, which must stay within the head's joint speed (each of
+  // pan and tilt turns by at most that angle).
+  const Eigen::Vector3d a = from_W - gaze_origin_W_, b = to_W - gaze_origin_W_;
+  const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+  return 1.875 * angle / head_speed_rad_s_;
+}
+
 void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& tm,
                             MotorPlan& plan) const {
   MotorControlProgram& mcp = plan.head_;
   const Eigen::Vector3d target = g.gaze->p_WG;
   if (!target.allFinite()) fail(g, "gaze target is not finite");
   if (!std::isfinite(t_prep)) t_prep = tm.stroke_start_s - options_.gaze_shift_s;
+  // The shift must be slow enough for the head: start earlier where the arm's preparation is too
+  // short (two fixed-point steps: where the gaze is then depends on when it starts).
+  for (int k = 0; k < 2; ++k) {
+    const double need = gazeShiftDuration(mcp.point(t_prep, Channel::kGaze).p, target);
+    t_prep = std::min(t_prep, tm.stroke_start_s - need);
+  }
   const PointState from = mcp.point(t_prep, Channel::kGaze);
   mcp.handOver(t_prep);
   QuinticMove shift;
@@ -460,7 +495,8 @@ void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& t
                  Phase::kStroke));
   double t_end = kInf;
   if (g.timing.retract) {
-    t_end = tm.hold_end_s + options_.gaze_shift_s;
+    t_end =
+        tm.hold_end_s + std::max(options_.gaze_shift_s, gazeShiftDuration(target, gaze_rest_.p));
     QuinticMove back;
     back.p0 = target;
     back.p1 = gaze_rest_.p;
@@ -476,6 +512,7 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request) const {
   RestState gr = gaze_rest_;
   plan.head_ = MotorControlProgram(gr);
   plan.checker_ = checker_;
+  plan.gaze_origin_W_ = gaze_origin_W_;
   plan.report_.checker = checker_->name();
 
   std::vector<const GestureSpec*> order;
@@ -559,51 +596,117 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request) const {
 
 void MotorPlanner::checkFeasibility(MotorPlan& plan) const {
   const double dt = 1.0 / options_.feasibility_check_rate_hz;
+  std::vector<double> times;
+  std::vector<char> key;
+  std::vector<PoseQuery> poses;
+  std::vector<FeasibilityResult> results;
   for (int s = 0; s < 2; ++s) {
     const model::Side side = static_cast<model::Side>(s);
     const MotorControlProgram& mcp = plan.arms_[s];
-    std::vector<double> times = mcp.boundaries();
+    // Scan times: a grid over each activity interval plus every program boundary (key poses).
+    std::vector<std::pair<double, bool>> scan;
+    for (double b : mcp.boundaries()) scan.emplace_back(b, true);
     for (const auto& a : mcp.activity()) {
       const double end = std::min(a[1], plan.t_end_s_);
-      for (double t = a[0]; t < end; t += dt) times.push_back(t);
+      const long n = static_cast<long>(std::ceil((end - a[0]) / dt - 1e-9));
+      for (long k = 0; k < n; ++k) scan.emplace_back(a[0] + static_cast<double>(k) * dt, false);
     }
-    std::sort(times.begin(), times.end());
-    FeasibilityIssue cur;
-    bool open = false;
-    for (double t : times) {
+    std::sort(scan.begin(), scan.end());
+    times.clear();
+    key.clear();
+    poses.clear();
+    for (const auto& [t, is_key] : scan) {
       if (!std::isfinite(t) || !mcp.active(t)) continue;
-      const PointState ps = mcp.point(t);
-      const FeasibilityResult r =
-          checker_->check(side, ps.p, mcp.orientation(t), mcp.orientationWeights(t));
-      if (!r.feasible) {
-        if (!open) {
-          cur = FeasibilityIssue{};
-          cur.side = side;
-          const LocalMotorProgram* l = nullptr;
-          for (const auto& p : mcp.programs(Channel::kPosition)) {
-            if (p.start() <= t) l = &p;
-          }
-          cur.gesture = l != nullptr ? l->gesture + " (" + phaseName(l->phase) + ")" : "";
-          cur.t_begin_s = t;
-          cur.reason = r.reason;
-          open = true;
-        }
-        cur.t_end_s = t;
-        const double e = std::max(r.position_error_m, r.orientation_error_rad);
-        if (e > cur.worst_position_error_m) {
-          cur.worst_position_error_m = r.position_error_m;
-          cur.worst_at_s = t;
-          cur.reason = r.reason;
-        }
-      } else if (open) {
-        plan.report_.infeasible.push_back(cur);
-        plan.project_intervals_[s].push_back({cur.t_begin_s - dt, t});
-        open = false;
+      if (!times.empty() && t - times.back() < 1e-9) {
+        key.back() = key.back() || is_key;
+        poses.back().key = key.back() != 0;
+        continue;
       }
+      PoseQuery q;
+      q.p_WH = mcp.point(t).p;
+      q.R_WH = mcp.orientation(t);
+      q.w_orientation_H = mcp.orientationWeights(t);
+      q.key = is_key;
+      times.push_back(t);
+      key.push_back(is_key);
+      poses.push_back(q);
     }
-    if (open) {
-      plan.report_.infeasible.push_back(cur);
-      plan.project_intervals_[s].push_back({cur.t_begin_s - dt, kInf});
+    checker_->checkPath(side, poses, results);
+
+    const std::size_t n = times.size();
+    auto gestureAt = [&](double t) {
+      const LocalMotorProgram* l = nullptr;
+      for (const auto& p : mcp.programs(Channel::kPosition)) {
+        if (p.start() <= t) l = &p;
+      }
+      return l != nullptr ? l->gesture + " (" + phaseName(l->phase) + ")" : std::string();
+    };
+    // Orientation shortfalls at reachable positions: reported per run of consecutive poses.
+    for (std::size_t i = 0; i < n;) {
+      if (results[i].feasible || !results[i].position_reachable) {
+        ++i;
+        continue;
+      }
+      FeasibilityIssue issue;
+      issue.side = side;
+      issue.gesture = gestureAt(times[i]);
+      issue.t_begin_s = times[i];
+      issue.reason = results[i].reason;
+      std::size_t j = i;
+      for (; j < n && !results[j].feasible && results[j].position_reachable; ++j) {
+        issue.t_end_s = times[j];
+        if (results[j].orientation_error_rad > issue.worst_position_error_m) {
+          issue.worst_position_error_m = results[j].orientation_error_rad;
+          issue.worst_at_s = times[j];
+        }
+      }
+      plan.report_.orientation_limited.push_back(issue);
+      i = j;
+    }
+    // Positions out of reach: reported, and their corrections stored for MotorPlan::evaluate.
+    auto out_of_reach = [&](std::size_t k) {
+      return !results[k].feasible && !results[k].position_reachable;
+    };
+    std::size_t i = 0;
+    while (i < n) {
+      if (!out_of_reach(i)) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j + 1 < n && out_of_reach(j + 1)) ++j;
+      FeasibilityIssue issue;
+      issue.side = side;
+      issue.gesture = gestureAt(times[i]);
+      issue.t_begin_s = times[i];
+      issue.t_end_s = times[j];
+      issue.reason = results[i].reason;
+      double worst = -1.0;
+      MotorPlan::Projection pr;
+      pr.open_begin = i == 0;
+      pr.open_end = j + 1 == n;
+      const std::size_t k0 = i == 0 ? 0 : i - 1, k1 = j + 1 == n ? j : j + 1;
+      for (std::size_t k = k0; k <= k1; ++k) {
+        const FeasibilityResult& r = results[k];
+        pr.t_s.push_back(times[k]);
+        if (!out_of_reach(k)) {
+          pr.dp_W.push_back(Eigen::Vector3d::Zero());
+          pr.dR_W.push_back(Eigen::Quaterniond::Identity());
+          continue;
+        }
+        pr.dp_W.push_back(r.p_WH - poses[k].p_WH);
+        pr.dR_W.push_back((r.R_WH * poses[k].R_WH.conjugate()).normalized());
+        const double e = std::max(r.position_error_m, r.orientation_error_rad);
+        if (e > worst) {
+          worst = e;
+          issue.worst_position_error_m = r.position_error_m;
+          issue.worst_at_s = times[k];
+          issue.reason = r.reason;
+        }
+      }
+      plan.report_.infeasible.push_back(issue);
+      plan.projections_[s].push_back(std::move(pr));
+      i = j + 1;
     }
   }
 }
@@ -622,16 +725,30 @@ void MotorPlan::evaluate(double t, PlanSample& out) const {
     a.hand = m.handShape(t);
     a.w_orientation_H = m.orientationWeights(t);
     a.projected = false;
-    bool flagged = false;
-    for (const auto& iv : project_intervals_[s]) flagged = flagged || (t >= iv[0] && t <= iv[1]);
-    if (a.active && flagged && checker_) {
-      const FeasibilityResult r =
-          checker_->check(static_cast<model::Side>(s), a.p_WH, a.R_WH, a.w_orientation_H);
-      if (!r.feasible) {
-        a.p_WH = r.p_WH;
-        a.R_WH = r.R_WH;
-        a.projected = true;
+    if (!a.active) continue;
+    for (const Projection& pr : projections_[s]) {
+      const double t0 = pr.t_s.front(), t1 = pr.t_s.back();
+      if (!((t >= t0 || pr.open_begin) && (t <= t1 || pr.open_end))) continue;
+      Eigen::Vector3d dp;
+      Eigen::Quaterniond dR;
+      if (t <= t0) {
+        dp = pr.dp_W.front();
+        dR = pr.dR_W.front();
+      } else if (t >= t1) {
+        dp = pr.dp_W.back();
+        dR = pr.dR_W.back();
+      } else {
+        const auto it = std::upper_bound(pr.t_s.begin(), pr.t_s.end(), t);
+        const std::size_t k = static_cast<std::size_t>(it - pr.t_s.begin()) - 1;
+        const double u = (t - pr.t_s[k]) / (pr.t_s[k + 1] - pr.t_s[k]);
+        dp = (1.0 - u) * pr.dp_W[k] + u * pr.dp_W[k + 1];
+        dR = pr.dR_W[k].slerp(u, pr.dR_W[k + 1]);
       }
+      if (dp.squaredNorm() == 0.0 && dR.vec().squaredNorm() == 0.0) break;
+      a.p_WH += dp;
+      a.R_WH = (dR * a.R_WH).normalized();
+      a.projected = true;
+      break;
     }
   }
   out.gaze_active = head_.active(t);

@@ -33,17 +33,21 @@ namespace coverbal::motor {
 
 struct PlannerOptions {
   double min_phase_s = 0.1;   // floor of amplitude-law durations (preparation, segment, retraction)
-  double gaze_shift_s = 0.3;  // gaze preparation/retraction when no arm sets it
+  double gaze_shift_s = 0.3;  // gaze preparation/retraction when no arm sets it (lengthened
+                              // where the head's speed needs more)
+  double head_velocity_fraction = 0.8;  // of the head joints' URDF speed a gaze shift may use
   double secondary_orientation_weight = 0.1;
   double join_tangent_tolerance_rad = 1e-3;  // joins straighter than this are passed at speed
-  double feasibility_check_rate_hz = 100.0;  // poses checked per second of activity (plus all
-                                             // program boundaries)
+  double feasibility_check_rate_hz = 100.0;  // poses scanned per second of activity (plus all
+                                             // program boundaries); the IK checker solves a
+                                             // subset of them (IkFeasibilityOptions::path_stride)
 };
 
 class MotorPlanner {
  public:
   // rest_q: rest pose in RobotModel::joints() order (config::restPose). The model, skeleton and
-  // checker are copied/shared; nullptr checker: a WorkspaceFeasibility on `model`.
+  // checker are copied/shared; nullptr checker: an IkFeasibility on `model` (the other arm at
+  // rest_q).
   MotorPlanner(const model::RobotModel& model, const std::vector<double>& rest_q,
                const config::HandPresets& presets, VirtualHuman skeleton,
                std::shared_ptr<const FeasibilityChecker> checker = nullptr,
@@ -56,6 +60,7 @@ class MotorPlanner {
   const RestState& gazeRest() const { return gaze_rest_; }
   const model::RobotModel& model() const { return model_; }
   const VirtualHuman& skeleton() const { return skeleton_; }
+  const FeasibilityChecker& checker() const { return *checker_; }
   double forearmLength(model::Side s) const { return forearm_m_[model::index(s)]; }
 
  private:
@@ -73,6 +78,8 @@ class MotorPlanner {
   std::array<double, 2> planKeyframes(const GestureSpec& g, model::Side side, const Timing& timing,
                                       MotorPlan& plan) const;
   void planGaze(const GestureSpec& g, double t_prep, const Timing& timing, MotorPlan& plan) const;
+  // Shortest quintic gaze shift (s) between two gaze points the head's speed allows.
+  double gazeShiftDuration(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const;
   double addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp, model::Side side,
                               const Timing& timing, const Eigen::Vector3d& p_end,
                               const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
@@ -85,6 +92,8 @@ class MotorPlanner {
   PlannerOptions options_;
   std::array<RestState, 2> rest_;
   RestState gaze_rest_;
+  Eigen::Vector3d gaze_origin_W_ = Eigen::Vector3d::Zero();  // head tip at rest
+  double head_speed_rad_s_ = 0.0;                            // usable gaze turning speed
   std::array<double, 2> forearm_m_{};
 };
 

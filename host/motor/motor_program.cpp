@@ -266,8 +266,12 @@ frames::HandShape MotorControlProgram::handShape(double t) const {
 }
 
 bool MotorControlProgram::active(double t) const {
+  // Frames carry plan time in whole ns: a frame stamped at an activity's start is evaluated up to
+  // 0.5 ns before it. Without the tolerance the first frame of every activity said "inactive", and
+  // the target held the arm until the next frame (strategy 1: through the whole preparation).
+  constexpr double kTimeQuantum_s = 1e-9;
   for (const auto& a : activity_) {
-    if (t >= a[0] && t <= a[1]) return true;
+    if (t >= a[0] - kTimeQuantum_s && t <= a[1] + kTimeQuantum_s) return true;
   }
   return false;
 }

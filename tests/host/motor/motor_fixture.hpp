@@ -12,9 +12,11 @@ namespace coverbal::motor::test {
 struct ReferenceRobot {
   config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
   model::RobotModel model = config::loadRobot(config::referenceUrdfPath(), hw);
-  std::shared_ptr<const FeasibilityChecker> checker = std::make_shared<WorkspaceFeasibility>(model);
+  // The planner with its default checker (IkFeasibility); the workspace checker on its own.
   MotorPlanner planner{model, config::restPose(model, hw), hw.hand_presets,
-                       VirtualHuman::load(VirtualHuman::referencePath()), checker};
+                       VirtualHuman::load(VirtualHuman::referencePath())};
+  const FeasibilityChecker* checker = &planner.checker();
+  WorkspaceFeasibility workspace{model};
 };
 
 inline const ReferenceRobot& robot() {

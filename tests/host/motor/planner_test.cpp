@@ -265,13 +265,14 @@ TEST(MotorPlanner, InfeasiblePosesAreReportedAndProjected) {
   EXPECT_TRUE(s.arm[1].projected);
   const Eigen::Vector3d p_WS = robot().model.arm(R).X_PJ[0].translation();
   EXPECT_LE((s.arm[1].p_WH - p_WS).norm(), robot().model.armReach(R));
-  // The projected pose is what the feasibility checker accepts.
+  // The projected position is one the feasibility checker accepts.
+  EXPECT_NE(plan.report().checker.find("IK"), std::string::npos) << plan.report().checker;
   EXPECT_TRUE(
-      robot().checker->check(R, s.arm[1].p_WH, s.arm[1].R_WH, s.arm[1].w_orientation_H).feasible);
+      robot().checker->check(R, s.arm[1].p_WH, s.arm[1].R_WH, Eigen::Vector3d::Zero()).feasible);
 }
 
 TEST(WorkspaceFeasibility, KeepsTheWristOutOfTheTorsoAndAcceptsFkPoses) {
-  const WorkspaceFeasibility& w = static_cast<const WorkspaceFeasibility&>(*robot().checker);
+  const WorkspaceFeasibility& w = robot().workspace;
   const auto inside =
       w.check(R, {0.0, -0.05, 0.3}, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
   EXPECT_FALSE(inside.feasible);

@@ -112,7 +112,7 @@ TEST(FrameSampler, AutomaticNAndAdaptiveMeetTheToleranceAndAdaptiveUsesFewerFram
       const Deviation d = FrameSampler::measure(plan, *f, 1000.0);
       EXPECT_LE(d.position_m, o.tolerance_position_m) << tol_mm;
       EXPECT_LE(d.orientation_rad, o.tolerance_orientation_rad) << tol_mm;
-      EXPECT_LE(d.gaze_m, o.tolerance_position_m) << tol_mm;
+      EXPECT_LE(d.gaze_rad, o.tolerance_orientation_rad) << tol_mm;
     }
     EXPECT_NEAR(r3.worst.position_m, FrameSampler::measure(plan, f3, o.check_rate_hz).position_m,
                 1e-12);
@@ -156,6 +156,68 @@ TEST(FrameSampler, SwitchesGetAFrameAtTheirTime) {
     // The stream ends with the arm back at rest (the last frame still commands it there).
     EXPECT_LT((f.back().arm[1].p_WH - robot().planner.rest(model::Side::kRight).p).norm(), 1e-12);
     EXPECT_FALSE(f.back().arm[0].active);
+  }
+}
+
+TEST(FrameSampler, TheFirstFrameOfAnActivityCommandsTheArm) {
+  // Regression: frames carry whole ns, so a frame at an activity's start (any double time) was
+  // evaluated just before it and said "inactive"; the target then held the arm until the next
+  // frame — with segment ends only, through the whole preparation (a 534 mm jump on the motor
+  // benchmark). Onset 1.0123456789 s: no boundary of this plan is a whole ns.
+  const MotorPlan plan = robot().planner.plan(
+      {{rightGesture({0.30, -0.25, 0.30}, {linearTo({0.35, -0.05, 0.40})}, 1.0123456789)}});
+  const double t_activity = plan.arm(model::Side::kRight).activity().front()[0];
+  ASSERT_NE(std::fmod(t_activity * 1e9, 1.0), 0.0);
+  for (auto s :
+       {SamplingStrategy::kSegmentEnds, SamplingStrategy::kEveryNth, SamplingStrategy::kAdaptive}) {
+    SamplingOptions o;
+    o.strategy = s;
+    SamplingReport r;
+    const auto f = FrameSampler::sample(plan, o, r);
+    ASSERT_FALSE(f.empty());
+    EXPECT_LE(std::abs(f.front().plan_time_ns * 1e-9 - t_activity), 1e-9);
+    EXPECT_TRUE(f.front().arm[1].active) << static_cast<int>(s);
+    // A straight stroke from rest: even segment ends alone stay within a few cm of the plan (the
+    // target's Hermite tangents at the ends of the minimum-jerk phases), never a jump (0.5 m here
+    // before the fix).
+    EXPECT_LT(r.worst.position_m, 0.1) << static_cast<int>(s);
+  }
+}
+
+TEST(FrameSampler, FastGazeShiftsRespectTheHeadAndStayWithinTolerance) {
+  // The gaze turns ~80° to the right during a short arm preparation. It used to share the
+  // preparation's time (or 0.3 s): a 2 mm gaze-point tolerance 1.4 m away could not be met on the
+  // 20/s grid, and the head's 3 rad/s could not follow either. Now the shift is stretched to the
+  // head's speed, and the gaze is checked as a direction (2°).
+  GestureSpec g = rightGesture({0.30, -0.25, 0.30}, {linearTo({0.33, -0.30, 0.32})}, 0.25);
+  g.gaze = GazeTarget{Eigen::Vector3d(0.2, -1.4, 0.5)};
+  const MotorPlan plan = robot().planner.plan({{g}});
+  const auto& gaze = plan.head().programs(Channel::kGaze);
+  ASSERT_FALSE(gaze.empty());
+  const LocalMotorProgram& shift = gaze.front();
+  const Eigen::Vector3d o = plan.gazeOrigin_W();
+  // Peak angular speed of the planned gaze direction, against the head joints' speed.
+  double peak = 0.0;
+  for (double t = shift.start(); t <= shift.end(); t += 1e-3) {
+    const PointState ps = shift.point(t);
+    const Eigen::Vector3d d = ps.p - o;
+    peak = std::max(peak, d.cross(ps.v).norm() / d.squaredNorm());
+  }
+  double v_head = 1e9;
+  for (const auto& l : robot().model.head().limits) v_head = std::min(v_head, l.velocity_rad_s);
+  EXPECT_LE(peak, v_head) << "gaze shift " << shift.end() - shift.start() << " s";
+  // Started before the arm's preparation to make it.
+  EXPECT_LT(shift.start(), plan.arm(model::Side::kRight).activity().front()[0] - 0.1);
+  for (auto s : {SamplingStrategy::kEveryNth, SamplingStrategy::kAdaptive}) {
+    SamplingOptions so;
+    so.strategy = s;
+    so.every_n = 0;
+    SamplingReport r;
+    const auto f = FrameSampler::sample(plan, so, r);
+    EXPECT_TRUE(r.within_tolerance)
+        << static_cast<int>(s) << " gaze " << r.worst.gaze_rad << " pos " << r.worst.position_m
+        << " at " << r.worst.position_at_s << " ori " << r.worst.orientation_rad;
+    EXPECT_LE(FrameSampler::measure(plan, f, 1000.0).gaze_rad, so.tolerance_orientation_rad);
   }
 }
 
