@@ -121,8 +121,32 @@ struct Plant::Impl {
   std::vector<SimTK::MobilizedBody> joint_mobod;  // model.joints() order
   std::vector<double> lower, upper;
   std::map<std::string, SimTK::MobilizedBodyIndex, std::less<>> link_body;
-  std::unique_ptr<SimTK::Integrator> integrator;
+  std::unique_ptr<SimTK::Integrator> integrator;  // null: the plant's own fixed-step RK3
+  // The plant's own fixed-step RK3 (IntegratorKind::kRungeKutta3): the state and the stage
+  // buffers (q, u and their derivatives at the three stages), preallocated.
+  SimTK::State state;
+  std::vector<double> q0, u0, qd1, ud1, qd2, ud2, qd3, ud3;
   mutable SimTK::State scratch;  // for linkPoseAt
+
+  SimTK::State& current() { return integrator ? integrator->updAdvancedState() : state; }
+  const SimTK::State& current() const {
+    return integrator ? integrator->getAdvancedState() : state;
+  }
+  // One evaluation of the dynamics at (t, q, u): qdot and udot into qd, ud (which may alias q,
+  // u: the inputs are read first). Writes the state's q and u in place (one invalidation each)
+  // and realizes through Acceleration.
+  void derivatives(double t, const double* q, const double* u, double* qd, double* ud) {
+    state.setTime(t);
+    SimTK::Vector& Q = matter.updQ(state);
+    for (int i = 0; i < Q.size(); ++i) Q[i] = q[i];
+    SimTK::Vector& U = matter.updU(state);
+    for (int i = 0; i < U.size(); ++i) U[i] = u[i];
+    system.realize(state, SimTK::Stage::Acceleration);
+    const SimTK::Vector& QD = matter.getQDot(state);
+    for (int i = 0; i < QD.size(); ++i) qd[i] = QD[i];
+    const SimTK::Vector& UD = matter.getUDot(state);
+    for (int i = 0; i < UD.size(); ++i) ud[i] = UD[i];
+  }
   bool clamped_last_step = false;
   JointForceParams joint_forces;
   SimTK::Vector tau_u;  // drive torques by mobility, preallocated
@@ -259,10 +283,13 @@ Plant::Plant(const model::RobotModel& model, const std::string& urdf_path, const
   }
   m.tau_u.resize(m.matter.getNU(m.scratch));
   m.tau_u = 0.0;
+  const auto nq = static_cast<std::size_t>(m.matter.getNQ(m.scratch));
+  const auto nu = static_cast<std::size_t>(m.matter.getNU(m.scratch));
+  for (auto* v : {&m.q0, &m.qd1, &m.qd2, &m.qd3}) v->assign(nq, 0.0);
+  for (auto* v : {&m.u0, &m.ud1, &m.ud2, &m.ud3}) v->assign(nu, 0.0);
   switch (config.integrator) {
     case IntegratorKind::kRungeKutta3:
-      m.integrator = std::make_unique<SimTK::RungeKutta3Integrator>(m.system);
-      break;
+      break;  // the plant's own (step() below)
     case IntegratorKind::kRungeKutta2:
       m.integrator = std::make_unique<SimTK::RungeKutta2Integrator>(m.system);
       break;
@@ -273,9 +300,11 @@ Plant::Plant(const model::RobotModel& model, const std::string& urdf_path, const
       m.integrator = std::make_unique<SimTK::VerletIntegrator>(m.system);
       break;
   }
-  m.integrator->setFixedStepSize(step_s_);
-  m.integrator->setAllowInterpolation(false);
-  m.integrator->setProjectEveryStep(false);
+  if (m.integrator) {
+    m.integrator->setFixedStepSize(step_s_);
+    m.integrator->setAllowInterpolation(false);
+    m.integrator->setProjectEveryStep(false);
+  }
   std::vector<double> zero(static_cast<std::size_t>(num_joints_), 0.0);
   for (int i = 0; i < num_joints_; ++i)
     zero[static_cast<std::size_t>(i)] =
@@ -286,7 +315,7 @@ Plant::Plant(const model::RobotModel& model, const std::string& urdf_path, const
 Plant::~Plant() = default;
 
 double Plant::time_s() const {
-  return impl_->integrator->getAdvancedTime();
+  return impl_->current().getTime();
 }
 
 void Plant::reset(const double* q_rad) {
@@ -300,34 +329,76 @@ void Plant::reset(const double* q_rad) {
     m.joint_mobod[k].setOneU(s, SimTK::MobilizerUIndex(0), 0.0);
   }
   s.setTime(0.0);
-  m.drive_torque.clearAllForces(s);
-  m.integrator->initialize(s);
+  if (m.integrator) {
+    m.drive_torque.clearAllForces(s);
+    m.integrator->initialize(s);
+  } else {
+    m.state = s;
+    m.system.realizeModel(m.state);
+    m.drive_torque.clearAllForces(m.state);
+    m.system.realize(m.state, SimTK::Stage::Position);
+  }
   steps_ = 0;
   m.clamped_last_step = false;
 }
 
 int Plant::step(const double* tau_Nm) {
   Impl& m = *impl_;
-  SimTK::State& s = m.integrator->updAdvancedState();
+  SimTK::State& s = m.current();
   for (int i = 0; i < num_joints_; ++i)
     m.tau_u[m.joint_forces.u_index[static_cast<std::size_t>(i)]] =
         std::isfinite(tau_Nm[i]) ? tau_Nm[i] : 0.0;
   m.drive_torque.setAllMobilityForces(s, m.tau_u);
-  // New torques (and a clamp after the last step) are discontinuities the integrator must know of.
-  m.integrator->reinitialize(m.clamped_last_step ? SimTK::Stage::Position : SimTK::Stage::Dynamics,
-                             false);
+  const double t0 = static_cast<double>(steps_) * step_s_;
   ++steps_;
-  // Exact multiples of the step: time never drifts from steps_ * h. After (re)initialisation the
-  // first stepTo() only reports the start of a continuous interval, hence the loop.
+  // Exact multiples of the step: time never drifts from steps_ * h.
   const double t_end = static_cast<double>(steps_) * step_s_;
-  for (int guard = 0; m.integrator->getAdvancedTime() < t_end && guard < 8; ++guard)
-    m.integrator->stepTo(t_end);
-  if (m.integrator->getAdvancedTime() < t_end)
-    throw PlantError("plant: the integrator failed to reach t = " + std::to_string(t_end) + " s");
+  if (m.integrator) {
+    // New torques (and a clamp after the last step) are discontinuities the integrator must know
+    // of. After (re)initialisation the first stepTo() only reports the start of a continuous
+    // interval, hence the loop.
+    m.integrator->reinitialize(
+        m.clamped_last_step ? SimTK::Stage::Position : SimTK::Stage::Dynamics, false);
+    for (int guard = 0; m.integrator->getAdvancedTime() < t_end && guard < 8; ++guard)
+      m.integrator->stepTo(t_end);
+    if (m.integrator->getAdvancedTime() < t_end)
+      throw PlantError("plant: the integrator failed to reach t = " + std::to_string(t_end) + " s");
+  } else {
+    // Kutta's third-order rule, one fixed step h with the torque held (every step starts a new
+    // continuous interval, so nothing carries over between steps and discontinuities are exact):
+    //   k1 = f(t, y),  k2 = f(t + h/2, y + h/2 k1),  k3 = f(t + h, y - h k1 + 2h k2),
+    //   y+ = y + h/6 (k1 + 4 k2 + k3).
+    // Three realizations through Acceleration per step and nothing else: no error estimate, no
+    // event handling, no Report stage (what SimTK::Integrator adds per step and we do not use).
+    const double h = step_s_;
+    const std::size_t nq = m.q0.size(), nu = m.u0.size();
+    {
+      const SimTK::Vector& Q = m.matter.getQ(s);
+      for (std::size_t i = 0; i < nq; ++i) m.q0[i] = Q[static_cast<int>(i)];
+      const SimTK::Vector& U = m.matter.getU(s);
+      for (std::size_t i = 0; i < nu; ++i) m.u0[i] = U[static_cast<int>(i)];
+    }
+    // (qd3, ud3) first hold the stage states y + h/2 k1 and y - h k1 + 2h k2, then k3:
+    // derivatives() reads all of its q/u input before it writes qd/ud.
+    m.derivatives(t0, m.q0.data(), m.u0.data(), m.qd1.data(), m.ud1.data());
+    for (std::size_t i = 0; i < nq; ++i) m.qd3[i] = m.q0[i] + 0.5 * h * m.qd1[i];
+    for (std::size_t i = 0; i < nu; ++i) m.ud3[i] = m.u0[i] + 0.5 * h * m.ud1[i];
+    m.derivatives(t0 + 0.5 * h, m.qd3.data(), m.ud3.data(), m.qd2.data(), m.ud2.data());
+    for (std::size_t i = 0; i < nq; ++i) m.qd3[i] = m.q0[i] + h * (2.0 * m.qd2[i] - m.qd1[i]);
+    for (std::size_t i = 0; i < nu; ++i) m.ud3[i] = m.u0[i] + h * (2.0 * m.ud2[i] - m.ud1[i]);
+    m.derivatives(t_end, m.qd3.data(), m.ud3.data(), m.qd3.data(), m.ud3.data());
+    s.setTime(t_end);
+    SimTK::Vector& Q = m.matter.updQ(s);
+    for (std::size_t i = 0; i < nq; ++i)
+      Q[static_cast<int>(i)] = m.q0[i] + h / 6.0 * (m.qd1[i] + 4.0 * m.qd2[i] + m.qd3[i]);
+    SimTK::Vector& U = m.matter.updU(s);
+    for (std::size_t i = 0; i < nu; ++i)
+      U[static_cast<int>(i)] = m.u0[i] + h / 6.0 * (m.ud1[i] + 4.0 * m.ud2[i] + m.ud3[i]);
+  }
   // The rigid end stop: a link rests at its mechanical limit, never beyond. The penalty stop
   // above shapes the impact within the step; this clamp is an inelastic impact (velocity into the
   // stop removed) and guarantees the limit regardless of the stop's compliance.
-  SimTK::State& after = m.integrator->updAdvancedState();
+  SimTK::State& after = m.current();
   int clamped = 0;
   for (int i = 0; i < num_joints_; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -346,21 +417,19 @@ int Plant::step(const double* tau_Nm) {
 
 double Plant::position_rad(int joint) const {
   return impl_->matter.getQ(
-      impl_->integrator
-          ->getAdvancedState())[impl_->joint_forces.q_index[static_cast<std::size_t>(joint)]];
+      impl_->current())[impl_->joint_forces.q_index[static_cast<std::size_t>(joint)]];
 }
 double Plant::velocity_rad_s(int joint) const {
   return impl_->matter.getU(
-      impl_->integrator
-          ->getAdvancedState())[impl_->joint_forces.u_index[static_cast<std::size_t>(joint)]];
+      impl_->current())[impl_->joint_forces.u_index[static_cast<std::size_t>(joint)]];
 }
 void Plant::positions(double* q_rad) const {
-  const SimTK::Vector& q = impl_->matter.getQ(impl_->integrator->getAdvancedState());
+  const SimTK::Vector& q = impl_->matter.getQ(impl_->current());
   for (int i = 0; i < num_joints_; ++i)
     q_rad[i] = q[impl_->joint_forces.q_index[static_cast<std::size_t>(i)]];
 }
 void Plant::velocities(double* u_rad_s) const {
-  const SimTK::Vector& u = impl_->matter.getU(impl_->integrator->getAdvancedState());
+  const SimTK::Vector& u = impl_->matter.getU(impl_->current());
   for (int i = 0; i < num_joints_; ++i)
     u_rad_s[i] = u[impl_->joint_forces.u_index[static_cast<std::size_t>(i)]];
 }
@@ -369,7 +438,7 @@ Eigen::Isometry3d Plant::linkPose(std::string_view link) const {
   const auto it = impl_->link_body.find(link);
   if (it == impl_->link_body.end())
     throw PlantError("plant: no link named '" + std::string(link) + "'");
-  const SimTK::State& s = impl_->integrator->getAdvancedState();
+  const SimTK::State& s = impl_->current();
   impl_->system.realize(s, SimTK::Stage::Position);
   return toIsometry(impl_->matter.getMobilizedBody(it->second).getBodyTransform(s));
 }

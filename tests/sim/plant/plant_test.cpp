@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -123,6 +125,46 @@ TEST_F(PlantTest, SameTorquesGiveBitIdenticalStates) {
     EXPECT_EQ(plant_.position_rad(j), other.position_rad(j));
     EXPECT_EQ(plant_.velocity_rad_s(j), other.velocity_rad_s(j));
   }
+}
+
+// The plant's fixed-step RK3 (the default integrator) is third order: halving the step cuts the
+// error about eightfold, and at the default 2 kHz the state after a 0.3 s free swing of the
+// whole body (gravity, joint damping; no friction or stops, so the dynamics are smooth) is within
+// 1e-7 rad of a 16 times finer integration (measured: ~1e-9 rad).
+TEST_F(PlantTest, FixedStepRk3ConvergesAtThirdOrder) {
+  // Mid-range (far from every stop) but for the raised arms.
+  std::vector<double> q0;
+  for (const auto& j : model_.joints())
+    q0.push_back(0.5 * (j.limits.lower_rad + j.limits.upper_rad));
+  for (const char* name : {"r_shoulder_pitch", "l_shoulder_pitch"})
+    q0[static_cast<std::size_t>(model_.jointIndex(name))] = -1.2;  // raised forward
+  auto swing = [&](double rate_hz) {
+    SimConfig c;
+    c.servo_rate_hz = rate_hz;
+    c.use_friction = false;
+    Plant p(model_, config::referenceUrdfPath(), c);
+    p.reset(q0.data());
+    const std::vector<double> tau(q0.size(), 0.0);
+    const auto steps = static_cast<int>(std::lround(0.3 * rate_hz));
+    for (int k = 0; k < steps; ++k) EXPECT_EQ(p.step(tau.data()), 0);
+    std::vector<double> q(q0.size());
+    p.positions(q.data());
+    return q;
+  };
+  const std::vector<double> ref = swing(32000.0), a = swing(2000.0), b = swing(4000.0);
+  auto maxError = [&](const std::vector<double>& q) {
+    double e = 0.0;
+    for (std::size_t j = 0; j < q.size(); ++j) e = std::max(e, std::abs(q[j] - ref[j]));
+    return e;
+  };
+  const double ea = maxError(a), eb = maxError(b);
+  RecordProperty("error_2kHz_rad", std::to_string(ea));
+  EXPECT_LT(ea, 1e-7);
+  EXPECT_GT(ea, 0.0);
+  EXPECT_GT(ea / eb, 5.0) << ea << " vs " << eb;
+  EXPECT_LT(ea / eb, 12.0) << ea << " vs " << eb;
+  // It did swing: the raised arm fell by tenths of a radian.
+  EXPECT_GT(ref[static_cast<std::size_t>(model_.jointIndex("r_shoulder_pitch"))] + 1.2, 0.1);
 }
 
 TEST(PlantErrors, UnknownLinkIsReported) {
