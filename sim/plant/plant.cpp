@@ -58,15 +58,22 @@ SimTK::MassProperties massProperties(const urdf::Link& link, std::vector<std::st
   return SimTK::MassProperties(in.mass, p_LC, I_com.shiftFromMassCenter(p_LC, in.mass));
 }
 
-// The passive joint forces of every actuated joint in one element (one pass over the joints
-// instead of three force elements per joint): URDF viscous damping -b u, Coulomb friction
-// smoothed as -f tanh(u / v_s), and the end stops at the URDF limits as a Hunt-Crossley penalty
+// Gravity and the passive joint forces of every actuated joint in one element (one pass instead
+// of one force element per effect and joint): gravity m g at each moving body's centre of mass
+// (what Force::Gravity applies, without its per-evaluation cache bookkeeping, which cost more
+// than the forces themselves), URDF viscous damping -b u, Coulomb friction smoothed as
+// -f tanh(u / v_s), and the end stops at the URDF limits as a Hunt-Crossley penalty
 // k x (1 + c x_dot) on the penetration x (the same law as Force::MobilityLinearStop).
 // State vectors are read through SimbodyMatterSubsystem's (out-of-line) accessors: State's
 // inline ones compile StateImpl internals into this file, which must match the library's build
 // exactly (they do not with the Debian package: a crash in ListOfDependents).
 struct JointForceParams {
   const SimTK::SimbodyMatterSubsystem* matter = nullptr;
+  // Gravity on every moving body: mass and centre of mass in the body frame (m).
+  std::vector<SimTK::MobilizedBodyIndex> gravity_body;
+  std::vector<double> gravity_mass;
+  std::vector<SimTK::Vec3> gravity_com_B;
+  SimTK::Vec3 g_G{0.0, 0.0, 0.0};     // m/s^2 in Ground (= W)
   std::vector<int> q_index, u_index;  // into the state's q and u (filled after realizeTopology)
   std::vector<double> lower, upper, stiffness, damping, friction;
   double dissipation = 0.0;
@@ -76,8 +83,15 @@ struct JointForceParams {
 class JointForces : public SimTK::Force::Custom::Implementation {
  public:
   explicit JointForces(const JointForceParams& p) : p_(p) {}
-  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&,
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
+    for (std::size_t b = 0; b < p_.gravity_body.size(); ++b) {
+      const SimTK::Rotation& R_GB =
+          p_.matter->getMobilizedBody(p_.gravity_body[b]).getBodyTransform(s).R();
+      const SimTK::Vec3 p_BoBcm_G = R_GB * p_.gravity_com_B[b];
+      const SimTK::Vec3 f_G = p_.gravity_mass[b] * p_.g_G;
+      body_forces[p_.gravity_body[b]] += SimTK::SpatialVec(p_BoBcm_G % f_G, f_G);
+    }
     const SimTK::Vector& q = p_.matter->getQ(s);
     const SimTK::Vector& u = p_.matter->getU(s);
     for (std::size_t i = 0; i < p_.q_index.size(); ++i) {
@@ -96,6 +110,11 @@ class JointForces : public SimTK::Force::Custom::Implementation {
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
     double e = 0.0;
+    for (std::size_t b = 0; b < p_.gravity_body.size(); ++b) {
+      const SimTK::Transform& X_GB =
+          p_.matter->getMobilizedBody(p_.gravity_body[b]).getBodyTransform(s);
+      e -= p_.gravity_mass[b] * ~p_.g_G * (X_GB * p_.gravity_com_B[b]);
+    }
     const SimTK::Vector& q = p_.matter->getQ(s);
     for (std::size_t i = 0; i < p_.q_index.size(); ++i) {
       const double qi = q[p_.q_index[i]];
@@ -132,11 +151,13 @@ struct Plant::Impl {
   const SimTK::State& current() const {
     return integrator ? integrator->getAdvancedState() : state;
   }
-  // One evaluation of the dynamics at (t, q, u): qdot and udot into qd, ud (which may alias q,
+  // One evaluation of the dynamics at (q, u): qdot and udot into qd, ud (which may alias q,
   // u: the inputs are read first). Writes the state's q and u in place (one invalidation each)
   // and realizes through Acceleration.
-  void derivatives(double t, const double* q, const double* u, double* qd, double* ud) {
-    state.setTime(t);
+  // The time is left alone: nothing in the plant depends on it (gravity, joint forces and the
+  // held torque are autonomous), and a new time would invalidate Stage::Time and re-realize it
+  // at every stage; step() sets the time once per step.
+  void derivatives(const double* q, const double* u, double* qd, double* ud) {
     SimTK::Vector& Q = matter.updQ(state);
     for (int i = 0; i < Q.size(); ++i) Q[i] = q[i];
     SimTK::Vector& U = matter.updU(state);
@@ -222,8 +243,6 @@ Plant::Plant(const model::RobotModel& model, const std::string& urdf_path, const
                        model.joints()[static_cast<std::size_t>(i)].name +
                        "' is not in the URDF tree");
 
-  SimTK::Force::Gravity(m.forces, m.matter, -SimTK::ZAxis, config.gravity_m_s2);
-
   // Effective inertia per joint: the largest mass-matrix diagonal over q = 0 (clamped into the
   // limits) and a fixed pseudo-random sample of the joint space, the worst case a drive is tuned
   // for (a shoulder's yaw sees ten times more inertia with the elbow bent than with it straight).
@@ -271,6 +290,16 @@ Plant::Plant(const model::RobotModel& model, const std::string& urdf_path, const
     jf.stiffness.push_back(k);
     jf.damping.push_back(lim.damping_Nms_rad);
     jf.friction.push_back(config.use_friction ? lim.friction_Nm : 0.0);
+  }
+  // Gravity (along -z of W) on every body that moves: the torso is welded to Ground.
+  jf.g_G = SimTK::Vec3(0.0, 0.0, -config.gravity_m_s2);
+  const SimTK::MobilizedBodyIndex torso_index = m.link_body.at(root.name);
+  for (SimTK::MobilizedBodyIndex b(1); b < m.matter.getNumBodies(); ++b) {
+    if (b == torso_index) continue;
+    const SimTK::MassProperties& mp = m.matter.getMobilizedBody(b).getDefaultMassProperties();
+    jf.gravity_body.push_back(b);
+    jf.gravity_mass.push_back(mp.getMass());
+    jf.gravity_com_B.push_back(mp.getMassCenter());
   }
   SimTK::Force::Custom(m.forces, new JointForces(jf));
 
@@ -349,7 +378,6 @@ int Plant::step(const double* tau_Nm) {
     m.tau_u[m.joint_forces.u_index[static_cast<std::size_t>(i)]] =
         std::isfinite(tau_Nm[i]) ? tau_Nm[i] : 0.0;
   m.drive_torque.setAllMobilityForces(s, m.tau_u);
-  const double t0 = static_cast<double>(steps_) * step_s_;
   ++steps_;
   // Exact multiples of the step: time never drifts from steps_ * h.
   const double t_end = static_cast<double>(steps_) * step_s_;
@@ -370,6 +398,7 @@ int Plant::step(const double* tau_Nm) {
     //   y+ = y + h/6 (k1 + 4 k2 + k3).
     // Three realizations through Acceleration per step and nothing else: no error estimate, no
     // event handling, no Report stage (what SimTK::Integrator adds per step and we do not use).
+    // The system is autonomous, so the stage times are not set (see derivatives()).
     const double h = step_s_;
     const std::size_t nq = m.q0.size(), nu = m.u0.size();
     {
@@ -380,13 +409,13 @@ int Plant::step(const double* tau_Nm) {
     }
     // (qd3, ud3) first hold the stage states y + h/2 k1 and y - h k1 + 2h k2, then k3:
     // derivatives() reads all of its q/u input before it writes qd/ud.
-    m.derivatives(t0, m.q0.data(), m.u0.data(), m.qd1.data(), m.ud1.data());
+    m.derivatives(m.q0.data(), m.u0.data(), m.qd1.data(), m.ud1.data());
     for (std::size_t i = 0; i < nq; ++i) m.qd3[i] = m.q0[i] + 0.5 * h * m.qd1[i];
     for (std::size_t i = 0; i < nu; ++i) m.ud3[i] = m.u0[i] + 0.5 * h * m.ud1[i];
-    m.derivatives(t0 + 0.5 * h, m.qd3.data(), m.ud3.data(), m.qd2.data(), m.ud2.data());
+    m.derivatives(m.qd3.data(), m.ud3.data(), m.qd2.data(), m.ud2.data());
     for (std::size_t i = 0; i < nq; ++i) m.qd3[i] = m.q0[i] + h * (2.0 * m.qd2[i] - m.qd1[i]);
     for (std::size_t i = 0; i < nu; ++i) m.ud3[i] = m.u0[i] + h * (2.0 * m.ud2[i] - m.ud1[i]);
-    m.derivatives(t_end, m.qd3.data(), m.ud3.data(), m.qd3.data(), m.ud3.data());
+    m.derivatives(m.qd3.data(), m.ud3.data(), m.qd3.data(), m.ud3.data());
     s.setTime(t_end);
     SimTK::Vector& Q = m.matter.updQ(s);
     for (std::size_t i = 0; i < nq; ++i)
