@@ -138,6 +138,7 @@ void Bridge::takeCommands() {
           running_utterance_ = cmd.utterance_id;
           stream_expected_ = true;
           have_sequence_ = false;
+          stream_writer_ = 0;
           last_frame_ns_ = monotonicNs();
           break;
         case msgs::CommandKind::kEnd:
@@ -187,6 +188,7 @@ void Bridge::takeFrames(std::int64_t now_ns) {
       }
       bump(counters_.frames_accepted);
       have_sequence_ = true;
+      stream_writer_ = info[i].publication_handle;
       last_sequence_ = frame.sequence;
       last_frame_ns_ = now_ns;
     }
@@ -204,16 +206,20 @@ bool Bridge::isRunning(std::uint64_t utterance_id) {
 void Bridge::checkStream(std::int64_t now_ns) {
   bool timeout = false;
   dds_requested_deadline_missed_status_t dl;
+  // A missed deadline or a lost writer ends the running utterance only once its stream has
+  // begun, and a lost writer only if it is the one streaming it: after a host crash, the old
+  // writer's deadline and lease expire seconds later, possibly after a restarted host's START,
+  // whose stream they must not end. (START with no frame at all: the watchdog below.)
   if (dds_get_requested_deadline_missed_status(frame_reader_, &dl) == DDS_RETCODE_OK &&
       dl.total_count_change > 0) {
     bump(counters_.deadline_missed, dl.total_count_change);
-    timeout = true;
+    if (have_sequence_) timeout = true;
   }
   dds_liveliness_changed_status_t lv;
   if (dds_get_liveliness_changed_status(frame_reader_, &lv) == DDS_RETCODE_OK) {
     if (lv.not_alive_count_change > 0) {
       bump(counters_.liveliness_lost, static_cast<std::uint64_t>(lv.not_alive_count_change));
-      timeout = true;
+      if (stream_writer_ != 0 && lv.last_publication_handle == stream_writer_) timeout = true;
     }
     if (lv.alive_count_change < 0 && lv.alive_count == 0) timeout = true;  // writer gone
   }

@@ -98,7 +98,8 @@ class Bridge {
   bool stream_expected_ = false;         // silence on the stream is a timeout (START..END)
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
-  std::int64_t last_frame_ns_ = 0;  // monotonic time of the last accepted frame (or START)
+  std::int64_t last_frame_ns_ = 0;           // monotonic time of the last accepted frame (or START)
+  dds_instance_handle_t stream_writer_ = 0;  // writer of the running stream's frames, 0: none yet
 
   // State-thread buffers, preallocated: the JointState sample points into them.
   std::vector<std::string> names_;
