@@ -244,7 +244,8 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   double eo2 = 0.0;
   const Eigen::Vector3d e_oH = R_des_m.transpose() * e_o;
   for (int i = 0; i < 3; ++i) {
-    S_o.row(i) = std::sqrt(t.w_orientation_H[i]) * R_des_m.col(i).transpose();
+    S_o.row(i) =
+        std::sqrt(c.orientation_task_scale * t.w_orientation_H[i]) * R_des_m.col(i).transpose();
     if (t.w_orientation_H[i] > 0.0) {
       ++active_rows;
       eo2 += e_oH[i] * e_oH[i];

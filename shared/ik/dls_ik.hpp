@@ -53,6 +53,13 @@ struct IkConfig {
   // Closed-loop gains (1/s): task velocity = feed-forward + gain * error.
   double position_gain_1_s = 100.0;
   double orientation_gain_1_s = 60.0;
+  // Orientation rows are scaled by sqrt(this) beside the frame's own weights. Below 1 position
+  // comes first: a 5-DOF arm cannot in general meet a full 6-DOF pose, and with equal weights
+  // the least-squares compromise leaves the wrist centimetres off its path (orientation residuals
+  // in rad weigh as much as position residuals in m). The target's tracking uses a small value
+  // (target::ControllerConfig); keep sqrt(scale) * |J_o| above singular_threshold so the
+  // orientation directions are not damped away.
+  double orientation_task_scale = 1.0;
   // Errors are clipped before the gain so a far target gives a bounded task velocity
   // (gain * clip: 2 m/s, 6 rad/s by default).
   double max_position_error_m = 0.02;

@@ -57,6 +57,15 @@ const char* toString(SupervisorState s);
 // The wire value (coverbal_msgs_SUPERVISOR_*): HOLDING and RESTING report as IDLE.
 std::uint8_t toWire(SupervisorState s);
 
+// The IK configuration the RT loop tracks with: position before orientation (see
+// ik::IkConfig::orientation_task_scale), so the wrist follows the planned path and the hand's
+// orientation is met as far as the arm's remaining freedom allows.
+inline ik::IkConfig trackingIkConfig() {
+  ik::IkConfig c;
+  c.orientation_task_scale = 0.02;
+  return c;
+}
+
 struct ControllerConfig {
   double rate_hz = 1000.0;  // tick rate; dt = 1/rate is used for every step
   std::int64_t stream_timeout_ns = 100'000'000;
@@ -65,7 +74,7 @@ struct ControllerConfig {
   double position_margin_rad = 0.02;           // command stays this far inside the URDF limits
   double velocity_scale = 1.0;                 // fraction of the URDF velocity limits
   FrameLimits frame_limits;
-  ik::IkConfig ik;  // preferred posture defaults to the rest pose
+  ik::IkConfig ik = trackingIkConfig();  // preferred posture defaults to the rest pose
 };
 
 // Counters since start (monotonic).
