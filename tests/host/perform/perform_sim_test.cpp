@@ -196,9 +196,18 @@ TEST_P(PerformExample, PerformsCleanly) {
 INSTANTIATE_TEST_SUITE_P(Examples, PerformExample, ::testing::ValuesIn(kExamples));
 
 // The scheduler's sync bound on the plant (issue #9): every example's executed stroke onset
-// within +-20 ms of its affiliate. DISABLED: on the target's controller as merged the wrist lags
-// the plan by 100-150 ms (path lag) and stays 5-15 cm from the stroke start, so every onset is
-// missed (see the perform branch's report); enable it once the controller tracks the plans.
+// within +-20 ms of its affiliate. DISABLED: not met yet. Measured on main at 611582a (tracking
+// IK with orientation_task_scale 0.02; `coverbal perform examples/X.murml`), error = executed -
+// affiliate: bathroom MISSED (closest 110 mm: the reach across the body is blocked by the IK's
+// self-collision term), pointing_first_word -223 ms, iconic_path -91 ms, beat +181 ms,
+// two_handed MISSED (closest 27 mm), wave_keyframes MISSED (closest 277 mm, path lag -400 ms).
+// Besides the plant's tracking, the plans themselves cannot meet the bound under this onset
+// definition: a minimum-jerk preparation ending at rest creeps over its last centimetre (1 - s(τ)
+// ≈ 10 (1-τ)³), so the planned reference already enters the 1 cm radius 160-350 ms before it
+// reaches the stroke start (pointing_first_word 350 ms, iconic_path 171 ms, beat and two_handed
+// 162 ms), and a wrist that sags 1 cm under gravity (PD drives, no integral action) barely enters
+// it at all. Enable once preparations arrive at the stroke start in time (motor planner) and the
+// forward model predicts the target's IK-tracked joint path (issue #9).
 TEST(PerformSync, DISABLED_EveryExampleMeetsTheBound) {
   for (const char* example : kExamples) expectWithinBound(run(example, true, "-sync"));
 }
