@@ -1,7 +1,9 @@
 // coverbal-sim: runs the control loop, the emulated CiA 402 drives on virtual CAN and the Simbody
 // plant in lock-step for a reference motion or a frame file, and writes the trace.
 // Exit codes: 0 success, 1 the run failed (bad input, I/O error), 2 usage error.
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -22,7 +24,8 @@ constexpr const char* kUsage =
     "  --reference hold|step|circle  built-in reference motion of the wrists (default circle)\n"
     "  --frames FILE.csv             reference frames from a CSV (a coverbal-sim trace replays)\n"
     "  --frame-rate HZ               rate of the built-in reference's frames (default 50)\n"
-    "  --duration S                  simulated seconds (default 5)\n"
+    "  --duration S                  simulated seconds (default 5; 0: until Ctrl-C)\n"
+    "  --realtime                    pace the run to the wall clock (real time)\n"
     "  --trace FILE.csv              trace output (default sim_trace.csv; '-' for none)\n"
     "  --urdf FILE                   robot description (default: the reference robot)\n"
     "  --hardware FILE               hardware file (default: the reference robot's)\n"
@@ -31,6 +34,11 @@ constexpr const char* kUsage =
     "  --fault T:JOINT               the drive of JOINT faults at T s of sim time (repeatable)\n"
     "  --controller target|stand-in  the target's RT controller (default) or the sim's stand-in\n"
     "  --quiet                       no progress\n";
+
+std::atomic<bool> g_stop{false};
+extern "C" void onSignal(int) {
+  g_stop.store(true);
+}
 
 int usage(const std::string& why) {
   std::fprintf(stderr, "coverbal-sim: %s\n%s", why.c_str(), kUsage);
@@ -54,7 +62,7 @@ int main(int argc, char** argv) {
   std::string frames_path, trace_path = "sim_trace.csv";
   sim::ReferenceMotion::Kind kind = sim::ReferenceMotion::Kind::kCircle;
   double duration_s = 5.0, frame_rate_hz = 50.0;
-  bool quiet = false, stand_in = false;
+  bool quiet = false, stand_in = false, realtime = false;
   std::vector<std::pair<double, std::string>> faults;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -64,6 +72,10 @@ int main(int argc, char** argv) {
     }
     if (a == "--quiet") {
       quiet = true;
+      continue;
+    }
+    if (a == "--realtime") {
+      realtime = true;
       continue;
     }
     if (a.rfind("--", 0) != 0) return usage("unexpected argument '" + a + "'");
@@ -78,8 +90,8 @@ int main(int argc, char** argv) {
       if (!number(v, frame_rate_hz) || frame_rate_hz <= 0.0)
         return usage("--frame-rate: expected a positive number");
     } else if (a == "--duration") {
-      if (!number(v, duration_s) || duration_s <= 0.0 || duration_s > 86400.0)
-        return usage("--duration: expected seconds in (0, 86400]");
+      if (!number(v, duration_s) || duration_s < 0.0 || duration_s > 86400.0)
+        return usage("--duration: expected seconds in [0, 86400] (0: until Ctrl-C)");
     } else if (a == "--trace") {
       trace_path = v == "-" ? "" : v;
     } else if (a == "--urdf") {
@@ -119,6 +131,10 @@ int main(int argc, char** argv) {
     sim::SimRunOptions options;
     options.duration_s = duration_s;
     options.trace_path = trace_path;
+    options.realtime = realtime;
+    options.stop = &g_stop;
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
     for (const auto& [t, name] : faults) {
       const int j = harness.model().jointIndex(name);
       if (j < 0) return usage("--fault: no joint named '" + name + "' in " + setup.urdf_path);
@@ -138,7 +154,9 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<sim::FrameSource> frames;
     if (frames_path.empty())
-      frames = sim::makeReferenceSource(motion, frame_rate_hz, duration_s);
+      // Open-ended runs get an hour of reference; the robot holds once it has run out.
+      frames =
+          sim::makeReferenceSource(motion, frame_rate_hz, duration_s > 0.0 ? duration_s : 3600.0);
     else
       frames = std::make_unique<sim::CsvFrameSource>(frames_path);
     std::unique_ptr<sim::SimController> controller;
@@ -152,8 +170,12 @@ int main(int argc, char** argv) {
     if (!quiet) {
       options.progress = [](const sim::SimProgress& p) {
         const double rtf = p.wall_time_s > 0.0 ? p.sim_time_s / p.wall_time_s : 0.0;
-        std::fprintf(stderr, "\rcoverbal-sim: t = %.1f / %.1f s (%3.0f%%), %.1fx real time",
-                     p.sim_time_s, p.duration_s, 100.0 * p.sim_time_s / p.duration_s, rtf);
+        if (p.duration_s > 0.0)
+          std::fprintf(stderr, "\rcoverbal-sim: t = %.1f / %.1f s (%3.0f%%), %.1fx real time",
+                       p.sim_time_s, p.duration_s, 100.0 * p.sim_time_s / p.duration_s, rtf);
+        else
+          std::fprintf(stderr, "\rcoverbal-sim: t = %.1f s, %.1fx real time (Ctrl-C ends)",
+                       p.sim_time_s, rtf);
         std::fflush(stderr);
       };
     }
@@ -161,8 +183,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "coverbal-sim: note: %s\n", n.c_str());
     const sim::SimRunResult r = harness.run(*controller, *frames, options);
     if (!quiet) std::fputc('\n', stderr);
-    std::printf("simulated %.3f s (%lld ticks) in %.2f s wall: %.1fx real time\n", r.sim_time_s,
-                static_cast<long long>(r.ticks), r.wall_time_s, r.realtime_factor);
+    std::printf("simulated %.3f s (%lld ticks) in %.2f s wall: %.1fx real time%s\n", r.sim_time_s,
+                static_cast<long long>(r.ticks), r.wall_time_s, r.realtime_factor,
+                r.stopped ? " (stopped)" : "");
+    if (realtime)
+      std::printf("realtime pacing: %lld ticks started more than a period late\n",
+                  static_cast<long long>(r.late_ticks));
     std::printf("controller: %s\n", controller->describe().c_str());
     std::printf("frames: %s\n", frames->describe().c_str());
     if (const auto* t = dynamic_cast<const sim::TargetSimController*>(controller.get())) {

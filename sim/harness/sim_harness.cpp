@@ -1,8 +1,13 @@
 #include "sim/harness/sim_harness.hpp"
 
+#include <time.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 namespace coverbal::sim {
 
@@ -13,6 +18,23 @@ cia402::EmulatedRobotOptions robotOptions(const can::VirtualBusOptions& bus) {
   o.follow = cia402::FollowMode::kExternal;
   o.bus = bus;
   return o;
+}
+
+// Sleeps until `offset_ns` after `start` on CLOCK_MONOTONIC (absolute deadline, so sleeping never
+// accumulates drift). Returns true when the deadline had already passed by more than late_ns.
+bool paceTo(const timespec& start, std::int64_t offset_ns, std::int64_t late_ns) {
+  const std::int64_t deadline_ns =
+      static_cast<std::int64_t>(start.tv_sec) * 1'000'000'000 + start.tv_nsec + offset_ns;
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  const std::int64_t now_ns = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+  if (now_ns >= deadline_ns) return now_ns - deadline_ns > late_ns;
+  timespec t{};
+  t.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
+  t.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+  return false;
 }
 
 }  // namespace
@@ -66,6 +88,9 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
     throw std::logic_error(
         "SimHarness::run: the CiA 402 backend runs once per harness (its masters boot once)");
   ran_ = true;
+  if (!(o.duration_s > 0.0) && o.stop == nullptr)
+    throw std::invalid_argument(
+        "sim: an open-ended run (duration_s <= 0) needs SimRunOptions::stop to end it");
   for (const auto& f : o.faults)
     if (f.joint < 0 || f.joint >= model_.numJoints())
       throw std::invalid_argument("sim: fault injection names joint " + std::to_string(f.joint) +
@@ -75,8 +100,10 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
   if (direct_drives_) direct_drives_->reset();
 
   const std::int64_t period = rig_->controlPeriod_ns();
-  const auto ticks =
-      static_cast<std::int64_t>(std::llround(o.duration_s * 1e9 / static_cast<double>(period)));
+  const std::int64_t ticks =
+      o.duration_s > 0.0 ? static_cast<std::int64_t>(
+                               std::llround(o.duration_s * 1e9 / static_cast<double>(period)))
+                         : std::numeric_limits<std::int64_t>::max();
   const auto epoch_ns = static_cast<std::int64_t>(std::llround(o.epoch_s * 1e9));
   const auto lead_ns = static_cast<std::int64_t>(std::llround(o.frame_lead_s * 1e9));
   const auto progress_every = std::max<std::int64_t>(
@@ -113,8 +140,16 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   };
 
-  for (std::int64_t k = 0; k < ticks; ++k) {
+  timespec pace_start{};
+  if (o.realtime) clock_gettime(CLOCK_MONOTONIC, &pace_start);
+  std::int64_t k = 0;
+  for (; k < ticks; ++k) {
+    if (o.stop && o.stop->load(std::memory_order_acquire)) {
+      result.stopped = true;
+      break;
+    }
     const std::int64_t now = k * period;
+    if (o.realtime && paceTo(pace_start, now, period)) ++result.late_ticks;
     // Frames due (by plan time, shifted to the sim clock) within the lead are handed over.
     while (have_pending && epoch_ns + pending.plan_time_ns - lead_ns <= now) {
       controller.deliver(pending);
@@ -154,8 +189,8 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
     if (o.progress && ((k + 1) % progress_every == 0 || k + 1 == ticks))
       o.progress({k + 1, 1e-9 * static_cast<double>(now + period), o.duration_s, wall()});
   }
-  result.ticks = ticks;
-  result.sim_time_s = 1e-9 * static_cast<double>(ticks * period);
+  result.ticks = k;
+  result.sim_time_s = 1e-9 * static_cast<double>(k * period);
   result.wall_time_s = wall();
   result.realtime_factor = result.wall_time_s > 0.0 ? result.sim_time_s / result.wall_time_s : 0.0;
   result.trace_rows = trace.rows();

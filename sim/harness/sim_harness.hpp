@@ -9,6 +9,7 @@
 // Single-threaded: same inputs give a bit-identical trace.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -73,6 +74,7 @@ struct SimProgress {
 };
 
 struct SimRunOptions {
+  // Simulated seconds to run. <= 0: open-ended, until *stop is set (stop is then required).
   double duration_s = 5.0;
   // Plan time 0 (the utterance's epoch) is this far into the run, so the drives have booted and
   // enabled before the reference starts.
@@ -82,6 +84,15 @@ struct SimRunOptions {
   std::vector<DriveFaultInjection> faults;
   std::function<void(const SimProgress&)> progress;  // called every progress_interval_s of sim time
   double progress_interval_s = 1.0;
+  // Paced to the wall clock: tick k starts no earlier than k control periods after the run
+  // started (CLOCK_MONOTONIC, clock_nanosleep TIMER_ABSTIME), so the plant runs in real time for
+  // a target binary or an operator watching it. Pacing changes when ticks run, never what they
+  // compute: the trace is the same as unpaced. A tick that starts more than a period late is
+  // counted (SimRunResult::late_ticks), never skipped.
+  bool realtime = false;
+  // Checked before every tick (acquire); once true the run ends there. May be set from any
+  // thread or from the progress callback.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct SimRunResult {
@@ -93,6 +104,8 @@ struct SimRunResult {
   std::int64_t stop_clamps = 0;  // servo periods in which a joint hit its rigid end stop
   hal::DriveReturn last_drive_return = hal::DriveReturn::kOk;
   double max_joint_limit_excess_rad = 0.0;  // largest excursion past a URDF limit (0: never)
+  bool stopped = false;                     // ended by SimRunOptions::stop
+  std::int64_t late_ticks = 0;  // realtime: ticks that started more than one period late
 };
 
 class SimHarness {
@@ -113,6 +126,7 @@ class SimHarness {
 
   // Resets the plant and drives to the initial pose at t = 0 and runs. One run per harness
   // for the CiA 402 backend (its masters boot once); call run() again only with kDirect.
+  // Throws std::invalid_argument for an open-ended run without a stop flag.
   SimRunResult run(SimController& controller, FrameSource& frames, const SimRunOptions& options);
 
  private:

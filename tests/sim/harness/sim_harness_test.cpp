@@ -8,6 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <atomic>
+#include <chrono>
+#include <thread>
 #include <type_traits>
 
 #include "sim/controllers/stand_in_controller.hpp"
@@ -105,6 +108,77 @@ TEST(SimHarness, TraceRecordsTheLagOfTheWristBehindTheReference) {
   EXPECT_LE(best, 200);
   RecordProperty("wrist_lag_ms", best);
   std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace coverbal::sim
+
+namespace coverbal::sim {
+namespace {
+
+using namespace coverbal::sim::testing;
+
+// An open-ended run ends at the tick where the stop flag is seen: here set by the progress
+// callback after 0.3 s of sim time, so the count is exact.
+TEST(SimHarnessPacing, StopFlagEndsAnOpenEndedRun) {
+  const std::string path = tempPath("stop");
+  SimRun run;
+  std::atomic<bool> stop{false};
+  run.options.duration_s = 0.0;
+  run.options.stop = &stop;
+  run.options.progress_interval_s = 0.1;
+  run.options.progress = [&](const SimProgress& p) {
+    if (p.sim_time_s >= 0.3 - 1e-9) stop.store(true);
+  };
+  run.motion = motionFor(run.harness, ReferenceMotion::Kind::kHold);
+  auto frames = makeReferenceSource(run.motion, 50.0, 10.0);
+  run.options.trace_path = path;
+  const SimRunResult r = run.harness.run(run.controller, *frames, run.options);
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.ticks, 300);
+  EXPECT_EQ(r.trace_rows, 300);
+  EXPECT_DOUBLE_EQ(r.sim_time_s, 0.3);
+  std::filesystem::remove(path);
+}
+
+TEST(SimHarnessPacing, OpenEndedRunWithoutAStopFlagIsRefused) {
+  SimRun run;
+  run.options.duration_s = 0.0;
+  run.motion = motionFor(run.harness, ReferenceMotion::Kind::kHold);
+  auto frames = makeReferenceSource(run.motion, 50.0, 1.0);
+  EXPECT_THROW(run.harness.run(run.controller, *frames, run.options), std::invalid_argument);
+}
+
+// Pacing changes when ticks run, not what they compute: a real-time run writes the very trace of
+// an unpaced one, and it was stopped from another thread as a target binary would (the flag is
+// only read, so the run ends whenever the thread gets to it; the assertions do not depend on when).
+TEST(SimHarnessPacing, RealtimeRunGivesTheUnpacedTraceAndStopsFromAnotherThread) {
+  const std::string fast = tempPath("fast"), paced = tempPath("paced");
+  SimRun a, b;
+  a.go(ReferenceMotion::Kind::kCircle, 0.3, fast);
+  b.options.realtime = true;
+  const SimRunResult r = b.go(ReferenceMotion::Kind::kCircle, 0.3, paced);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(r.ticks, 300);
+  EXPECT_TRUE(slurp(fast) == slurp(paced)) << "pacing changed the trace";
+
+  SimRun c;
+  std::atomic<bool> stop{false};
+  c.options.realtime = true;
+  c.options.duration_s = 0.0;
+  c.options.stop = &stop;
+  c.motion = motionFor(c.harness, ReferenceMotion::Kind::kHold);
+  auto frames = makeReferenceSource(c.motion, 50.0, 10.0);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    stop.store(true, std::memory_order_release);
+  });
+  const SimRunResult rc = c.harness.run(c.controller, *frames, c.options);
+  stopper.join();
+  EXPECT_TRUE(rc.stopped);
+  EXPECT_GT(rc.ticks, 0);
+  std::filesystem::remove(fast);
+  std::filesystem::remove(paced);
 }
 
 }  // namespace
