@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace coverbal::sim {
@@ -74,9 +75,10 @@ TargetSimController::TargetSimController(const model::RobotModel& model,
 }
 
 std::string TargetSimController::describe() const {
-  return "target::Controller (target/rt) at " + std::to_string(1.0 / controller_.dt()) +
-         " Hz, utterance " + std::to_string(utterance_id_) + " epoch " +
-         std::to_string(1e-9 * static_cast<double>(epoch_ns_)) + " s";
+  std::ostringstream s;
+  s << "target::Controller (target/rt) at " << 1.0 / controller_.dt() << " Hz, utterance "
+    << utterance_id_ << ", epoch " << 1e-9 * static_cast<double>(epoch_ns_) << " s";
+  return s.str();
 }
 
 void TargetSimController::deliver(const frames::TaskFrame& frame) {

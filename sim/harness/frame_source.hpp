@@ -22,6 +22,14 @@ class FrameSource {
   virtual bool next(frames::TaskFrame& out) = 0;
 };
 
+// No frames: for runs whose frames reach the controller another way (e.g. a target binary whose
+// DDS bridge pushes them into its controller while the harness paces the plant in real time).
+class EmptyFrameSource final : public FrameSource {
+ public:
+  std::string describe() const override { return "none (frames arrive outside the harness)"; }
+  bool next(frames::TaskFrame&) override { return false; }
+};
+
 // Frames of both wrists at a fixed rate, from a function of plan time. Used for the built-in
 // reference motions and by tests.
 class FunctionFrameSource final : public FrameSource {

@@ -167,16 +167,16 @@ TEST(SimHarnessPacing, RealtimeRunGivesTheUnpacedTraceAndStopsFromAnotherThread)
   c.options.realtime = true;
   c.options.duration_s = 0.0;
   c.options.stop = &stop;
-  c.motion = motionFor(c.harness, ReferenceMotion::Kind::kHold);
-  auto frames = makeReferenceSource(c.motion, 50.0, 10.0);
+  EmptyFrameSource frames;  // as a target binary runs it: frames come through its own bridge
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     stop.store(true, std::memory_order_release);
   });
-  const SimRunResult rc = c.harness.run(c.controller, *frames, c.options);
+  const SimRunResult rc = c.harness.run(c.controller, frames, c.options);
   stopper.join();
   EXPECT_TRUE(rc.stopped);
   EXPECT_GT(rc.ticks, 0);
+  EXPECT_EQ(c.controller.controller().counters().frames_accepted, 0u);
   std::filesystem::remove(fast);
   std::filesystem::remove(paced);
 }
