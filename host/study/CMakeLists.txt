@@ -2,13 +2,23 @@
 # condition transforms.
 find_package(Boost 1.74 REQUIRED CONFIG)  # header-only Boost.Math distributions
 add_library(coverbal_study csv.cpp questionnaire.cpp t_test.cpp analysis.cpp report.cpp scenario.cpp
-            conditions.cpp)
+            conditions.cpp place_bindings.cpp)
 add_library(coverbal::study ALIAS coverbal_study)
 target_include_directories(coverbal_study PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_study PUBLIC Eigen3::Eigen PRIVATE Boost::headers LibXml2::LibXml2 coverbal_util
+target_link_libraries(coverbal_study PUBLIC Eigen3::Eigen coverbal_murml PRIVATE Boost::headers LibXml2::LibXml2 coverbal_util
                       coverbal_flags)
+
+# The Wizard-of-Oz session: the console, its session log and the performers it drives.
+find_package(Threads REQUIRED)
+add_library(coverbal_study_session session_log.cpp performer.cpp wizard_console.cpp)
+target_include_directories(coverbal_study_session PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(coverbal_study_session
+  PUBLIC coverbal_study coverbal_util
+  PRIVATE coverbal_scheduler coverbal_murml coverbal_speech coverbal_config Threads::Threads
+          coverbal_flags)
 
 add_library(coverbal_study_cli OBJECT analyze_command.cpp study_command.cpp)
 target_include_directories(coverbal_study_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_study_cli PRIVATE coverbal_study coverbal_flags)
-target_link_libraries(coverbal PRIVATE coverbal_study_cli coverbal_study)
+target_link_libraries(coverbal_study_cli PRIVATE coverbal_study coverbal_study_session coverbal_murml
+                      coverbal_config coverbal_flags)
+target_link_libraries(coverbal PRIVATE coverbal_study_cli coverbal_study_session coverbal_study)

@@ -1,6 +1,7 @@
 // `coverbal study`: the kitchen study's scenario tools. `check` validates a scenario against its
 // MURML files; `plan` shows what a condition does to every gesture (the lines the session log
-// records) and can write the transformed utterances for inspection.
+// records) and can write the transformed utterances for inspection; `run` is the Wizard-of-Oz
+// console of a session (wizard_console.hpp).
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -11,8 +12,14 @@
 #include <vector>
 
 #include "host/cli/commands.hpp"
+#include "host/murml/task_space.hpp"
 #include "host/study/conditions.hpp"
+#include "host/study/performer.hpp"
+#include "host/study/place_bindings.hpp"
 #include "host/study/scenario.hpp"
+#include "host/study/session_log.hpp"
+#include "host/study/wizard_console.hpp"
+#include "shared/config/hardware_config.hpp"
 
 namespace coverbal::cli {
 
@@ -26,11 +33,20 @@ void usage(std::FILE* out) {
       "usage: coverbal study check [--scenario FILE]\n"
       "       coverbal study plan --condition unimodal|congruent|incongruent [--scenario FILE]\n"
       "                           [--gestures ID,ID,... | --seed N [--count K]] [--out DIR]\n"
+      "       coverbal study run --condition C --participant P [--scenario FILE] [--log FILE]\n"
+      "                          [--gestures ...| --seed N [--count K]] [--performer plan]\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
       "       deictic and iconic gestures reproducibly. --out DIR writes every utterance as the\n"
-      "       condition performs it.\n",
+      "       condition performs it.\n"
+      "run:   the Wizard-of-Oz console: n/space/Enter performs the next utterance of the fixed\n"
+      "       sequence, r repeats the last, a aborts the running one safely, s skips the next,\n"
+      "       q quits. Every event\n"
+      "       is appended to the session log (JSON lines, flushed per line; default\n"
+      "       study-sessions/P.jsonl); an existing log of the same session is resumed.\n"
+      "       --performer plan (the default, for now the only one) plans each utterance without\n"
+      "       a robot; the simulated and real robot come with `coverbal perform`.\n",
       kDefaultScenario);
 }
 
@@ -69,12 +85,12 @@ int runStudy(const std::vector<std::string>& args) {
     return args.empty() ? 2 : 0;
   }
   const std::string sub = args[0];
-  if (sub != "check" && sub != "plan") {
+  if (sub != "check" && sub != "plan" && sub != "run") {
     std::fprintf(stderr, "coverbal study: unknown subcommand '%s'\n", sub.c_str());
     usage(stderr);
     return 2;
   }
-  std::string scenario_path = kDefaultScenario, out_dir;
+  std::string scenario_path = kDefaultScenario, out_dir, participant, log_path, performer = "plan";
   std::optional<study::Condition> condition;
   study::IncongruentSelection sel;
   bool have_seed = false, have_count = false;
@@ -87,21 +103,28 @@ int runStudy(const std::vector<std::string>& args) {
       return 0;
     } else if (a == "--scenario" && has_value) {
       scenario_path = args[++i];
-    } else if (sub == "plan" && a == "--condition" && has_value) {
+    } else if (sub != "check" && a == "--condition" && has_value) {
       condition = study::parseConditionArg(args[++i]);
       if (!condition) {
         std::fprintf(stderr,
-                     "coverbal study plan: --condition needs unimodal, congruent or incongruent\n");
+                     "coverbal study %s: --condition needs unimodal, congruent or incongruent\n",
+                     sub.c_str());
         return 2;
       }
-    } else if (sub == "plan" && a == "--gestures" && has_value) {
+    } else if (sub == "run" && a == "--participant" && has_value) {
+      participant = args[++i];
+    } else if (sub == "run" && a == "--log" && has_value) {
+      log_path = args[++i];
+    } else if (sub == "run" && a == "--performer" && has_value) {
+      performer = args[++i];
+    } else if (sub != "check" && a == "--gestures" && has_value) {
       sel.kind = study::IncongruentSelection::Kind::kExplicit;
       sel.ids = splitList(args[++i]);
-    } else if (sub == "plan" && a == "--seed" && has_value && parseUnsigned(args[i + 1], n)) {
+    } else if (sub != "check" && a == "--seed" && has_value && parseUnsigned(args[i + 1], n)) {
       ++i;
       have_seed = true;
       sel.seed = n;
-    } else if (sub == "plan" && a == "--count" && has_value && parseUnsigned(args[i + 1], n) &&
+    } else if (sub != "check" && a == "--count" && has_value && parseUnsigned(args[i + 1], n) &&
                n < 1000) {
       ++i;
       have_count = true;
@@ -137,10 +160,39 @@ int runStudy(const std::vector<std::string>& args) {
       return problems.empty() ? 0 : 1;
     }
     if (!condition) {
-      std::fprintf(stderr, "coverbal study plan: --condition is required\n");
+      std::fprintf(stderr, "coverbal study %s: --condition is required\n", sub.c_str());
       return 2;
     }
     const study::ConditionPlan plan = study::planCondition(s, *condition, sel);
+    if (sub == "run") {
+      if (participant.empty() || participant.find_first_of("/\\ \t\n") != std::string::npos) {
+        std::fprintf(stderr,
+                     "coverbal study run: --participant ID is required (no spaces or slashes)\n");
+        return 2;
+      }
+      if (performer != "plan") {
+        std::fprintf(stderr,
+                     "coverbal study run: unknown --performer '%s' (available: plan; the sim and "
+                     "robot performers come with `coverbal perform`)\n",
+                     performer.c_str());
+        return 2;
+      }
+      if (log_path.empty()) log_path = "study-sessions/" + participant + ".jsonl";
+      const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+      const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+      const murml::TaskSpace ts(robot);
+      std::unique_ptr<study::Performer> perf = study::makePlanOnlyPerformer(
+          config::referenceUrdfPath(), config::referenceHardwarePath());
+      study::SessionLog log(log_path);
+      study::ConsoleSession cs;
+      cs.scenario = &s;
+      cs.plan = &plan;
+      cs.participant = participant;
+      cs.bindings = study::placeBindings(s, ts);
+      cs.performer = perf.get();
+      cs.log = &log;
+      return study::runWizardConsole(cs);
+    }
     std::printf("condition %s: %d of %zu gestures incongruent\n", study::toString(plan.condition),
                 plan.incongruent, plan.gestures.size());
     for (const auto& d : plan.gestures)

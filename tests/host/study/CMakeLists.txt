@@ -24,3 +24,12 @@ add_test(NAME study_plan_cli COMMAND coverbal study plan --condition incongruent
                  --out ${CMAKE_CURRENT_BINARY_DIR}/plan_out WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(study_plan_cli PROPERTIES LABELS unit
                      PASS_REGULAR_EXPRESSION "11 of 24 gestures incongruent.*g02_deictic_upper_cupboard_right +incongruent +mirror_left_right.*wrote 11 utterances")
+coverbal_add_test(NAME study_kitchen_murml_test SOURCES kitchen_murml_test.cpp
+                  LIBS coverbal_study coverbal_murml coverbal_config LABELS unit)
+# The console through a pseudo-terminal (the real binary), killed and resumed; and in-process.
+coverbal_add_test(NAME study_wizard_console_test SOURCES wizard_console_test.cpp
+                  LIBS coverbal_study_session coverbal_study coverbal_util LABELS unit)
+target_compile_definitions(study_wizard_console_test PRIVATE
+                           COVERBAL_EXE="$<TARGET_FILE:coverbal>"
+                           COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(study_wizard_console_test coverbal)

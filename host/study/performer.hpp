@@ -1,0 +1,58 @@
+// What the Wizard-of-Oz console asks of the robot side: perform one utterance of the scenario,
+// as the session's condition transformed it. The console does not know how: the plan-only
+// performer here schedules the utterance (speech synthesis, chunks, gesture phases, motor plan and
+// frames) without moving anything; a performer driving the simulated robot or the real target
+// over DDS (the `coverbal perform` engine, host/perform) implements the same interface.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "host/study/conditions.hpp"
+#include "host/study/scenario.hpp"
+
+namespace coverbal::study {
+
+struct PerformRequest {
+  const Utterance* utterance = nullptr;  // from the scenario
+  std::string murml;                     // the file's text with the condition applied
+  Condition condition = Condition::kCongruent;
+  std::map<std::string, std::string> bindings;  // `$place` → MURML value text
+};
+
+// Stroke onset minus affiliate onset of one gesture (ms; > 0: the gesture is late).
+struct SyncError {
+  std::string gesture;
+  double stroke_minus_affiliate_ms = 0.0;
+};
+
+struct PerformResult {
+  enum class Status { kDone, kAborted, kFailed };
+  Status status = Status::kDone;
+  std::string message;      // kFailed: what went wrong; else a one-line summary
+  double duration_s = 0.0;  // of the utterance (speech and motion)
+  std::string sync_source;  // "planned" or "measured"
+  std::vector<SyncError> sync;
+  std::vector<std::string> warnings;
+};
+const char* toString(PerformResult::Status s);
+
+class Performer {
+ public:
+  virtual ~Performer() = default;
+  virtual std::string name() const = 0;
+  // Performs the utterance; returns when it is over. `abort` may be set from another thread at
+  // any time: the performer then brings the robot to a safe stop and returns kAborted. Never
+  // throws: failures are kFailed with a message.
+  virtual PerformResult perform(const PerformRequest& request, const std::atomic<bool>& abort) = 0;
+};
+
+// Schedules without a robot: MURML parse + bind, espeak-ng synthesis, UtterancePlanner. Its sync
+// errors are the planned ones.
+std::unique_ptr<Performer> makePlanOnlyPerformer(const std::string& urdf_path,
+                                                 const std::string& hardware_path);
+
+}  // namespace coverbal::study

@@ -1,0 +1,285 @@
+// The Wizard-of-Oz console: driven through a pseudo-terminal as the experimenter drives it (the
+// real `coverbal study run`, plan-only performer), killed with SIGKILL mid-utterance, its log
+// checked line by line, and resumed; and in-process with a performer that runs until aborted.
+#include <fcntl.h>
+#include <poll.h>
+#include <pty.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "host/study/conditions.hpp"
+#include "host/study/performer.hpp"
+#include "host/study/scenario.hpp"
+#include "host/study/session_log.hpp"
+#include "host/study/wizard_console.hpp"
+#include "shared/util/json.hpp"
+
+namespace coverbal::study {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string readFile(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<json::Value> parseLines(const std::string& path, std::string* text_out = nullptr) {
+  const std::string text = readFile(path);
+  if (text_out != nullptr) *text_out = text;
+  EXPECT_TRUE(!text.empty() && text.back() == '\n') << "every line is complete";
+  std::vector<json::Value> lines;
+  std::stringstream ss(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(ss, line)) {
+    ++n;
+    json::Value v = json::parse(line, path + ":" + std::to_string(n));  // throws if damaged
+    EXPECT_EQ(v.kind(), json::Value::Kind::kObject);
+    EXPECT_EQ(v.at("seq").asInt(), n);
+    lines.push_back(std::move(v));
+  }
+  return lines;
+}
+
+// Reads from fd until `needle` appears in the accumulated output (true) or the time runs out.
+bool readUntil(int fd, std::string& acc, const std::string& needle, double timeout_s) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  std::size_t from = 0;
+  for (;;) {
+    if (acc.find(needle, from) != std::string::npos) return true;
+    if (Clock::now() > deadline) return false;
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n <= 0) return acc.find(needle, from) != std::string::npos;
+    acc.append(buf, static_cast<std::size_t>(n));
+    (void)from;
+  }
+}
+
+struct Child {
+  pid_t pid = -1;
+  int master = -1;
+};
+
+Child spawnConsole(const std::string& log) {
+  Child c;
+  c.pid = ::forkpty(&c.master, nullptr, nullptr, nullptr);
+  if (c.pid == 0) {
+    if (::chdir(COVERBAL_SOURCE_DIR) != 0) _exit(127);
+    ::execl(COVERBAL_EXE, "coverbal", "study", "run", "--condition", "incongruent", "--participant",
+            "P07", "--log", log.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return c;
+}
+
+void send(const Child& c, char key) {
+  ASSERT_EQ(::write(c.master, &key, 1), 1);
+}
+
+const json::Value* findEvent(const std::vector<json::Value>& lines, const std::string& event,
+                             const std::string& utterance) {
+  for (const auto& v : lines)
+    if (v.at("event").asString() == event &&
+        (utterance.empty() || v.stringOr("utterance", "") == utterance))
+      return &v;
+  return nullptr;
+}
+
+TEST(WizardConsole, DrivenThroughAPtyTheLogSurvivesSigkillAndTheSessionResumes) {
+  const fs::path dir = fs::temp_directory_path() / ("coverbal-woz-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string log = (dir / "P07.jsonl").string();
+  constexpr double kTimeout = 180.0;  // synthesis + planning on a loaded machine
+
+  Child c = spawnConsole(log);
+  ASSERT_GT(c.pid, 0);
+  std::string out;
+  ASSERT_TRUE(readUntil(c.master, out, "next: greeting", kTimeout)) << out;
+  send(c, 's');  // the greeting is skipped (logged)
+  ASSERT_TRUE(readUntil(c.master, out, "next: instruction1 (thermos flask)", kTimeout)) << out;
+  send(c, 'n');
+  ASSERT_TRUE(readUntil(c.master, out, "RUNNING instruction1", kTimeout)) << out;
+  ASSERT_TRUE(readUntil(c.master, out, "done: instruction1", kTimeout)) << out;
+  ASSERT_TRUE(readUntil(c.master, out, "next: instruction2", kTimeout)) << out;
+  send(c, 'n');
+  ASSERT_TRUE(readUntil(c.master, out, "RUNNING instruction2", kTimeout)) << out;
+  // Killed in the middle of an utterance: no chance to flush or close anything.
+  ASSERT_EQ(::kill(c.pid, SIGKILL), 0);
+  int status = 0;
+  ::waitpid(c.pid, &status, 0);
+  ::close(c.master);
+  EXPECT_TRUE(WIFSIGNALED(status));
+
+  std::string before;
+  const std::vector<json::Value> lines = parseLines(log, &before);
+  ASSERT_GE(lines.size(), 5u);
+  const json::Value& start = lines[0];
+  EXPECT_EQ(start.at("event").asString(), "session_start");
+  EXPECT_EQ(start.at("participant").asString(), "P07");
+  EXPECT_EQ(start.at("condition").asString(), "incongruent");
+  EXPECT_EQ(start.at("incongruent").asArray().size(), 11u);
+  EXPECT_NE(findEvent(lines, "skipped", "greeting"), nullptr);
+  const json::Value* trig1 = findEvent(lines, "trigger", "instruction1");
+  ASSERT_NE(trig1, nullptr);
+  int substituted = 0;
+  for (const auto& g : trig1->at("gestures").asArray()) {
+    EXPECT_EQ(g.at("utterance").asString(), "instruction1");
+    substituted += g.at("action").asString() == "incongruent";
+  }
+  EXPECT_EQ(substituted, 2);  // g01 (swap_size) and g02 (mirror_left_right) of the default set
+  const json::Value* done1 = findEvent(lines, "done", "instruction1");
+  ASSERT_NE(done1, nullptr);
+  EXPECT_EQ(done1->at("sync_errors").asArray().size(), 2u);
+  EXPECT_GT(done1->at("duration_s").asNumber(), 1.0);
+  EXPECT_NE(findEvent(lines, "trigger", "instruction2"), nullptr);
+  // Normally killed before instruction2 finished planning; on a slow machine it may not have been.
+  const bool done2 = findEvent(lines, "done", "instruction2") != nullptr;
+  const std::string expect_next = done2 ? "next: instruction3" : "next: instruction2";
+
+  // Restart: the same session continues at the utterance that was cut off.
+  c = spawnConsole(log);
+  out.clear();
+  ASSERT_TRUE(readUntil(c.master, out, "resumed", kTimeout)) << out;
+  ASSERT_TRUE(readUntil(c.master, out, expect_next, kTimeout)) << out;
+  send(c, 'q');
+  ASSERT_TRUE(readUntil(c.master, out, "quit", kTimeout)) << out;
+  ::waitpid(c.pid, &status, 0);
+  ::close(c.master);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  std::string after;
+  const std::vector<json::Value> all = parseLines(log, &after);
+  EXPECT_EQ(after.substr(0, before.size()), before);  // appended, nothing rewritten
+  ASSERT_EQ(all.size(), lines.size() + 2);
+  EXPECT_EQ(all[lines.size()].at("event").asString(), "resume");
+  EXPECT_EQ(all[lines.size()].at("next_index").asInt(), done2 ? 3 : 2);
+  EXPECT_EQ(all.back().at("event").asString(), "quit");
+  fs::remove_all(dir);
+}
+
+TEST(SessionLog, ACutOffLastLineIsDroppedAndTheLogContinuesOnAFreshLine) {
+  const fs::path dir = fs::temp_directory_path() / ("coverbal-log-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string path = (dir / "sub" / "s.jsonl").string();
+  {
+    SessionLog log(path);
+    EXPECT_TRUE(log.previous().empty());
+    log.append(LogLine("a").str("text", "quote \" and newline \n").num("x", 1.5));
+    log.append(LogLine("b").integer("k", 7).boolean("ok", true));
+  }
+  {  // a kill in the middle of a write
+    std::ofstream f(path, std::ios::app | std::ios::binary);
+    f << "{\"seq\":3,\"t_utc\":\"2026-";
+  }
+  SessionLog log(path);
+  EXPECT_TRUE(log.droppedCutOffLine());
+  ASSERT_EQ(log.previous().size(), 2u);
+  EXPECT_EQ(log.previous()[0].at("text").asString(), "quote \" and newline \n");
+  log.append(LogLine("c"));
+  const std::string text = readFile(path);
+  std::stringstream ss(text);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(ss, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);  // a, b, the cut-off fragment, c on its own line
+  EXPECT_EQ(json::parse(lines[3], "c").at("event").asString(), "c");
+  EXPECT_EQ(json::parse(lines[3], "c").at("seq").asInt(), 3);
+  fs::remove_all(dir);
+}
+
+// Runs until aborted, like a robot in the middle of a gesture.
+class BlockingPerformer final : public Performer {
+ public:
+  std::string name() const override { return "blocking test performer"; }
+  PerformResult perform(const PerformRequest& req, const std::atomic<bool>& abort) override {
+    last_murml = req.murml;
+    while (!abort.load()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    PerformResult r;
+    r.status = PerformResult::Status::kAborted;
+    r.message = "stopped";
+    r.sync_source = "measured";
+    return r;
+  }
+  std::string last_murml;
+};
+
+TEST(WizardConsole, AbortStopsTheRunningUtteranceAndDoesNotAdvance) {
+  const fs::path dir = fs::temp_directory_path() / ("coverbal-abort-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Scenario s = loadScenario("examples/kitchen/kitchen.scenario.json");
+  const ConditionPlan plan = planCondition(s, Condition::kUnimodal);
+  BlockingPerformer perf;
+  SessionLog log((dir / "P1.jsonl").string());
+  int keys[2], display[2];
+  ASSERT_EQ(::pipe(keys), 0);
+  ASSERT_EQ(::pipe(display), 0);
+  ConsoleSession cs;
+  cs.scenario = &s;
+  cs.plan = &plan;
+  cs.participant = "P1";
+  cs.performer = &perf;
+  cs.log = &log;
+  cs.in_fd = keys[0];
+  cs.out_fd = display[1];
+  int rc = -1;
+  std::thread t([&] { rc = runWizardConsole(cs); });
+  std::string out;
+  auto key = [&](char k) { ASSERT_EQ(::write(keys[1], &k, 1), 1); };
+  ASSERT_TRUE(readUntil(display[0], out, "next: greeting", 30)) << out;
+  key('n');
+  ASSERT_TRUE(readUntil(display[0], out, "RUNNING greeting", 30)) << out;
+  key('n');  // busy: ignored
+  ASSERT_TRUE(readUntil(display[0], out, "busy", 30)) << out;
+  key('a');
+  ASSERT_TRUE(readUntil(display[0], out, "aborted: greeting", 30)) << out;
+  ASSERT_TRUE(readUntil(display[0], out, "next: greeting", 30)) << out;  // not advanced
+  key('q');
+  t.join();
+  EXPECT_EQ(rc, 0);
+  // Unimodal: the performer got the greeting without any gesture.
+  EXPECT_EQ(perf.last_murml.find("<gesture"), std::string::npos);
+  const auto lines = parseLines(log.path());
+  std::vector<std::string> events;
+  for (const auto& v : lines) events.push_back(v.at("event").asString());
+  EXPECT_EQ(events, (std::vector<std::string>{"session_start", "trigger", "abort_requested",
+                                              "aborted", "quit"}));
+  for (int fd : {keys[0], keys[1], display[0], display[1]}) ::close(fd);
+  // A log of another participant is refused.
+  {
+    int k2[2], d2[2];
+    ASSERT_EQ(::pipe(k2), 0);
+    ASSERT_EQ(::pipe(d2), 0);
+    SessionLog again(log.path());
+    ConsoleSession other = cs;
+    other.participant = "P2";
+    other.log = &again;
+    other.in_fd = k2[0];
+    other.out_fd = d2[1];
+    EXPECT_EQ(runWizardConsole(other), 1);
+    std::string msg;
+    EXPECT_TRUE(readUntil(d2[0], msg, "belongs to participant 'P1'", 5)) << msg;
+    for (int fd : {k2[0], k2[1], d2[0], d2[1]}) ::close(fd);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace coverbal::study
