@@ -18,6 +18,7 @@
 #include "host/study/place_bindings.hpp"
 #include "host/study/scenario.hpp"
 #include "host/study/session_log.hpp"
+#include "host/study/sim_performer.hpp"
 #include "host/study/wizard_console.hpp"
 #include "shared/config/hardware_config.hpp"
 
@@ -34,7 +35,7 @@ void usage(std::FILE* out) {
       "       coverbal study plan --condition unimodal|congruent|incongruent [--scenario FILE]\n"
       "                           [--gestures ID,ID,... | --seed N [--count K]] [--out DIR]\n"
       "       coverbal study run --condition C --participant P [--scenario FILE] [--log FILE]\n"
-      "                          [--gestures ...| --seed N [--count K]] [--performer plan]\n"
+      "                          [--gestures ...| --seed N [--count K]] [--performer plan|sim]\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
@@ -45,8 +46,9 @@ void usage(std::FILE* out) {
       "       q quits. Every event\n"
       "       is appended to the session log (JSON lines, flushed per line; default\n"
       "       study-sessions/P.jsonl); an existing log of the same session is resumed.\n"
-      "       --performer plan (the default, for now the only one) plans each utterance without\n"
-      "       a robot; the simulated and real robot come with `coverbal perform`.\n",
+      "       --performer plan (default) plans each utterance without a robot; sim performs it\n"
+      "       on the simulated robot (`coverbal perform`'s engine; each utterance's output in\n"
+      "       P-performed/ beside the log). The real target over DDS is not wired in yet.\n",
       kDefaultScenario);
 }
 
@@ -170,10 +172,8 @@ int runStudy(const std::vector<std::string>& args) {
                      "coverbal study run: --participant ID is required (no spaces or slashes)\n");
         return 2;
       }
-      if (performer != "plan") {
-        std::fprintf(stderr,
-                     "coverbal study run: unknown --performer '%s' (available: plan; the sim and "
-                     "robot performers come with `coverbal perform`)\n",
+      if (performer != "plan" && performer != "sim") {
+        std::fprintf(stderr, "coverbal study run: unknown --performer '%s' (plan or sim)\n",
                      performer.c_str());
         return 2;
       }
@@ -181,8 +181,13 @@ int runStudy(const std::vector<std::string>& args) {
       const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
       const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
       const murml::TaskSpace ts(robot);
-      std::unique_ptr<study::Performer> perf = study::makePlanOnlyPerformer(
-          config::referenceUrdfPath(), config::referenceHardwarePath());
+      std::unique_ptr<study::Performer> perf =
+          performer == "sim"
+              ? study::makeSimPerformer(
+                    (std::filesystem::path(log_path).parent_path() / (participant + "-performed"))
+                        .string())
+              : study::makePlanOnlyPerformer(config::referenceUrdfPath(),
+                                             config::referenceHardwarePath());
       study::SessionLog log(log_path);
       study::ConsoleSession cs;
       cs.scenario = &s;
