@@ -1,24 +1,27 @@
 // Feasibility of planned wrist poses by the real inverse kinematics: the damped-least-squares
 // solver the target runs (shared/ik, IkSolver::solveArm) on the host's copy of the robot model.
 //
-// A pose is reachable when the solver, within the joint limits (shrunk by the IK's margin) and
-// keeping the self-collision clearance, brings the wrist within position_tolerance_m of the asked
-// position and the *held* orientation components within orientation_tolerance_rad. Held are the
-// hand-frame components whose task weight (frames::ArmGoal::w_orientation_H) is at least
-// held_weight_fraction of the largest: a 5-DOF arm cannot hold all three, so the planner marks one
-// as soft (weight 0.1) and the check ignores it, as the target's weighted IK trades it away. With
-// all weights zero only the position is checked.
+// Position: reachable when the solver, within the joint limits (shrunk by the IK's margin) and
+// out of self-collision, brings the wrist within position_tolerance_m (orientation free). If not,
+// the nearest reachable position is where the solver ends (a local minimiser of the distance
+// within the limits), so what is sent instead is a point the arm really reaches.
 //
-// Nearest reachable pose (for an unreachable one): the pose of the configuration the solver ends
-// in — a local minimiser of |Δp|² + |Δθ_held|² (m, rad) within the limits — so what is sent instead
-// is a pose the arm really takes.
+// Orientation, where the gesture constrains it: the *held* hand-frame components — task weight
+// (frames::ArmGoal::w_orientation_H) at least held_weight_fraction of the largest; a 5-DOF arm
+// cannot hold all three, so the planner marks one soft (0.1) — must be reachable within
+// orientation_tolerance_rad with the wrist kept at the position (position weighted ×25). A
+// shortfall is reported with position_reachable = true and the pose kept as asked: the target's
+// weighted IK trades the components, and replacing the orientation would jump between branches.
+// check() tests orientation always; checkPath() at its key poses (where the gesture specifies
+// orientations; between them they are the planner's interpolation).
 //
-// Seeds. check() is stateless and deterministic: it seeds the solve from a table of joint-limited,
-// collision-free configurations sampled once at construction (the one whose wrist is nearest the
-// asked pose, then the next best). checkPath() follows a movement: each solve starts from the
-// previous pose's solution (what the target's tracking IK does), falling back to the table when
-// the warm start fails; poses between IK checks are covered by the workspace pre-filter
-// (feasibility.hpp), and any stretch found unreachable is solved at every pose.
+// Seeds. check() is stateless and deterministic: it seeds from a table of joint-limited,
+// collision-free configurations sampled once at construction plus the rest pose (the ones whose
+// wrist is nearest the asked pose first). checkPath() follows a movement: each solve starts from
+// the previous pose's solution (what the target's tracking IK does), falling back to the table
+// when a warm start does not reach the position; the IK runs on every path_stride-th pose, the
+// ends and key poses, the workspace pre-filter (feasibility.hpp) on every pose (a pose it rejects
+// is solved), and an unreachable stretch is solved pose by pose at its ends.
 //
 // The other arm is held at its rest configuration (the check is per arm; arm-arm collisions of
 // two-handed gestures are the target's collision avoidance's job).

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -20,8 +21,13 @@ using namespace coverbal::motor;
 struct Setup {
   config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
   model::RobotModel model = config::loadRobot(config::referenceUrdfPath(), hw);
+  // The default planner checks feasibility by IK (IkFeasibility); the second one with the
+  // workspace checker alone, for comparison.
   MotorPlanner planner{model, config::restPose(model, hw), hw.hand_presets,
                        VirtualHuman::load(VirtualHuman::referencePath())};
+  MotorPlanner planner_workspace{model, config::restPose(model, hw), hw.hand_presets,
+                                 VirtualHuman::load(VirtualHuman::referencePath()),
+                                 std::make_shared<WorkspaceFeasibility>(model)};
   MotorRequest request;
 
   Setup() {
@@ -103,6 +109,15 @@ void BM_Plan(benchmark::State& state) {
 }
 BENCHMARK(BM_Plan)->Unit(benchmark::kMicrosecond);
 
+void BM_Plan_WorkspaceChecker(benchmark::State& state) {
+  const Setup& s = setup();
+  for (auto _ : state) {
+    MotorPlan plan = s.planner_workspace.plan(s.request);
+    benchmark::DoNotOptimize(plan);
+  }
+}
+BENCHMARK(BM_Plan_WorkspaceChecker)->Unit(benchmark::kMicrosecond);
+
 void BM_Sample(benchmark::State& state) {
   const Setup& s = setup();
   const MotorPlan plan = s.planner.plan(s.request);
@@ -117,6 +132,7 @@ void BM_Sample(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(r.samples);
   state.counters["worst_mm"] = r.worst.position_m * 1e3;
   state.counters["worst_deg"] = r.worst.orientation_rad * 180.0 / std::numbers::pi;
+  state.counters["gaze_deg"] = r.worst.gaze_rad * 180.0 / std::numbers::pi;
   state.counters["span_s"] = plan.endTime() - plan.startTime();
 }
 BENCHMARK(BM_Sample)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
@@ -133,6 +149,7 @@ void BM_PlanAndSample(benchmark::State& state) {
   }
   state.counters["frames"] = static_cast<double>(r.samples);
   state.counters["worst_mm"] = r.worst.position_m * 1e3;
+  state.counters["gaze_deg"] = r.worst.gaze_rad * 180.0 / std::numbers::pi;
   state.counters["within_tol"] = r.within_tolerance ? 1.0 : 0.0;
 }
 BENCHMARK(BM_PlanAndSample)->Unit(benchmark::kMicrosecond);
