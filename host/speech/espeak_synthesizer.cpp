@@ -92,8 +92,23 @@ std::string stripPunctuation(const std::string& w) {
   return e > b ? w.substr(b, e - b) : w;
 }
 
+// The 0-based code point of each `<mark name="k"/>` buildSsml wrote (npos: not found).
+std::vector<std::size_t> markCodePoints(const std::string& ssml,
+                                        const std::vector<std::size_t>& cps,
+                                        std::size_t n_markers) {
+  std::vector<std::size_t> out(n_markers, std::string::npos);
+  for (std::size_t k = 0; k < n_markers; ++k) {
+    const std::string tag = "<mark name=\"" + std::to_string(k) + "\"/>";
+    const std::size_t byte = ssml.find(tag);
+    if (byte == std::string::npos) continue;
+    out[k] = static_cast<std::size_t>(std::lower_bound(cps.begin(), cps.end(), byte) - cps.begin());
+  }
+  return out;
+}
+
 struct RawWord {
   std::int64_t sample = 0;
+  std::size_t cp = 0;  // 0-based code point of the word in the SSML text
   std::string text;
   bool phrase_break = false;  // a clause ended before this word
 };
@@ -137,6 +152,7 @@ Utterance buildTimeline(worker::Response&& resp, const std::string& ssml,
         RawWord w;
         w.sample = s;
         const auto b = static_cast<std::size_t>(std::max(ev.text_position - 1, 0));
+        w.cp = b;
         const auto e = std::min(n_cp, b + static_cast<std::size_t>(std::max(ev.length, 0)));
         if (b < e) w.text = stripPunctuation(ssml.substr(cps[b], cps[e] - cps[b]));
         w.phrase_break = pending_break;
@@ -246,12 +262,28 @@ Utterance buildTimeline(worker::Response&& resp, const std::string& ssml,
   }
   if (u.words.empty()) throw SpeechError("espeak-ng produced no audible words for the speech text");
 
+  // espeak-ng drops a mark that follows a sentence end ("Hello there. <mark/> In ..."): such a
+  // mark is placed from the text instead, at the first word after it in the SSML (where the
+  // next sentence starts; the sentence pause lies before it), or at the end of the audio.
+  const std::vector<std::size_t> mark_cp = markCodePoints(ssml, cps, n_markers);
+  for (std::size_t k = 0; k < n_markers; ++k) {
+    if (mark_seen[k]) continue;
+    if (mark_cp[k] == std::string::npos)
+      throw SpeechError("espeak-ng did not report marker " + std::to_string(k) +
+                        " and it is not in the SSML text");
+    mark_sample[k] = n_samples;
+    for (const RawWord& w : raw_words)
+      if (w.cp > mark_cp[k]) {
+        mark_sample[k] = w.sample;
+        break;
+      }
+    mark_seen[k] = true;
+  }
+
   // Markers, in input order.
   std::size_t mi = 0;
   for (const SpeechItem& it : input.items) {
     if (it.kind != SpeechItem::Kind::kMarker) continue;
-    if (!mark_seen[mi])
-      throw SpeechError("espeak-ng did not report the position of marker '" + it.marker_id + "'");
     const std::int64_t s = mark_sample[mi];
     Marker m;
     m.id = it.marker_id;

@@ -70,6 +70,27 @@ TEST(EspeakSynthesizer, WordsPhrasesAndMarkersOfAKnownSentence) {
   EXPECT_NO_THROW(validateTimeline(u));
 }
 
+// espeak-ng reports no mark event for a mark right after a sentence end (the kitchen study's
+// greeting: "Hello there. {t3} In this box ..."); the marker still takes the next word's start,
+// a chunk border after a sentence the end of that sentence, and the last one the speech's end.
+TEST(EspeakSynthesizer, MarkersAfterASentenceEndTakeTheNextWord) {
+  SpeechInput in;
+  in.marker("t1").text("Hello there.").marker("t3").text(" In this box are items.");
+  in.marker("c2", true).text(" Look at them.").marker("end");
+  const Utterance u = synthesize(in);
+  ASSERT_EQ(u.markers.size(), 4u);
+  EXPECT_EQ(u.findMarker("t1")->sample, wordAt(u, "Hello").time.begin_sample);
+  const auto there =
+      std::find_if(u.words.begin(), u.words.end(), [](const Word& w) { return w.text == "there"; });
+  ASSERT_NE(there, u.words.end());
+  ASSERT_NE(there + 1, u.words.end());
+  EXPECT_EQ(u.findMarker("t3")->sample, (there + 1)->time.begin_sample) << (there + 1)->text;
+  EXPECT_GT(u.findMarker("t3")->sample, there->time.end_sample);  // after the sentence pause
+  EXPECT_EQ(u.findMarker("c2")->sample, wordAt(u, "items").time.end_sample);
+  EXPECT_EQ(u.findMarker("end")->sample, u.words.back().time.end_sample);
+  EXPECT_NO_THROW(validateTimeline(u));
+}
+
 TEST(EspeakSynthesizer, MarkerTimesFallOnPhonemeEventsAndMarksDoNotShiftTheSpeech) {
   const Utterance marked = synthesize(knownSentence());
   const Utterance plain = synthesize(withoutMarkers());
