@@ -50,8 +50,12 @@ void performUsage(std::FILE* out) {
       "  --require-sync         exit 1 unless every stroke onset is within +-20 ms\n"
       "  --target               perform on a running coverbal-target over DDS instead, with\n"
       "                         live audio (see --robot, --domain, --lead, --wait)\n"
-      "  --robot NAME           --target: the robot's DDS partition (default coverbal)\n"
-      "  --domain N             --target: DDS domain id (default 0)\n"
+      "  --robot NAME           --target: the robot's DDS partition (default\n"
+      "                         $COVERBAL_DDS_PARTITION, else coverbal)\n"
+      "  --domain N             --target: DDS domain id (default $COVERBAL_DDS_DOMAIN, else 0)\n"
+      "  --dds-profile FILE     --target: Cyclone DDS XML (default $CYCLONEDDS_URI, else the\n"
+      "                         shipped loopback profile)\n"
+      "  --no-audio             --target: do not play the speech (it is written to speech.wav)\n"
       "  --lead S               --target: plan time 0 this long after START (default 1.0)\n"
       "  --wait S               --target: how long to wait for the target (default 10)\n"
       "  --quiet                no progress on stderr\n"
@@ -158,6 +162,10 @@ int runPerform(const std::vector<std::string>& args) {
       } else if (a == "--lead") {
         target.lead_s = number(a, next());
         if (target.lead_s < 0.05) throw std::invalid_argument("--lead must be >= 0.05 s");
+      } else if (a == "--no-audio") {
+        target.play_audio = false;
+      } else if (a == "--dds-profile") {
+        target.dds_config_uri = "file://" + next();
       } else if (a == "--wait") {
         target.wait_s = number(a, next());
         if (target.wait_s < 0.0) throw std::invalid_argument("--wait must be >= 0");

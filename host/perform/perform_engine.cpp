@@ -383,11 +383,9 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   SimControllerHandle ctl = makeSimController(o.controller, harness, r.epoch_s, 1);
   sim::SimController* controller = ctl.controller.get();
   r.controller = controller->describe();
-  PlannedFrameSource frames(p.frames,
-                            "planned frames of " + o.murml_path + " (utterance " +
-                                std::to_string(o.utterance + 1) + ", " +
-                                std::to_string(p.frames.size()) + " frames)",
-                            {});
+  PlannedFrameSource frames(p.frames, "planned frames of " + o.murml_path + " (utterance " +
+                                          std::to_string(o.utterance + 1) + ", " +
+                                          std::to_string(p.frames.size()) + " frames)");
   report("simulate", 0.0, run.duration_s);
   const sim::SimRunResult sr = harness.run(*controller, frames, run);
   r.sim_s = sr.sim_time_s;

@@ -3,19 +3,13 @@
 namespace coverbal::perform {
 
 PlannedFrameSource::PlannedFrameSource(const std::vector<frames::TaskFrame>& frames,
-                                       std::string description, std::function<void()> on_end)
-    : frames_(frames), description_(std::move(description)), on_end_(std::move(on_end)) {}
+                                       std::string description)
+    : frames_(frames), description_(std::move(description)) {}
 
 bool PlannedFrameSource::next(frames::TaskFrame& out) {
-  if (index_ < frames_.size()) {
-    out = frames_[index_++];
-    return true;
-  }
-  if (!ended_) {
-    ended_ = true;
-    if (on_end_) on_end_();
-  }
-  return false;
+  if (index_ >= frames_.size()) return false;
+  out = frames_[index_++];
+  return true;
 }
 
 }  // namespace coverbal::perform

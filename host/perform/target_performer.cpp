@@ -57,7 +57,11 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   r.murml_path = o.murml_path;
   r.condition = study::toString(o.condition);
   r.forward_model = o.planner.use_forward_model;
-  r.robot = "coverbal-target '" + t.robot + "' over DDS";
+  msgs::DdsSettings settings = msgs::DdsSettings::fromEnvironment();
+  if (!t.robot.empty()) settings.partition = t.robot;
+  if (t.domain >= 0) settings.domain_id = static_cast<std::uint32_t>(t.domain);
+  if (!t.dds_config_uri.empty()) settings.config_uri = t.dds_config_uri;
+  r.robot = "coverbal-target '" + settings.partition + "' over DDS";
   PreparedUtterance prepared = prepareUtterance(o, progress);
   const scheduler::PlannedUtterance& p = prepared.plan;
   r.utterance_text = prepared.text;
@@ -84,16 +88,13 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
     f << scheduler::UtterancePlanner::timelineJson(p);
   }
 
-  msgs::DdsSettings settings = msgs::DdsSettings::fromEnvironment();
-  settings.partition = t.robot;
-  if (t.domain >= 0) settings.domain_id = static_cast<std::uint32_t>(t.domain);
-  if (!t.dds_config_uri.empty()) settings.config_uri = t.dds_config_uri;
   host::HostLink link(settings);
-  if (progress) progress({"waiting for coverbal-target '" + t.robot + "' on DDS", 0, 0});
+  if (progress) progress({"waiting for coverbal-target '" + settings.partition + "' on DDS", 0, 0});
   if (!link.waitForTarget(static_cast<std::int64_t>(t.wait_s * 1e9)))
-    throw PerformError("coverbal perform: no coverbal-target on DDS partition '" + t.robot +
-                       "' (domain " + std::to_string(settings.domain_id) + ") within " +
-                       std::to_string(t.wait_s) + " s: start it, or check --robot/--domain");
+    throw PerformError("coverbal perform: no coverbal-target on DDS partition '" +
+                       settings.partition + "' (domain " + std::to_string(settings.domain_id) +
+                       ") within " + std::to_string(t.wait_s) +
+                       " s: start it, or check --robot/--domain");
   const std::uint64_t utterance_id = 1;
   const std::int64_t epoch_ns = speech::realtimeNowNs() + static_cast<std::int64_t>(t.lead_s * 1e9);
   if (!link.startUtterance(utterance_id, epoch_ns))

@@ -14,14 +14,14 @@
 namespace coverbal::perform {
 
 struct TargetOptions {
-  std::string robot = "coverbal";  // DDS partition of the robot
-  int domain = -1;                 // -1: DdsSettings::fromEnvironment()'s
-  std::string dds_config_uri;      // empty: the default (loopback profile or $CYCLONEDDS_URI)
-  double lead_s = 1.0;             // plan time 0 this long after START
-  double wait_s = 10.0;            // for the target to appear on DDS
-  double frame_lead_s = 0.3;       // frames published this long before their plan time
-  double max_gap_s = 0.05;         // longest gap between two published frames
-  double settle_s = 0.5;           // joint states read this long past the utterance's end
+  std::string robot;  // DDS partition of the robot; empty: $COVERBAL_DDS_PARTITION, else "coverbal"
+  int domain = -1;    // -1: $COVERBAL_DDS_DOMAIN, else 0
+  std::string dds_config_uri;  // empty: the default (loopback profile or $CYCLONEDDS_URI)
+  double lead_s = 1.0;         // plan time 0 this long after START
+  double wait_s = 10.0;        // for the target to appear on DDS
+  double frame_lead_s = 0.3;   // frames published this long before their plan time
+  double max_gap_s = 0.05;     // longest gap between two published frames
+  double settle_s = 0.5;       // joint states read this long past the utterance's end
   bool play_audio = true;
   std::string audio_device = "default";
 };

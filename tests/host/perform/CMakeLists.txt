@@ -40,3 +40,13 @@ foreach(cmd robot check say buses analyze plan study perform)
 endforeach()
 perform_cli_test(cli_help_top "--help" 0 "perform")
 perform_cli_test(cli_unknown_command "no-such-command" 2 "unknown command")
+
+# --target: coverbal perform and coverbal-target over DDS on loopback.
+include(CoverbalDds)
+coverbal_add_dds_test(NAME dds_perform_target_test SOURCES perform_target_dds_test.cpp
+                      LIBS coverbal_util coverbal_msgs LABELS integration no-sanitizer TIMEOUT 300)
+target_compile_definitions(dds_perform_target_test PRIVATE
+                           COVERBAL_TARGET_BIN="$<TARGET_FILE:coverbal-target>"
+                           COVERBAL_BIN="$<TARGET_FILE:coverbal>"
+                           COVERBAL_PERFORM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+add_dependencies(dds_perform_target_test coverbal-target coverbal)
