@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <exception>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #include "host/cli/commands.hpp"
@@ -185,12 +186,18 @@ int runPerform(const std::vector<std::string>& args) {
   }
   o.out_dir = out_dir.empty() ? perform::defaultOutDir("coverbal-out", o.murml_path) : out_dir;
   perform::ProgressFn progress;
+  const bool tty = isatty(STDERR_FILENO) != 0;
   if (!quiet)
-    progress = [](const perform::PerformProgress& p) {
+    progress = [tty](const perform::PerformProgress& p) {
       if (p.stage == "simulate" && p.sim_duration_s > 0.0) {
-        std::fprintf(stderr, "\rcoverbal perform: simulating %.1f / %.1f s", p.sim_time_s,
-                     p.sim_duration_s);
-        if (p.sim_time_s >= p.sim_duration_s) std::fputc('\n', stderr);
+        // On a terminal one line updated in place; in a log, the start and the end only.
+        if (tty)
+          std::fprintf(stderr, "\rcoverbal perform: simulating %.1f / %.1f s", p.sim_time_s,
+                       p.sim_duration_s);
+        else if (p.sim_time_s == 0.0 || p.sim_time_s >= p.sim_duration_s - 1e-6)
+          std::fprintf(stderr, "coverbal perform: simulating %.1f / %.1f s\n", p.sim_time_s,
+                       p.sim_duration_s);
+        if (tty && p.sim_time_s >= p.sim_duration_s - 1e-6) std::fputc('\n', stderr);
       } else if (p.stage == "speech") {
         std::fprintf(stderr, "coverbal perform: synthesising speech\n");
       } else if (p.stage == "plan") {
