@@ -88,7 +88,8 @@ std::optional<double> velocityAlignmentLag(const std::vector<double>& t_s,
   std::size_t best = 0;
   for (std::size_t k = 1; k < cost.size(); ++k)
     if (cost[k] < cost[best]) best = k;
-  if (!std::isfinite(cost[best])) return std::nullopt;
+  // No minimum inside the range (the actual path does not follow the plan's): no alignment.
+  if (!std::isfinite(cost[best]) || best == 0 || best + 1 == cost.size()) return std::nullopt;
   double shift = static_cast<double>(static_cast<long>(best) - k_max);
   if (best > 0 && best + 1 < cost.size() && std::isfinite(cost[best - 1]) &&
       std::isfinite(cost[best + 1])) {

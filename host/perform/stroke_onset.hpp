@@ -45,7 +45,8 @@ StrokeOnsetMeasurement measureStrokeOnset(const std::vector<double>& t_s,
 // [from_s, to_s], shifts in whole samples within ±max_shift_s refined by a parabola through the
 // three best. Positive: the robot is late. Velocities are central differences of the positions;
 // pairs where either position is NaN (the plan does not command the arm) are skipped. nullopt
-// when the window holds too few samples or the planned wrist does not move in it.
+// when the window holds too few samples, the planned wrist does not move in it, or the best
+// shift lies on the edge of the range (the actual path does not follow the plan's).
 // t_s: uniform sample times; p_act_W, p_plan_W: positions at those times (plan in executed time).
 std::optional<double> velocityAlignmentLag(const std::vector<double>& t_s,
                                            const std::vector<Eigen::Vector3d>& p_act_W,

@@ -87,7 +87,7 @@ std::size_t points(xmlNode* polyline) {
 
 // What every run must show: the drives ok, no joint past its limit, every frame accepted and
 // no stream timeout; each gesture's planned stroke on its affiliate, its preparation timed
-// (path lag) and its stroke onset either measured or reported missed with a reason.
+// and its stroke onset either measured or reported missed with a reason.
 void expectCleanRun(const PerformResult& r) {
   EXPECT_EQ(r.last_drive_return, 0);
   EXPECT_EQ(r.max_joint_limit_excess_rad, 0.0);
@@ -105,7 +105,6 @@ void expectCleanRun(const PerformResult& r) {
   for (const auto& g : r.gestures) {
     EXPECT_NEAR(g.planned_stroke_onset_s, g.affiliate_onset_s, 1e-3) << g.id;
     ASSERT_FALSE(g.arms.empty()) << g.id;
-    EXPECT_TRUE(g.path_lag_s) << g.id;
     if (!g.executed_stroke_onset_s) {
       EXPECT_NE(g.note.find("MISSED"), std::string::npos) << g.id;
     }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <libxml/parser.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -86,6 +87,30 @@ TEST(StrokeOnset, InsideWhenTheSearchStarts) {
   ASSERT_TRUE(m.onset_s);
   EXPECT_TRUE(m.inside_at_search_start);
   EXPECT_NEAR(*m.onset_s, 0.295, 1e-9);
+}
+
+// A minimum-jerk reach (0.3 m along y in 0.8 s), and the same reach 37.4 ms later and 2 cm lower
+// (a static sag): the velocity alignment recovers the lag and ignores the offset.
+TEST(VelocityAlignmentLag, RecoversTheLagIgnoringAStaticOffset) {
+  auto reach = [](double t) {
+    const double s = std::clamp(t / 0.8, 0.0, 1.0);
+    return 0.3 * (10 * s * s * s - 15 * s * s * s * s + 6 * s * s * s * s * s);
+  };
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> plan, act;
+  for (int i = -200; i <= 1400; ++i) {
+    t.push_back(i * 1e-3);
+    plan.emplace_back(0.2, reach(i * 1e-3), 0.1);
+    act.emplace_back(0.2, reach(i * 1e-3 - 0.0374), 0.08);
+  }
+  const auto lag = velocityAlignmentLag(t, act, plan, 0.0, 0.9);
+  ASSERT_TRUE(lag);
+  EXPECT_NEAR(*lag, 0.0374, 0.0005);
+  // An actual path that does not follow (stays put): no alignment, not a number at the edge.
+  std::vector<Eigen::Vector3d> still(t.size(), Eigen::Vector3d(0.2, 0.0, 0.1));
+  EXPECT_FALSE(velocityAlignmentLag(t, still, plan, 0.0, 0.9));
+  // A plan that does not move in the window: nothing to time.
+  EXPECT_FALSE(velocityAlignmentLag(t, act, still, 0.0, 0.9));
 }
 
 TEST(TraceSeries, ReadsTransitionsAndLimits) {
