@@ -37,8 +37,11 @@ function(coverbal_add_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   # Tests labelled no-sanitizer (allocation counters that interpose malloc, timing-dependent
   # process tests) would crash or mislead under ASan/TSan, and gtest discovery runs them at
-  # build time: under a sanitizer they are not built at all.
+  # build time: under a sanitizer the target exists (so the caller's target_* calls work) but is
+  # neither built by default nor registered with CTest.
   if(COVERBAL_SANITIZE AND "no-sanitizer" IN_LIST T_LABELS)
+    add_executable(${T_NAME} EXCLUDE_FROM_ALL ${T_SOURCES})
+    target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} coverbal_flags GTest::gtest GTest::gtest_main)
     return()
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
