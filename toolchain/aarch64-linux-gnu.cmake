@@ -17,11 +17,21 @@ set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig)
-# Tests run through qemu-user with the arm64 sysroot (qemu-user: qemu-aarch64; qemu-user-static:
-# qemu-aarch64-static).
+# Tests run through qemu-user (qemu-user: qemu-aarch64; qemu-user-static: qemu-aarch64-static).
+# The dynamic loader and libc.so.6 must come from the same glibc build. With the multiarch
+# libc6:arm64 installed (it comes with the arm64 -dev packages), its loader is
+# /lib/ld-linux-aarch64.so.1 and qemu needs no prefix. `-L /usr/aarch64-linux-gnu` would take the
+# cross toolchain's loader (libc6-arm64-cross, another build) while the libraries in
+# /usr/lib/aarch64-linux-gnu pull in the multiarch libc.so.6: glibc's private loader/libc
+# interface then disagrees and the first pthread_create loops forever (seen with 2.36-8cross1
+# against 2.36-9+deb12u15). Only without multiarch libc does the toolchain's sysroot serve.
 find_program(COVERBAL_QEMU_AARCH64 NAMES qemu-aarch64 qemu-aarch64-static)
 if(COVERBAL_QEMU_AARCH64)
-  set(CMAKE_CROSSCOMPILING_EMULATOR ${COVERBAL_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu)
+  if(EXISTS /lib/ld-linux-aarch64.so.1)
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${COVERBAL_QEMU_AARCH64})
+  else()
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${COVERBAL_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu)
+  endif()
 endif()
 set(COVERBAL_BUILD_HOST OFF CACHE BOOL "")
 set(COVERBAL_BUILD_SIM OFF CACHE BOOL "")

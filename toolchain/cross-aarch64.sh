@@ -16,7 +16,8 @@
 #      COVERBAL_BUILD_SIM=OFF, no benchmarks), Release, -Werror;
 #   3. build everything of the target (coverbal-target, libraries, tests);
 #   4. run the tests labelled `unit` through ctest, which starts each test binary through
-#      qemu-aarch64-static -L /usr/aarch64-linux-gnu (CMAKE_CROSSCOMPILING_EMULATOR);
+#      qemu-aarch64(-static) (CMAKE_CROSSCOMPILING_EMULATOR; see the toolchain file for why no
+#      -L prefix with multiarch libc6:arm64); test timeouts are 10x the native ones there;
 #      gtest discovery also runs under qemu (PRE_TEST mode, at ctest time);
 #   5. a summary: file type of coverbal-target, tests passed/failed, time per step.
 # Environment: COVERBAL_CROSS_JOBS (default 2), COVERBAL_CROSS_SKIP_INSTALL=1 (packages present).
@@ -83,7 +84,7 @@ configure() {
 
 build() {
   mkdir -p "$LOG_DIR"
-  cmake --build "$BUILD_DIR" -j"$JOBS" 2>&1 | tee "$LOG_DIR/build.log" | grep -E "error|warning|FAILED" || true
+  cmake --build "$BUILD_DIR" -j"$JOBS" 2>&1 | tee "$LOG_DIR/build.log" | grep -E "error:|warning:|FAILED" || true
   [ "${PIPESTATUS[0]}" -eq 0 ]
 }
 

@@ -46,6 +46,10 @@ function(coverbal_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  if(CMAKE_CROSSCOMPILING)
+    # Cross builds run their tests in software emulation (qemu-user): 10x the time.
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 10")
+  endif()
   gtest_discover_tests(${T_NAME}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     TEST_LIST ${T_NAME}_TESTS
