@@ -8,6 +8,13 @@ target_link_libraries(coverbal_target_app
   PUBLIC coverbal_target_rt coverbal_target_dds coverbal_cia402 coverbal_config
   PRIVATE coverbal_flags)
 
+# --sim: the Simbody plant in real time (sim/harness), when the sim is built.
+if(COVERBAL_BUILD_SIM)
+  target_sources(coverbal_target_app PRIVATE sim_runner.cpp)
+  target_compile_definitions(coverbal_target_app PRIVATE COVERBAL_TARGET_WITH_SIM=1)
+  target_link_libraries(coverbal_target_app PRIVATE coverbal_sim_harness coverbal_sim_config)
+endif()
+
 add_executable(coverbal-target main.cpp)
 target_link_libraries(coverbal-target PRIVATE coverbal_target_app coverbal_flags)
 

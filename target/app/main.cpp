@@ -78,7 +78,7 @@ int run(TargetApp& app, const sigset_t& signals) {
       std::fprintf(stderr,
                    "coverbal-target: drive fault: %s; the arms are stopped until the drives are "
                    "ok and a STOP acknowledges it\n",
-                   app.driveStack().faultReason().c_str());
+                   app.faultReason().c_str());
       last_faults = s.counters.drive_faults;
     }
     last = s.state;
@@ -95,7 +95,7 @@ int run(TargetApp& app, const sigset_t& signals) {
       "accepted, %llu stream timeouts, %llu drive faults\n",
       r.held ? "held" : "not held", r.drives_stopped ? "quick-stopped" : "NOT confirmed stopped",
       static_cast<unsigned long long>(s.counters.ticks),
-      static_cast<unsigned long long>(app.rtThread().overruns()),
+      static_cast<unsigned long long>(app.missedTicks()),
       static_cast<unsigned long long>(s.counters.frames_accepted),
       static_cast<unsigned long long>(s.counters.stream_timeouts),
       static_cast<unsigned long long>(s.counters.drive_faults));

@@ -12,6 +12,7 @@
 
 #include "hal/cia402/cia402_drives.hpp"
 #include "hal/cia402/emulated_robot.hpp"
+#include "target/app/sim_runner.hpp"
 
 namespace coverbal::target {
 namespace {
@@ -118,6 +119,13 @@ class TargetApp::MonotonicDrives final : public hal::JointDrives {
   std::int64_t last_ns_ = 0;
 };
 
+#if !COVERBAL_TARGET_WITH_SIM
+// Without the sim no SimRunner is ever made (configure() refuses --sim); TargetApp's member
+// still needs its destructor.
+class SimRunner::Impl {};
+SimRunner::~SimRunner() = default;
+#endif
+
 std::string shippedFile(const std::string& relative) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -153,6 +161,16 @@ TargetApp::TargetApp(TargetOptions options) : options_(std::move(options)) {}
 TargetApp::~TargetApp() {
   if (bridge_) bridge_->stop();
   if (rt_) rt_->stop();
+#if COVERBAL_TARGET_WITH_SIM
+  if (sim_) sim_->stop();
+#endif
+}
+
+std::uint64_t TargetApp::missedTicks() const {
+#if COVERBAL_TARGET_WITH_SIM
+  if (sim_) return sim_->lateTicks();
+#endif
+  return rt_ ? rt_->overruns() : 0;
 }
 
 void TargetApp::configure() {
@@ -208,14 +226,37 @@ void TargetApp::configure() {
     requireFile(loopback, "shipped DDS loopback profile");
     dds_.config_uri = "file://" + loopback;
   }
+#if !COVERBAL_TARGET_WITH_SIM
   if (options_.drives == DriveMode::kSim)
     throw ConfigError(
-        "--sim: this build of coverbal-target has no real-time simulation mode yet; use "
-        "--virtual-can for emulated drives without hardware");
+        "--sim: this build of coverbal-target has no simulation (configured with "
+        "COVERBAL_BUILD_SIM=OFF); use --virtual-can for emulated drives without hardware");
+#endif
 }
 
 void TargetApp::start() {
   const std::vector<double> rest = config::restPose(*model_, hw_);
+  BridgeConfig bc;
+  bc.dds = dds_;
+  for (const auto& j : model_->joints()) bc.joint_names.push_back(j.name);
+#if COVERBAL_TARGET_WITH_SIM
+  if (options_.drives == DriveMode::kSim) {
+    // The harness ticks at the hardware file's control rate.
+    try {
+      sim_ = std::make_unique<SimRunner>(urdf_path_, hardware_path_);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("--sim: ") + e.what());
+    }
+    ControllerConfig cc;
+    cc.rate_hz = hw_.control_rate_hz;
+    rate_hz_ = hw_.control_rate_hz;
+    controller_ = std::make_unique<Controller>(*model_, hw_, sim_->drives(), cc);
+    bridge_ = std::make_unique<Bridge>(bc, *controller_);
+    sim_->start(*controller_);
+    bridge_->start();
+    return;
+  }
+#endif
   switch (options_.drives) {
     case DriveMode::kSocketCan:
       try {
@@ -238,9 +279,6 @@ void TargetApp::start() {
   controller_ = std::make_unique<Controller>(*model_, hw_, *drives_, cc);
   loop_ = std::make_unique<Loop>(*controller_, *stack_, *drives_);
 
-  BridgeConfig bc;
-  bc.dds = dds_;
-  for (const auto& j : model_->joints()) bc.joint_names.push_back(j.name);
   bridge_ = std::make_unique<Bridge>(bc, *controller_);
 
   RtThreadConfig rc;
@@ -256,7 +294,7 @@ void TargetApp::start() {
 bool TargetApp::pollReady(std::string* why) const {
   const ControllerStatus s = controller_->status();
   if (s.state == SupervisorState::kFault) {
-    *why = "drive fault while enabling: " + stack_->faultReason();
+    *why = "drive fault while enabling: " + faultReason();
     return false;
   }
   why->clear();
@@ -265,7 +303,7 @@ bool TargetApp::pollReady(std::string* why) const {
 
 ShutdownReport TargetApp::shutdown() {
   ShutdownReport r;
-  if (!rt_) return r;
+  if (!rt_ && !sim_) return r;
   // No new commands from DDS; from here this thread is the command queue's only producer.
   bridge_->stop();
   msgs::UtteranceCommand stop;
@@ -287,6 +325,19 @@ ShutdownReport TargetApp::shutdown() {
     if (monotonicNs() > give_up) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+#if COVERBAL_TARGET_WITH_SIM
+  if (sim_) {
+    // The sim thread owns the emulated drives: it sends the quick stop and reports back.
+    r.final_state = controller_->status().state;
+    sim_->requestQuickStop();
+    const std::int64_t until = monotonicNs() + 2'000'000'000;
+    while (!sim_->drivesStopped() && monotonicNs() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    r.drives_stopped = sim_->drivesStopped();
+    sim_->stop();
+    return r;
+  }
+#endif
   rt_->stop();
   r.final_state = controller_->state();
   // Quick stop to every drive; keep the bus cycling (this thread now owns the drives) until the
@@ -312,11 +363,14 @@ ShutdownReport TargetApp::shutdown() {
 std::string TargetApp::summary() const {
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.0f Hz", rate_hz_);
+  std::string drives = stack_ ? stack_->describe() : std::string("no drives");
+#if COVERBAL_TARGET_WITH_SIM
+  if (sim_) drives = sim_->describe();
+#endif
   std::string s = "robot '" + hw_.robot + "' (" + std::to_string(model_->numJoints()) +
-                  " joints, " + urdf_path_ + ", " + hardware_path_ + "); " +
-                  (stack_ ? stack_->describe() : std::string("no drives")) + "; DDS domain " +
-                  std::to_string(dds_.domain_id) + " partition '" + dds_.partition + "' (" +
-                  dds_.config_uri + "); " + rate;
+                  " joints, " + urdf_path_ + ", " + hardware_path_ + "); " + drives +
+                  "; DDS domain " + std::to_string(dds_.domain_id) + " partition '" +
+                  dds_.partition + "' (" + dds_.config_uri + "); " + rate;
   if (rt_)
     s += std::string("; ") + (rt_->realtimeScheduling() ? "SCHED_FIFO" : "normal scheduling") +
          (rt_->memoryLocked() ? ", memory locked" : ", memory not locked");

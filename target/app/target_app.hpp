@@ -31,6 +31,8 @@
 
 namespace coverbal::target {
 
+class SimRunner;
+
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -71,8 +73,9 @@ class TargetApp {
 
   ControllerStatus status() const { return controller_->status(); }
   const Bridge& bridge() const { return *bridge_; }
-  const RtThread& rtThread() const { return *rt_; }
-  const DriveStack& driveStack() const { return *stack_; }
+  // Ticks the loop missed (RT thread overruns; --sim: ticks that started a period late).
+  std::uint64_t missedTicks() const;
+  std::string faultReason() const { return stack_ ? stack_->faultReason() : std::string(); }
   const TargetOptions& options() const { return options_; }
   const model::RobotModel& model() const { return *model_; }
   const msgs::DdsSettings& ddsSettings() const { return dds_; }
@@ -98,6 +101,7 @@ class TargetApp {
   PosixClock deadline_clock_{CLOCK_MONOTONIC};
   PosixClock stamp_clock_{CLOCK_REALTIME};
   std::unique_ptr<RtThread> rt_;
+  std::unique_ptr<SimRunner> sim_;  // --sim only: the harness owns the loop instead of rt_
 };
 
 // A shipped data file: <prefix>/share/coverbal/<relative> beside an installed binary, else the

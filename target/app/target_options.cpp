@@ -43,7 +43,8 @@ options:
                       (default: the shipped reference hardware file)
   --virtual-can       virtual CAN buses with emulated CiA 402 drives instead of SocketCAN
                       (no hardware needed)
-  --sim               run against the Simbody plant in real time
+  --sim               run against the Simbody plant in real time (emulated CiA 402 drives
+                      on virtual CAN inside the simulation; builds with COVERBAL_BUILD_SIM)
   --dds PROFILE       Cyclone DDS XML profile, or several separated by commas, e.g.
                       network.xml,secure.xml (default: $CYCLONEDDS_URI if set, else the
                       shipped loopback profile; network.xml for host + robot PC)

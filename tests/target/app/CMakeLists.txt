@@ -16,6 +16,9 @@ if(COVERBAL_BUILD_HOST)
   target_compile_definitions(dds_coverbal_target_test PRIVATE
                              COVERBAL_TARGET_BIN="$<TARGET_FILE:coverbal-target>"
                              COVERBAL_DDS_PEER="$<TARGET_FILE:dds_peer>")
+  if(COVERBAL_BUILD_SIM)
+    target_compile_definitions(dds_coverbal_target_test PRIVATE COVERBAL_TARGET_HAS_SIM=1)
+  endif()
   add_dependencies(dds_coverbal_target_test coverbal-target dds_peer)
 endif()
 # cmake --install of the robot PC component into a scratch prefix (runs the installed binary:

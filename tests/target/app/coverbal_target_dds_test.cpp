@@ -25,9 +25,9 @@ class CoverbalTargetDds : public ::testing::Test {
     env_ = testing::peerEnvironment(settings_);
   }
   // Started with its defaults (SCHED_FIFO and mlockall where permitted) but emulated drives.
-  std::unique_ptr<ChildProcess> startTarget() {
-    auto c = std::make_unique<ChildProcess>(
-        std::vector<std::string>{COVERBAL_TARGET_BIN, "--virtual-can"}, env_);
+  std::unique_ptr<ChildProcess> startTarget(const char* mode = "--virtual-can") {
+    auto c =
+        std::make_unique<ChildProcess>(std::vector<std::string>{COVERBAL_TARGET_BIN, mode}, env_);
     EXPECT_TRUE(c->started());
     EXPECT_TRUE(c->waitForOutput("drives enabled, running")) << c->out();
     return c;
@@ -84,6 +84,23 @@ TEST_F(CoverbalTargetDds, SigintMidUtteranceDeceleratesHoldsAndStopsTheDrives) {
   EXPECT_NE(done.out.find("SIGINT: stopping"), std::string::npos) << done.out;
   EXPECT_NE(done.out.find("arms held, drives quick-stopped"), std::string::npos) << done.out;
 }
+
+#if COVERBAL_TARGET_HAS_SIM
+// --sim: the same over the Simbody plant in real time (emulated CiA 402 drives in the harness).
+TEST_F(CoverbalTargetDds, SimModeIsDrivenOverDdsAndStopsOnSigterm) {
+  auto target = startTarget("--sim");
+  const auto r =
+      testing::runProcess({COVERBAL_DDS_PEER, "reach", "43"}, env_, std::chrono::seconds(120));
+  ASSERT_EQ(r.exit_code, 0) << r.out << target->out();
+  EXPECT_EQ(field(r.out, "saw_tracking"), 1) << r.out;
+  EXPECT_GE(field(r.out, "status_frames_accepted"), 39) << r.out;
+  target->signal(SIGTERM);
+  const auto done = target->wait(std::chrono::seconds(60));
+  EXPECT_EQ(done.exit_code, 0) << done.out;
+  EXPECT_NE(done.out.find("Simbody plant in real time"), std::string::npos) << done.out;
+  EXPECT_NE(done.out.find("arms held, drives quick-stopped"), std::string::npos) << done.out;
+}
+#endif
 
 }  // namespace
 }  // namespace coverbal::target
