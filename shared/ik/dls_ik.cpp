@@ -47,6 +47,114 @@ double dampingSquared(const IkConfig& c, double sigma) {
   return l2;
 }
 
+// LDL^T of a symmetric 5x5 matrix G (lower triangle read): unit lower L (strictly lower part
+// written) and pivots D. Returns false at the first pivot that is not > 0, i.e. iff G is not
+// positive definite. No square roots; fixed bounds, fully unrolled.
+bool ldlt5(const Matrix5d& G, double (&L)[kArmDof][kArmDof], double (&D)[kArmDof],
+           double (&inv_d)[kArmDof]) {
+#pragma GCC unroll 5
+  for (int j = 0; j < kArmDof; ++j) {
+    double d = G(j, j);
+#pragma GCC unroll 5
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k] * D[k];
+    if (!(d > 0.0)) return false;
+    D[j] = d;
+    inv_d[j] = 1.0 / d;
+#pragma GCC unroll 5
+    for (int i = j + 1; i < kArmDof; ++i) {
+      double v = G(i, j);
+#pragma GCC unroll 5
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k] * D[k];
+      L[i][j] = v * inv_d[j];
+    }
+  }
+  return true;
+}
+
+bool positiveDefinite(const Matrix5d& G) {
+  double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
+  return ldlt5(G, L, D, inv_d);
+}
+
+// True when every singular value of A that is not a structural zero is >= sqrt(threshold2).
+// Structural zeros come from the zero rows of zero-weight task components (row_on false) and the
+// zeroed columns of fixed joints (col_on false); the rest is the compact R x C matrix A_rc, whose
+// min(R, C) singular values are the square roots of the eigenvalues of the smaller Gram matrix
+// (A_rc A_rc^T, or A_rc^T A_rc = AtA restricted to the free joints). All of them are >= the
+// threshold iff Gram - threshold2 I is positive definite, which an unpivoted Cholesky decides
+// (n <= 5; fixed arrays, no allocation).
+bool relevantSingularValuesAbove(const Matrix65d& A, const Matrix5d& AtA,
+                                 const std::array<bool, 6>& row_on,
+                                 const std::array<bool, kArmDof>& col_on, double threshold2) {
+  std::array<int, 6> rows{};
+  std::array<int, kArmDof> cols{};
+  int nr = 0, nc = 0;
+  for (int i = 0; i < 6; ++i)
+    if (row_on[static_cast<std::size_t>(i)]) rows[static_cast<std::size_t>(nr++)] = i;
+  for (int j = 0; j < kArmDof; ++j)
+    if (col_on[static_cast<std::size_t>(j)]) cols[static_cast<std::size_t>(nc++)] = j;
+  if (nc == kArmDof && nr >= kArmDof) {
+    // The common case (no fixed joint, >= 5 weighted rows): the Gram matrix is AtA itself.
+    Matrix5d G = AtA;
+    G.diagonal().array() -= threshold2;
+    return positiveDefinite(G);
+  }
+  const bool by_rows = nr < nc;
+  const int n = by_rows ? nr : nc;
+  double L[kArmDof][kArmDof];
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j) {
+      if (by_rows) {
+        double g = 0.0;
+        for (int k = 0; k < nc; ++k)
+          g += A(rows[static_cast<std::size_t>(i)], cols[static_cast<std::size_t>(k)]) *
+               A(rows[static_cast<std::size_t>(j)], cols[static_cast<std::size_t>(k)]);
+        L[i][j] = g;
+      } else {
+        L[i][j] = AtA(cols[static_cast<std::size_t>(i)], cols[static_cast<std::size_t>(j)]);
+      }
+    }
+  // LDL^T of Gram - threshold2 I: positive definite iff every pivot is > 0 (no square roots).
+  double inv_d[kArmDof];
+  for (int j = 0; j < n; ++j) {
+    double d = L[j][j] - threshold2;
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k] * L[k][k];
+    if (!(d > 0.0)) return false;
+    L[j][j] = d;
+    inv_d[j] = 1.0 / d;
+    for (int i = j + 1; i < n; ++i) {
+      double v = L[i][j];
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k] * L[k][k];
+      L[i][j] = v * inv_d[j];
+    }
+  }
+  return true;
+}
+
+// Solves M x = r for symmetric positive definite M (here A^T A + lambda^2 I, lambda > 0) by
+// LDL^T: fixed size, no square roots; much cheaper than a general LLT.
+ArmJoints spdSolve(const Matrix5d& M, const ArmJoints& r) {
+  double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
+  ldlt5(M, L, D, inv_d);  // cannot fail: M >= lambda^2 I
+  double y[kArmDof];
+#pragma GCC unroll 5
+  for (int i = 0; i < kArmDof; ++i) {
+    double v = r[i];
+#pragma GCC unroll 5
+    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+    y[i] = v;
+  }
+  ArmJoints x;
+#pragma GCC unroll 5
+  for (int i = kArmDof - 1; i >= 0; --i) {
+    double v = y[i] * inv_d[i];
+#pragma GCC unroll 5
+    for (int k = i + 1; k < kArmDof; ++k) v -= L[k][i] * x[k];
+    x[i] = v;
+  }
+  return x;
+}
+
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("IkConfig: " + what);
 }
@@ -84,6 +192,7 @@ IkSolver::IkSolver(const model::RobotModel& model, IkConfig config)
   require(c.gaze_gain_1_s > 0, "gaze_gain_1_s must be > 0");
   require(c.solve_dt_s > 0 && c.solve_max_iterations > 0,
           "solve_dt_s and solve_max_iterations must be > 0");
+  require(c.solve_restarts >= 0 && c.solve_restarts <= 4, "solve_restarts must be in 0..4");
   config_.gaze_axis_T.normalize();
 
   for (int a = 0; a < kNumArms; ++a) {
@@ -116,7 +225,11 @@ IkSolver::IkSolver(const model::RobotModel& model, IkConfig config)
   // Capsule pairs: this arm's distal capsules against the base (torso), the head and every
   // capsule of the other arm.
   const auto& caps = model.capsules();
+  for (const model::Capsule& cap : caps)
+    capsule_reach_.push_back(0.5 * (cap.p_FB - cap.p_FA).norm() + cap.radius_m);
   for (int a = 0; a < kNumArms; ++a) {
+    for (std::size_t i = 0; i < caps.size(); ++i)
+      if (caps[i].chain == a) arm_capsules_[a].push_back(static_cast<int>(i));
     for (std::size_t i = 0; i < caps.size(); ++i) {
       if (caps[i].chain != a || caps[i].segment < c.first_distal_segment) continue;
       for (std::size_t j = 0; j < caps.size(); ++j) {
@@ -150,6 +263,14 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
   for (const Pair& p : pairs_[a]) {
     const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
     const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
+    // Cheap exact skip: the clearance is at least |m1 - m2| - reach1 - reach2 (m: segment
+    // middle, reach: half length + radius). A pair whose bound is beyond both the influence
+    // distance and the smallest clearance so far can neither constrain nor lower the minimum
+    // (the first pair is always computed: min_clear starts at infinity).
+    const double bound = std::max(c.collision_influence_m, min_clear) +
+                         capsule_reach_[static_cast<std::size_t>(p.self)] +
+                         capsule_reach_[static_cast<std::size_t>(p.other)];
+    if ((0.5 * (c1.p_WA + c1.p_WB - c2.p_WA - c2.p_WB)).squaredNorm() >= bound * bound) continue;
     const model::SegmentClosest sc =
         model::closestPointsSegments(c1.p_WA, c1.p_WB, c2.p_WA, c2.p_WB);
     const double clearance = sc.distance_m - c1.radius_m - c2.radius_m;
@@ -215,11 +336,11 @@ void IkSolver::taskError(Side s, const ArmTarget& t, IkData& d, double& position
 }
 
 IkStatus IkSolver::stepArm(Side s, const ArmTarget& t, double dt_s, IkData& d) const {
-  return stepArmImpl(s, t, dt_s, 1.0, std::numeric_limits<double>::infinity(), d);
+  return stepArmImpl(s, t, dt_s, 1.0, std::numeric_limits<double>::infinity(), false, d);
 }
 
 IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double velocity_scale,
-                               double max_step_rad, IkData& d) const {
+                               double max_step_rad, bool polish, IkData& d) const {
   const int a = model::index(s);
   const IkConfig& c = config_;
   ArmIkDiagnostics& diag = d.arm[a];
@@ -260,6 +381,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
       S_o * (t.w_WH + c.orientation_gain_1_s * clipNorm(e_o, c.max_orientation_error_rad));
 
   // Secondary joint velocity: joint-limit buffers and the posture pull.
+  const double inv_dt = 1.0 / dt_s;
   ArmJoints z, lo_rate, hi_rate;
   for (int i = 0; i < kArmDof; ++i) {
     const double lo = lower_[a][i], hi = upper_[a][i];
@@ -267,10 +389,10 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     double zi = c.posture_gain_1_s * (preferred_[a][i] - q[i]);
     if (q[i] > hi - buf) zi -= c.joint_limit_gain_1_s * (q[i] - (hi - buf));
     if (q[i] < lo + buf) zi += c.joint_limit_gain_1_s * ((lo + buf) - q[i]);
-    z[i] = zi;
+    z[i] = polish ? 0.0 : zi;
     // Rate bounds that keep q within [lo, hi]; a joint already outside may not go further out.
-    lo_rate[i] = std::min((lo - q[i]) / dt_s, 0.0);
-    hi_rate[i] = std::max((hi - q[i]) / dt_s, 0.0);
+    lo_rate[i] = std::min((lo - q[i]) * inv_dt, 0.0);
+    hi_rate[i] = std::max((hi - q[i]) * inv_dt, 0.0);
   }
 
   // Selectively damped solve: with A^T A = V diag(mu) V^T,
@@ -279,37 +401,63 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   // others converge at full rate, and z passes unchanged through the task's null space.
   // Joints that would cross their bounds are fixed there (their column removed, z_i := the
   // fixed rate) and the rest is solved again.
+  // Fast path (the common, well-conditioned case): when every singular value that is not a
+  // structural zero (zero-weight rows, fixed joints) is >= singular_threshold, every lambda_i is
+  // min_damping except on the structural zeros, where g_i = 0 and y_i = gz_i whatever lambda_i
+  // is. The sum is then exactly dq = (A^T A + min_damping^2 I)^-1 (A^T b + min_damping^2 z): one
+  // 5x5 Cholesky instead of an eigendecomposition. Otherwise the eigendecomposition runs.
+  std::array<bool, 6> row_on{};
+  for (int i = 0; i < 3; ++i) {
+    row_on[static_cast<std::size_t>(i)] = t.w_position > 0.0;
+    row_on[static_cast<std::size_t>(3 + i)] = t.w_orientation_H[i] > 0.0;
+  }
+  const double thr2 = c.singular_threshold * c.singular_threshold;
+  const double l2_min = c.min_damping * c.min_damping;
   std::array<bool, kArmDof> fixed{};
   ArmJoints dq_fixed = ArmJoints::Zero();
   ArmJoints dq = ArmJoints::Zero();
   Matrix65d A_f = A;
-  Eigen::SelfAdjointEigenSolver<Matrix5d> es;
   const int k = std::min(active_rows, kArmDof);
   for (int pass = 0; pass <= kArmDof; ++pass) {
     Vector6d b_f = b;
     ArmJoints z_f = z;
-    for (int i = 0; i < kArmDof; ++i)
+    std::array<bool, kArmDof> col_on{};
+    for (int i = 0; i < kArmDof; ++i) {
+      col_on[static_cast<std::size_t>(i)] = !fixed[static_cast<std::size_t>(i)];
       if (fixed[static_cast<std::size_t>(i)]) {
         b_f -= A.col(i) * dq_fixed[i];
         A_f.col(i).setZero();
         z_f[i] = dq_fixed[i];
       }
-    es.compute(A_f.transpose() * A_f, Eigen::ComputeEigenvectors);
-    const ArmJoints g = es.eigenvectors().transpose() * (A_f.transpose() * b_f);
-    const ArmJoints gz = es.eigenvectors().transpose() * z_f;
-    ArmJoints y;
-    for (int i = 0; i < kArmDof; ++i) {
-      const double mu = std::max(0.0, es.eigenvalues()[i]);
-      const double l2 = dampingSquared(c, std::sqrt(mu));
-      y[i] = (g[i] + l2 * gz[i]) / (mu + l2);
     }
-    dq = es.eigenvectors() * y;
-    if (pass == 0) {
-      // Reported: the smallest singular value the task can have nonzero, the k-th largest,
-      // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
-      const double sigma = k > 0 ? std::sqrt(std::max(0.0, es.eigenvalues()[kArmDof - k])) : 0.0;
-      diag.sigma_min = sigma;
-      diag.damping = std::sqrt(dampingSquared(c, sigma));
+    Matrix5d M = A_f.transpose() * A_f;
+    // Polish (solveArm near its goal): uniform min_damping, no selective damping.
+    if (polish || relevantSingularValuesAbove(A_f, M, row_on, col_on, thr2)) {
+      M.diagonal().array() += l2_min;
+      dq = spdSolve(M, A_f.transpose() * b_f + l2_min * z_f);
+      if (pass == 0) {
+        // Not computed on this path: every relevant singular value is >= the threshold.
+        diag.sigma_min = k > 0 ? c.singular_threshold : 0.0;
+        diag.damping = c.min_damping;
+      }
+    } else {
+      const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M, Eigen::ComputeEigenvectors);
+      const ArmJoints g = es.eigenvectors().transpose() * (A_f.transpose() * b_f);
+      const ArmJoints gz = es.eigenvectors().transpose() * z_f;
+      ArmJoints y;
+      for (int i = 0; i < kArmDof; ++i) {
+        const double mu = std::max(0.0, es.eigenvalues()[i]);
+        const double l2 = dampingSquared(c, std::sqrt(mu));
+        y[i] = (g[i] + l2 * gz[i]) / (mu + l2);
+      }
+      dq = es.eigenvectors() * y;
+      if (pass == 0) {
+        // Reported: the smallest singular value the task can have nonzero, the k-th largest,
+        // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
+        const double sigma = k > 0 ? std::sqrt(std::max(0.0, es.eigenvalues()[kArmDof - k])) : 0.0;
+        diag.sigma_min = sigma;
+        diag.damping = std::sqrt(dampingSquared(c, sigma));
+      }
     }
     bool any = false;
     for (int i = 0; i < kArmDof; ++i) {
@@ -328,8 +476,9 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   // Done before the collision projection, so the projection corrects the motion actually made.
   double scale = 1.0;
   ArmJoints vlim;
+  const double step_rate_cap = max_step_rad * inv_dt;
   for (int i = 0; i < kArmDof; ++i) {
-    vlim[i] = std::min(vmax_[a][i] * velocity_scale, max_step_rad / dt_s);
+    vlim[i] = std::min(vmax_[a][i] * velocity_scale, step_rate_cap);
     const double m = std::abs(dq[i]);
     if (m > vlim[i]) scale = std::min(scale, vlim[i] / m);
   }
@@ -397,7 +546,15 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
         std::clamp(q[i] + dq[i] * dt_s, std::min(lower_[a][i], q[i]), std::max(upper_[a][i], q[i]));
   d.dq_arm[a] = dq;
   model::forwardKinematicsAndJacobian(model_->arm(s), q, d.robot.arm[a]);
-  model::updateCapsules(*model_, d.robot);
+  // Only this arm's capsules moved (same formula as model::updateCapsules).
+  const auto& caps = model_->capsules();
+  for (const int ci : arm_capsules_[a]) {
+    const model::Capsule& cap = caps[static_cast<std::size_t>(ci)];
+    model::CapsuleW& w = d.robot.capsules_W[static_cast<std::size_t>(ci)];
+    const Eigen::Isometry3d& X_WF = d.robot.arm[a].X_WJ[static_cast<std::size_t>(cap.segment)];
+    w.p_WA = X_WF * cap.p_FA;
+    w.p_WB = X_WF * cap.p_FB;
+  }
 
   if (diag.active_collision_constraints > 0)
     diag.status = IkStatus::kCollisionLimited;
@@ -467,30 +624,78 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
     r.last_status = IkStatus::kInvalidTarget;
     return r;
   }
-  updateKinematics(d);
   const IkConfig& c = config_;
-  double best = std::numeric_limits<double>::infinity();
-  int since_best = 0;
-  for (r.iterations = 0; r.iterations < c.solve_max_iterations; ++r.iterations) {
-    taskError(s, t, d, r.position_error_m, r.orientation_error_rad);
-    if ((t.w_position <= 0.0 || r.position_error_m <= c.solve_position_tolerance_m) &&
-        r.orientation_error_rad <= c.solve_orientation_tolerance_rad) {
-      r.converged = true;
-      break;
+  const int a = model::index(s);
+  const auto cost = [](double pe, double oe) { return pe + 0.1 * oe; };
+  // One attempt from the seed in d.q_arm[s]: iterate the RT step (selective damping, secondary
+  // task of joint-limit avoidance and posture pull) until converged or stalled, then polish:
+  // no secondary task and only the min_damping floor. The secondary velocity z is damped into
+  // the step (lambda^2 z), so near the goal it holds the arm a little off the target, and the
+  // selective damping makes the last millimetre slow next to a singular direction; the
+  // polish's fixed point is the target itself and it converges at full rate (the 0.2 rad
+  // per-iteration cap keeps its steps bounded). Hard joint bounds hold throughout.
+  const auto attempt = [&](int budget, SolveResult& out) {
+    updateKinematics(d);
+    out = SolveResult{};
+    for (const bool polish : {false, true}) {
+      double best = std::numeric_limits<double>::infinity();
+      int since_best = 0;
+      // The first phase gets half the budget, so a slow approach leaves room for the polish.
+      const int phase_end = polish ? budget : budget / 2;
+      for (; out.iterations < phase_end; ++out.iterations) {
+        taskError(s, t, d, out.position_error_m, out.orientation_error_rad);
+        if ((t.w_position <= 0.0 || out.position_error_m <= c.solve_position_tolerance_m) &&
+            out.orientation_error_rad <= c.solve_orientation_tolerance_rad) {
+          out.converged = true;
+          return;
+        }
+        // Stalled (unreachable, limits, collision): 50 iterations without 0.1% progress.
+        const double k = cost(out.position_error_m, out.orientation_error_rad);
+        if (k < best * 0.999) {
+          best = k;
+          since_best = 0;
+        } else if (++since_best > 50) {
+          break;
+        }
+        out.last_status = stepArmImpl(s, t, c.solve_dt_s, 1e9, 0.2, polish, d);
+      }
     }
-    // Stalled (unreachable, limits, collision): stop once 50 iterations bring no 0.1% progress.
-    const double cost = r.position_error_m + 0.1 * r.orientation_error_rad;
-    if (cost < best * 0.999) {
-      best = cost;
-      since_best = 0;
-    } else if (++since_best > 50) {
-      break;
+    taskError(s, t, d, out.position_error_m, out.orientation_error_rad);
+  };
+
+  // The seed first; then, if it does not converge, restarts (IkConfig::solve_restarts) from the
+  // preferred posture and from the seed moved by fixed joint offsets (deterministic), each with
+  // the full iteration budget. The first converged end state is kept, else the one with the
+  // smallest error.
+  static constexpr double kOffsets[3][kArmDof] = {
+      {0.5, -0.5, 0.5, -0.5, 0.5}, {-0.5, 0.5, -0.5, 0.5, -0.5}, {0.8, 0.4, -0.4, -0.8, 0.0}};
+  const ArmJoints seed = d.q_arm[a];
+  ArmJoints best_q = seed;
+  SolveResult best_r;
+  int total = 0;
+  const int restarts = std::min(c.solve_restarts, 4);
+  for (int k = 0; k <= restarts; ++k) {
+    if (k == 1) d.q_arm[a] = preferred_[a];
+    if (k >= 2)
+      for (int i = 0; i < kArmDof; ++i)
+        d.q_arm[a][i] = std::clamp(seed[i] + kOffsets[k - 2][i], lower_[a][i], upper_[a][i]);
+    SolveResult ri;
+    attempt(c.solve_max_iterations, ri);
+    total += ri.iterations;
+    if (k == 0 || (ri.converged && !best_r.converged) ||
+        (ri.converged == best_r.converged &&
+         cost(ri.position_error_m, ri.orientation_error_rad) <
+             cost(best_r.position_error_m, best_r.orientation_error_rad))) {
+      best_r = ri;
+      best_q = d.q_arm[a];
     }
-    r.last_status = stepArmImpl(s, t, c.solve_dt_s, 1e9, 0.2, d);
+    if (best_r.converged) break;
   }
+  d.q_arm[a] = best_q;
+  best_r.iterations = total;
   updateKinematics(d);
-  r.min_clearance_m = minClearance(s, d);
-  return r;
+  best_r.min_clearance_m = minClearance(s, d);
+  return best_r;
 }
 
 }  // namespace coverbal::ik

@@ -93,6 +93,9 @@ struct IkConfig {
   int solve_max_iterations = 400;
   double solve_position_tolerance_m = 1e-4;
   double solve_orientation_tolerance_rad = 1e-3;
+  // Restarts of solveArm when the seed does not converge (0..4): from the preferred posture,
+  // then from the seed moved by fixed joint offsets.
+  int solve_restarts = 4;
 };
 
 // What one arm should do this step. Feed-forward velocities (W) come from the reference
@@ -127,9 +130,12 @@ struct ArmIkDiagnostics {
   IkStatus status = IkStatus::kOk;
   double position_error_m = 0.0;       // before the step
   double orientation_error_rad = 0.0;  // weighted components only, before the step
-  double sigma_min = 0.0;              // smallest relevant singular value of the weighted task
-  double damping = 0.0;                // lambda used
-  double min_clearance_m = 0.0;        // smallest checked capsule clearance, before the step
+  // Smallest relevant singular value of the weighted task: exact when below singular_threshold
+  // (the damped case); when all are above, the solver skips the decomposition and reports
+  // singular_threshold.
+  double sigma_min = 0.0;
+  double damping = 0.0;          // lambda used
+  double min_clearance_m = 0.0;  // smallest checked capsule clearance, before the step
   int active_collision_constraints = 0;
   int fixed_joints = 0;
   double velocity_scale = 1.0;  // uniform scale applied (1: none)
@@ -194,8 +200,12 @@ class IkSolver {
   IkStatus stepHead(const GazeTarget& g, double dt_s, IkData& data) const;
 
   // Host-side feasibility check: iterate stepArm from data.q_arm[s] (the seed) until the task
-  // error is within the solve tolerances, stalls, or the iteration limit is reached. Joint
-  // velocity limits are not applied (each iteration still moves at most 0.2 rad per joint).
+  // error is within the solve tolerances, stalls, or the iteration limit is reached; a stall
+  // is followed by a polish without the secondary task (posture pull, joint-limit avoidance)
+  // and with only the min_damping floor, whose fixed point is the target itself. If that does not
+  // converge, restarts from other seeds (IkConfig::solve_restarts). Joint position bounds always
+  // hold; velocity limits are not applied (each iteration moves at most 0.2 rad per joint).
+  // iterations counts every attempt.
   SolveResult solveArm(Side s, const ArmTarget& t, IkData& data) const;
 
   // Task errors of arm s at data.q_arm[s] (recomputes its FK): position (m) and the weighted
@@ -214,8 +224,9 @@ class IkSolver {
   const std::vector<Pair>& collisionPairs(Side s) const { return pairs_[model::index(s)]; }
 
  private:
+  // polish (solveArm's last phase): no secondary velocity and uniform min_damping.
   IkStatus stepArmImpl(Side s, const ArmTarget& t, double dt_s, double velocity_scale,
-                       double max_step_rad, IkData& data) const;
+                       double max_step_rad, bool polish, IkData& data) const;
   int buildConstraints(Side s, double dt_s, IkData& data) const;
 
   const model::RobotModel* model_;
@@ -224,6 +235,8 @@ class IkSolver {
   HeadJoints head_lower_ = HeadJoints::Zero(), head_upper_ = HeadJoints::Zero(),
              head_vmax_ = HeadJoints::Zero();
   std::array<std::vector<Pair>, kNumArms> pairs_;
+  std::array<std::vector<int>, kNumArms> arm_capsules_;  // capsules attached to each arm
+  std::vector<double> capsule_reach_;  // per capsule: half segment length + radius (m)
 };
 
 // Orientation error of R_cur toward R_des as a rotation vector in W (rad): R_des = exp(e) R_cur.

@@ -15,17 +15,66 @@ Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle_rad) {
   return R;
 }
 
+namespace {
+
+// R_X := R_X * axisRotation(axis, angle). For an axis along +-x, +-y or +-z (what URDF joints
+// almost always have) only two columns of R mix: 12 multiplications instead of forming the
+// rotation and a 27-multiplication product, with the same result (the skipped terms are exact
+// zeros and ones of the Rodrigues matrix).
+void rotateAboutJointAxis(Eigen::Isometry3d& X, const Eigen::Vector3d& axis, double angle_rad) {
+  auto R = X.linear();
+  const double x = axis.x(), y = axis.y(), z = axis.z();
+  int k = -1;
+  double sign = 1.0;
+  if (y == 0.0 && z == 0.0 && (x == 1.0 || x == -1.0)) {
+    k = 0;
+    sign = x;
+  } else if (x == 0.0 && z == 0.0 && (y == 1.0 || y == -1.0)) {
+    k = 1;
+    sign = y;
+  } else if (x == 0.0 && y == 0.0 && (z == 1.0 || z == -1.0)) {
+    k = 2;
+    sign = z;
+  }
+  if (k < 0) {
+    X.linear() = X.linear() * axisRotation(axis, angle_rad);
+    return;
+  }
+  const double c = std::cos(angle_rad);
+  const double s = sign * std::sin(angle_rad);
+  // Rotation about e_k mixes the other two columns (i, j) cyclically: col_i' = c col_i + s col_j,
+  // col_j' = c col_j - s col_i.
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  const Eigen::Vector3d ci = R.col(i), cj = R.col(j);
+  R.col(i) = c * ci + s * cj;
+  R.col(j) = c * cj - s * ci;
+}
+
+// X_AB * X_BC. For an X_BC without rotation (URDF origin rpy 0 0 0, the usual case) X_AB's
+// rotation carries over: the same result as the general product, whose extra terms are exact
+// zeros, at a third of the cost.
+Eigen::Isometry3d compose(const Eigen::Isometry3d& X_AB, const Eigen::Isometry3d& X_BC) {
+  if (X_BC.linear() == Eigen::Matrix3d::Identity()) {
+    Eigen::Isometry3d X_AC = X_AB;
+    X_AC.translation() = X_AB.linear() * X_BC.translation() + X_AB.translation();
+    return X_AC;
+  }
+  return X_AB * X_BC;
+}
+
+}  // namespace
+
 template <int N>
 void forwardKinematics(const KinematicChain<N>& chain,
                        const std::type_identity_t<JointVector<N>>& q, ChainData<N>& data) {
   Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
   for (int i = 0; i < N; ++i) {
-    Eigen::Isometry3d X_WJ = X_WP * chain.X_PJ[i];
-    X_WJ.linear() = X_WJ.linear() * axisRotation(chain.axis_J[i], q[i]);
+    Eigen::Isometry3d X_WJ = compose(X_WP, chain.X_PJ[i]);
+    rotateAboutJointAxis(X_WJ, chain.axis_J[i], q[i]);
     data.X_WJ[i] = X_WJ;
     X_WP = X_WJ;
   }
-  data.X_WT = X_WP * chain.X_NT;
+  data.X_WT = compose(X_WP, chain.X_NT);
 }
 
 template <int N>

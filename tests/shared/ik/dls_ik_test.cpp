@@ -333,38 +333,49 @@ TEST(DlsIk, HeadAimsAtGazeTarget) {
   }
 }
 
+// Every reachable pose is found again from a seed ~0.15 rad per joint away, with the default
+// restarts and also by the seed attempt alone (the polish phase without the secondary task
+// removes the damped posture pull's offset near the goal).
 TEST(DlsIk, SolveToConvergenceFromSeed) {
-  const IkSolver ik(robot());
-  std::mt19937 rng(3);
-  int converged = 0, tried = 0;
-  for (int trial = 0; trial < 400 && tried < 100; ++trial) {
-    IkData d = restData();
-    const ArmJoints q_goal = randomArm(robot().arm(Side::kRight), rng, 0.1);
-    d.q_arm[1] = q_goal;
-    ik.updateKinematics(d);
-    if (ik.minClearance(Side::kRight, d) < ik.config().collision_influence_m) continue;
-    ++tried;
-    ArmTarget t;
-    t.p_WH = d.robot.arm[1].X_WT.translation();
-    t.R_WH = Eigen::Quaterniond(d.robot.arm[1].X_WT.linear());
-    t.w_orientation_H = Eigen::Vector3d(0.1, 0.1, 0.0);
-    std::normal_distribution<double> n(0.0, 0.15);
-    for (int i = 0; i < kArmDof; ++i)
-      d.q_arm[1][i] = q_goal[i] + n(rng);  // seed: 0.15 rad off per joint
-    const SolveResult r = ik.solveArm(Side::kRight, t, d);
-    EXPECT_GE(r.min_clearance_m, ik.config().collision_clearance_m - 1e-4);
-    if (r.converged) {
-      ++converged;
-      EXPECT_LE(r.position_error_m, 1e-4);
-    } else {
-      // Not converged is reported honestly: the error is above the tolerance.
-      EXPECT_TRUE(r.position_error_m > 1e-4 || r.orientation_error_rad > 1e-3);
+  IkConfig no_restarts;
+  no_restarts.solve_restarts = 0;
+  for (const IkSolver& ik : {IkSolver(robot()), IkSolver(robot(), no_restarts)}) {
+    std::mt19937 rng(3);
+    int converged = 0, tried = 0;
+    for (int trial = 0; trial < 800 && tried < 200; ++trial) {
+      IkData d = restData();
+      const ArmJoints q_goal = randomArm(robot().arm(Side::kRight), rng, 0.1);
+      d.q_arm[1] = q_goal;
+      ik.updateKinematics(d);
+      if (ik.minClearance(Side::kRight, d) < ik.config().collision_influence_m) continue;
+      ++tried;
+      ArmTarget t;
+      t.p_WH = d.robot.arm[1].X_WT.translation();
+      t.R_WH = Eigen::Quaterniond(d.robot.arm[1].X_WT.linear());
+      t.w_orientation_H = tried % 2 ? Eigen::Vector3d(0.1, 0.1, 0.0) : Eigen::Vector3d(1, 1, 0.1);
+      std::normal_distribution<double> n(0.0, 0.15);
+      for (int i = 0; i < kArmDof; ++i)
+        d.q_arm[1][i] = q_goal[i] + n(rng);  // seed: 0.15 rad off per joint
+      const SolveResult r = ik.solveArm(Side::kRight, t, d);
+      EXPECT_GE(r.min_clearance_m, ik.config().collision_clearance_m - 1e-4);
+      expectWithinLimits(robot().arm(Side::kRight), d.q_arm[1], ArmJoints::Zero());
+      if (r.converged) {
+        ++converged;
+        EXPECT_LE(r.position_error_m, 1e-4);
+        EXPECT_LE(r.orientation_error_rad, 1e-3);
+        double pe, oe;  // the state left in data is the reported one
+        ik.taskError(Side::kRight, t, d, pe, oe);
+        EXPECT_NEAR(pe, r.position_error_m, 1e-12);
+      } else {
+        // Not converged is reported honestly: the error is above the tolerance.
+        EXPECT_TRUE(r.position_error_m > 1e-4 || r.orientation_error_rad > 1e-3);
+      }
     }
+    EXPECT_EQ(tried, 200);
+    EXPECT_EQ(converged, tried) << "restarts " << ik.config().solve_restarts;
   }
-  // Local IK from a seed ~0.15 rad per joint away: most converge; the others end where joint
-  // limits or the damping near the goal's singular directions stall them.
-  EXPECT_GE(converged, 80) << "of " << tried;
   // Unreachable: reported as not converged with the remaining error.
+  const IkSolver ik(robot());
   IkData d = restData();
   ArmTarget far;
   far.p_WH = Eigen::Vector3d(1.5, 0.2, 0.4);
@@ -374,6 +385,45 @@ TEST(DlsIk, SolveToConvergenceFromSeed) {
   EXPECT_LT(r.position_error_m, 1.5 - 0.53 + 0.05);
 }
 
+// The well-conditioned fast path (one Cholesky-type solve) gives the selectively damped
+// solution: with max_damping = 0 the damping is min_damping in every direction, and a solver
+// whose singular_threshold is huge always takes the eigendecomposition path. Both must give the
+// same step for random poses, targets and task weights (position only, pointing, full).
+TEST(DlsIk, FastSolveMatchesEigendecompositionPath) {
+  IkConfig fast;
+  fast.max_damping = 0.0;
+  IkConfig eigen = fast;
+  eigen.singular_threshold = 1e6;
+  const IkSolver ik_fast(robot(), fast), ik_eigen(robot(), eigen);
+  std::mt19937 rng(11);
+  const std::array<Eigen::Vector3d, 3> weights = {
+      Eigen::Vector3d::Zero(), Eigen::Vector3d(1.0, 1.0, 0.1), Eigen::Vector3d(0.1, 0.1, 0.0)};
+  int compared = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const Side s = trial % 2 ? Side::kRight : Side::kLeft;
+    const int a = model::index(s);
+    IkData d1 = restData();
+    d1.q_arm[a] = randomArm(robot().arm(s), rng, 0.2);
+    const ArmJoints q_goal = randomArm(robot().arm(s), rng, 0.2);
+    ik_fast.updateKinematics(d1);
+    if (ik_fast.minClearance(s, d1) < fast.collision_influence_m) continue;
+    model::ArmData goal;
+    model::forwardKinematics(robot().arm(s), q_goal, goal);
+    ArmTarget t;
+    t.p_WH = goal.X_WT.translation();
+    t.R_WH = Eigen::Quaterniond(goal.X_WT.linear());
+    t.w_orientation_H = weights[static_cast<std::size_t>(trial % 3)];
+    IkData d2 = d1;
+    ik_fast.stepArm(s, t, kDt, d1);
+    ik_eigen.stepArm(s, t, kDt, d2);
+    if (d1.arm[a].active_collision_constraints > 0) continue;
+    EXPECT_EQ(d1.arm[a].fixed_joints, d2.arm[a].fixed_joints) << trial;
+    EXPECT_LE((d1.dq_arm[a] - d2.dq_arm[a]).norm(), 1e-9 * (1.0 + d2.dq_arm[a].norm())) << trial;
+    ++compared;
+  }
+  EXPECT_GE(compared, 200);
+}
+
 TEST(DlsIk, RejectsBadConfiguration) {
   IkConfig c;
   c.collision_influence_m = c.collision_clearance_m;
@@ -381,6 +431,9 @@ TEST(DlsIk, RejectsBadConfiguration) {
   IkConfig c2;
   c2.preferred_posture_left_rad = {0.0, 0.0};
   EXPECT_THROW(IkSolver(robot(), c2), std::invalid_argument);
+  IkConfig c3;
+  c3.solve_restarts = 5;
+  EXPECT_THROW(IkSolver(robot(), c3), std::invalid_argument);
 }
 
 }  // namespace
