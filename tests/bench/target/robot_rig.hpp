@@ -34,7 +34,10 @@ inline frames::TaskFrame streamFrame(std::uint32_t k) {
     g.p_WH = Eigen::Vector3d(0.3 + 0.05 * std::sin(ph), side * (0.3 + 0.05 * std::cos(ph)),
                              0.15 + 0.05 * std::sin(2 * ph));
     g.R_WH = Eigen::Quaterniond(Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitY()));
-    g.w_orientation_H = Eigen::Vector3d(0.05, 0.05, 0.0);
+    // The weights the motor planner sends (orientationWeights, secondary 0.1): finger axis
+    // first for a pointing hand, palm first otherwise.
+    g.w_orientation_H = g.hand == frames::HandShape::kPointing ? Eigen::Vector3d(1.0, 1.0, 0.1)
+                                                               : Eigen::Vector3d(0.1, 1.0, 1.0);
   }
   f.gaze_active = true;
   f.p_WG = Eigen::Vector3d(1.0, 0.4 * std::sin(ph), 0.6);
