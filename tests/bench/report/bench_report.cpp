@@ -11,6 +11,8 @@
 //
 // usage: bench_report --results DIR [--doc FILE] [--load-start "1.0 2.0 3.0"] [--quick]
 //                     [--command "tests/bench/run"]
+//        [--load-end "..."] [--date "YYYY-MM-DD HH:MM UTC"]  (default: now; to re-render an old
+//                     results folder)
 #include <sys/utsname.h>
 
 #include <algorithm>
@@ -139,20 +141,34 @@ std::string readFirstLine(const std::string& path, const std::string& prefix) {
   return "";
 }
 
-std::string machine(const std::string& load_start) {
+std::string machine(const std::string& load_start, std::string load_end, std::string date_utc) {
   utsname u{};
   uname(&u);
-  std::ifstream la("/proc/loadavg");
-  std::string l1, l5, l15;
-  la >> l1 >> l5 >> l15;
-  const std::time_t now = std::time(nullptr);
-  char date[64];
-  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  if (load_end.empty()) {
+    std::ifstream la("/proc/loadavg");
+    std::string l1, l5, l15;
+    la >> l1 >> l5 >> l15;
+    load_end = l1 + " " + l5 + " " + l15;
+  }
+  if (date_utc.empty()) {
+    const std::time_t now = std::time(nullptr);
+    char date[64];
+    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+    date_utc = date;
+  }
+  const unsigned cores = std::thread::hardware_concurrency();
+  double l1_end = 0.0;
+  std::istringstream(load_end) >> l1_end;
   std::ostringstream o;
   o << "Machine: " << readFirstLine("/proc/cpuinfo", "model name") << ", "
     << std::thread::hardware_concurrency() << " cores, kernel " << u.release << " (" << u.machine
     << "); load average (1/5/15 min) " << (load_start.empty() ? "?" : load_start)
-    << " at the start, " << l1 << " " << l5 << " " << l15 << " at the end; " << date << ".";
+    << " at the start, " << load_end << " at the end; " << date_utc << ".";
+  if (l1_end > cores)
+    o << " The load average exceeded the " << cores << " cores: other jobs shared the machine, "
+      << "so wall-clock figures include their preemption and CPU-time figures their cache and "
+      << "SMT contention; every figure here is inflated against an idle machine (the ratios, "
+      << "measured beside their references in the same run, are the more robust numbers).";
   return o.str();
 }
 
@@ -222,7 +238,7 @@ PerformFigures readPerform(const fs::path& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string results, doc, load_start, command = "tests/bench/run";
+  std::string results, doc, load_start, load_end, date, command = "tests/bench/run";
   bool quick = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -239,6 +255,10 @@ int main(int argc, char** argv) {
       doc = next();
     else if (a == "--load-start")
       load_start = next();
+    else if (a == "--load-end")
+      load_end = next();
+    else if (a == "--date")
+      date = next();
     else if (a == "--command")
       command = next();
     else if (a == "--quick")
@@ -246,7 +266,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_report --results DIR [--doc FILE] [--load-start \"L1 L5 L15\"] "
-                   "[--quick] [--command TEXT]\n");
+                   "[--load-end \"L1 L5 L15\"] [--date TEXT] [--quick] [--command TEXT]\n");
       return 2;
     }
   }
@@ -387,7 +407,7 @@ int main(int argc, char** argv) {
   for (const Row& x : rows)
     t << "| " << x.figure << " | " << x.measured << " | " << x.reference << " | " << x.ratio
       << " | " << x.goal << " | " << x.met << " |\n";
-  const std::string mach = machine(load_start);
+  const std::string mach = machine(load_start, load_end, date);
   std::cout << mach << "\n\n" << t.str();
   for (const auto& n : notes) std::cout << "\n" << n << "\n";
 
