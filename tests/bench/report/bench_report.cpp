@@ -16,6 +16,7 @@
 #include <sys/utsname.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -72,16 +73,26 @@ class Results {
     const Value& doc = file(program);
     const Value* list = doc.find("benchmarks");
     if (!list || !list->isArray()) throw std::runtime_error(program + ".json has no benchmarks");
+    // Google Benchmark appends "/manual_time", "/iterations:1", "/real_time" to run names;
+    // a digit after the "/" is another argument (BM_x/0 is not BM_x/1).
+    const auto same = [&](const std::string& n) {
+      if (n == name) return true;
+      if (n.size() <= name.size() + 1 || n.compare(0, name.size(), name) != 0 ||
+          n[name.size()] != '/')
+        return false;
+      return !std::isdigit(static_cast<unsigned char>(n[name.size() + 1]));
+    };
     const Value* single = nullptr;
     for (const Value& b : list->asArray()) {
-      const std::string n = b.stringOr("name", "");
-      if (n == name + "_median") return Bench{&b};
-      if (n == name || n == name + "/manual_time" || n.rfind(name + "/iterations:", 0) == 0 ||
-          n == name + "/real_time") {
-        if (b.find("error_occurred") && b.at("error_occurred").asBool())
-          throw std::runtime_error(name + " failed: " + b.stringOr("error_message", "?"));
-        if (!single) single = &b;
+      const std::string run = b.stringOr("run_name", b.stringOr("name", ""));
+      if (!same(run)) continue;
+      if (b.stringOr("run_type", "iteration") == "aggregate") {
+        if (b.stringOr("aggregate_name", "") == "median") return Bench{&b};
+        continue;
       }
+      if (b.find("error_occurred") && b.at("error_occurred").asBool())
+        throw std::runtime_error(name + " failed: " + b.stringOr("error_message", "?"));
+      if (!single) single = &b;
     }
     if (!single) throw std::runtime_error(name + " missing from " + program + ".json");
     return Bench{single};
@@ -336,11 +347,15 @@ int main(int argc, char** argv) {
   row("host→target frame latency over DDS (one way, median)", "median ≤ 1.25×", [&] {
     const double ours =
         r.bench("frame_latency_bench", "BM_FrameOneWayLatency/0").number("median_us");
+    // The like-for-like reference: ddsperf pinging at the rate the frame benchmark achieved.
     const double ref =
-        r.bench("frame_latency_bench", "BM_ReferenceDdsperfPingPong").number("median_us");
+        r.bench("frame_latency_bench", "BM_ReferenceDdsperfPingPong/1").number("median_us");
+    const double own =
+        r.bench("frame_latency_bench", "BM_ReferenceDdsperfPingPong/0").number("median_us");
+    notes.push_back(fmt("DDS: ddsperf at its own pace (~30 µs cycles) measured %.1f µs.", own));
     return Row{"",
                fmt("%.1f µs", ours),
-               fmt("ddsperf ping/pong (waitset): %.1f µs", ref),
+               fmt("ddsperf ping/pong (waitset), rate-matched: %.1f µs", ref),
                fmt("%.2f×", ours / ref),
                "",
                yes(ours / ref <= 1.25)};
@@ -359,7 +374,11 @@ int main(int argc, char** argv) {
         "", fmt("%.0f× real time", x), "real time (1×)", fmt("%.0f×", x), "", yes(x >= 100.0)};
   });
   row("sim real-time factor, full body, 1 kHz control over CiA 402 (CPU time)", "≥ 5×", [&] {
-    const double x = r.bench("sim_bench", "BM_SimInLoop_Cia402").number("realtime_factor");
+    const Bench b = r.bench("sim_bench", "BM_SimInLoop_Cia402");
+    const double x = b.number("rtf_cpu");
+    notes.push_back(
+        fmt("Sim real-time factor against wall-clock time (this machine's load): %.1f×.",
+            b.number("rtf_wall")));
     return Row{"", fmt("%.1f× real time", x), "real time (1×)", fmt("%.1f×", x), "", yes(x >= 5.0)};
   });
   row("CiA 402 master cycle, 6 drives, every cycle SYNC (not in #12's table)", "—", [&] {
