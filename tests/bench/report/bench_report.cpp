@@ -191,6 +191,7 @@ struct PerformFigures {
   double worst_abs_ms = 0.0, sum_abs_ms = 0.0;
   std::string worst_where;
   std::optional<double> first_frame_ms;  // worst over files, when reported
+  std::vector<std::string> failed;       // examples whose perform run failed, with the reason
 };
 
 PerformFigures readPerform(const fs::path& dir) {
@@ -210,6 +211,21 @@ PerformFigures readPerform(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(pdir))
     if (e.path().extension() == ".json") files.push_back(e.path());
   std::sort(files.begin(), files.end());
+  // A run that failed leaves its log (last line: the reason) and no summary.
+  std::vector<fs::path> logs;
+  for (const auto& e : fs::directory_iterator(pdir))
+    if (e.path().extension() == ".log") logs.push_back(e.path());
+  std::sort(logs.begin(), logs.end());
+  for (const fs::path& l : logs) {
+    fs::path j = l;
+    j.replace_extension(".json");
+    if (fs::exists(j)) continue;
+    std::ifstream in(l);
+    std::string line, last;
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    f.failed.push_back(l.stem().string() + (last.empty() ? "" : " (" + last + ")"));
+  }
   for (const fs::path& p : files) {
     Value v;
     try {
@@ -407,7 +423,7 @@ int main(int argc, char** argv) {
     const int n = pf.gestures - pf.missed;
     rows.push_back(
         {"executed stroke-onset error on the plant, all examples (sim, `coverbal perform`)",
-         fmt("worst |error| %.1f ms", pf.worst_abs_ms) + " (" + pf.worst_where + ")" +
+         fmt("worst abs. error %.1f ms", pf.worst_abs_ms) + " (" + pf.worst_where + ")" +
              fmt(", mean %.1f ms", pf.sum_abs_ms / n) + ", " + std::to_string(n) + " gestures in " +
              std::to_string(pf.files) + " examples" +
              (pf.missed ? ", " + std::to_string(pf.missed) + " missed" : ""),
@@ -420,6 +436,16 @@ int main(int argc, char** argv) {
                     "the affiliate onset", "—", "≤ 20 ms", "—"});
   }
 
+  if (!pf.failed.empty()) {
+    std::string n = "`coverbal perform` failed for:";
+    for (const auto& x : pf.failed) n += " " + x + ";";
+    n.back() = '.';
+    notes.push_back(n);
+  }
+  for (Row& x : rows)  // a '|' inside a cell would end it
+    for (std::string* c : {&x.figure, &x.measured, &x.reference, &x.ratio, &x.goal, &x.met})
+      for (std::size_t k = c->find('|'); k != std::string::npos; k = c->find('|', k + 2))
+        c->replace(k, 1, "\\|");
   std::ostringstream t;
   t << "| figure | measured | reference in the same run | ratio | goal | met? |\n";
   t << "|---|---|---|---|---|---|\n";
