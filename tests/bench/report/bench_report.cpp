@@ -467,7 +467,7 @@ int main(int argc, char** argv) {
         << t.str();
     if (!notes.empty()) {
       sec << "\n";
-      for (const auto& n : notes) sec << n << "\n";
+      for (const auto& n : notes) sec << "- " << n << "\n";
     }
     sec << kEnd;
     std::string text;
