@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <exception>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #include "host/cli/commands.hpp"
@@ -50,8 +51,12 @@ void performUsage(std::FILE* out) {
       "  --require-sync         exit 1 unless every stroke onset is within +-20 ms\n"
       "  --target               perform on a running coverbal-target over DDS instead, with\n"
       "                         live audio (see --robot, --domain, --lead, --wait)\n"
-      "  --robot NAME           --target: the robot's DDS partition (default coverbal)\n"
-      "  --domain N             --target: DDS domain id (default 0)\n"
+      "  --robot NAME           --target: the robot's DDS partition (default\n"
+      "                         $COVERBAL_DDS_PARTITION, else coverbal)\n"
+      "  --domain N             --target: DDS domain id (default $COVERBAL_DDS_DOMAIN, else 0)\n"
+      "  --dds-profile FILE     --target: Cyclone DDS XML (default $CYCLONEDDS_URI, else the\n"
+      "                         shipped loopback profile)\n"
+      "  --no-audio             --target: do not play the speech (it is written to speech.wav)\n"
       "  --lead S               --target: plan time 0 this long after START (default 1.0)\n"
       "  --wait S               --target: how long to wait for the target (default 10)\n"
       "  --quiet                no progress on stderr\n"
@@ -158,6 +163,10 @@ int runPerform(const std::vector<std::string>& args) {
       } else if (a == "--lead") {
         target.lead_s = number(a, next());
         if (target.lead_s < 0.05) throw std::invalid_argument("--lead must be >= 0.05 s");
+      } else if (a == "--no-audio") {
+        target.play_audio = false;
+      } else if (a == "--dds-profile") {
+        target.dds_config_uri = "file://" + next();
       } else if (a == "--wait") {
         target.wait_s = number(a, next());
         if (target.wait_s < 0.0) throw std::invalid_argument("--wait must be >= 0");
@@ -177,12 +186,18 @@ int runPerform(const std::vector<std::string>& args) {
   }
   o.out_dir = out_dir.empty() ? perform::defaultOutDir("coverbal-out", o.murml_path) : out_dir;
   perform::ProgressFn progress;
+  const bool tty = isatty(STDERR_FILENO) != 0;
   if (!quiet)
-    progress = [](const perform::PerformProgress& p) {
+    progress = [tty](const perform::PerformProgress& p) {
       if (p.stage == "simulate" && p.sim_duration_s > 0.0) {
-        std::fprintf(stderr, "\rcoverbal perform: simulating %.1f / %.1f s", p.sim_time_s,
-                     p.sim_duration_s);
-        if (p.sim_time_s >= p.sim_duration_s) std::fputc('\n', stderr);
+        // On a terminal one line updated in place; in a log, the start and the end only.
+        if (tty)
+          std::fprintf(stderr, "\rcoverbal perform: simulating %.1f / %.1f s", p.sim_time_s,
+                       p.sim_duration_s);
+        else if (p.sim_time_s == 0.0 || p.sim_time_s >= p.sim_duration_s - 1e-6)
+          std::fprintf(stderr, "coverbal perform: simulating %.1f / %.1f s\n", p.sim_time_s,
+                       p.sim_duration_s);
+        if (tty && p.sim_time_s >= p.sim_duration_s - 1e-6) std::fputc('\n', stderr);
       } else if (p.stage == "speech") {
         std::fprintf(stderr, "coverbal perform: synthesising speech\n");
       } else if (p.stage == "plan") {
