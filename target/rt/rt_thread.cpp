@@ -1,9 +1,11 @@
 #include "target/rt/rt_thread.hpp"
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -111,6 +113,22 @@ namespace {
   asm volatile("" : : "r"(buf) : "memory");
   if (bytes > kChunk) prefaultStack(bytes - kChunk);
 }
+
+// Bytes of this thread's stack below the caller's frame. glibc carves static TLS out of the top
+// of a thread's stack (ThreadSanitizer's per-thread state alone is several hundred KiB there), so
+// the requested stack size is not what the loop gets. SIZE_MAX when the bounds are unknown.
+[[gnu::noinline]] std::size_t stackBytesBelowHere() {
+  pthread_attr_t attr;
+  if (pthread_getattr_np(pthread_self(), &attr) != 0) return SIZE_MAX;
+  void* low = nullptr;
+  std::size_t size = 0;
+  const int rc = pthread_attr_getstack(&attr, &low, &size);
+  pthread_attr_destroy(&attr);
+  if (rc != 0) return SIZE_MAX;
+  const auto here = reinterpret_cast<std::uintptr_t>(__builtin_frame_address(0));
+  const auto bottom = reinterpret_cast<std::uintptr_t>(low);
+  return here > bottom ? here - bottom : 0;
+}
 }  // namespace
 
 void RtThread::setUp() {
@@ -136,7 +154,18 @@ void RtThread::setUp() {
           "): the loop runs under the normal scheduler; grant CAP_SYS_NICE or an rtprio limit");
     }
   }
-  prefaultStack(config_.prefault_stack_bytes);
+  std::size_t prefault = config_.prefault_stack_bytes;
+  constexpr std::size_t kReserve = 64 << 10;  // for the frames of setUp, the loop and the tick
+  const std::size_t available = stackBytesBelowHere();
+  if (available != SIZE_MAX && prefault + kReserve > available) {
+    prefault = available > kReserve ? available - kReserve : 0;
+    warnings_.push_back("stack prefault clipped to " + std::to_string(prefault >> 10) +
+                        " KiB of the requested " +
+                        std::to_string(config_.prefault_stack_bytes >> 10) + " KiB: only " +
+                        std::to_string(available >> 10) +
+                        " KiB of the thread's stack are left below static TLS; raise stack_bytes");
+  }
+  if (prefault > 0) prefaultStack(prefault);
   set_up_.store(true, std::memory_order_release);
 }
 

@@ -71,5 +71,27 @@ TEST(RtThread, RunsWithWarningsWhenRealtimeIsRefused) {
   EXPECT_THROW(RtThread(RtThreadConfig{.period_ns = 0}, c, clock), std::invalid_argument);
 }
 
+// glibc puts static TLS at the top of the thread's stack, so a prefault sized to the requested
+// stack would run into the guard page (it did under ThreadSanitizer, whose TLS is large). The
+// prefault is clipped to what is left, with a warning, and the loop runs.
+TEST(RtThread, PrefaultIsClippedToTheStackLeftBelowTls) {
+  SimulatedClock clock(0);
+  Counter c;
+  RtThreadConfig cfg;
+  cfg.priority = 0;
+  cfg.lock_memory = false;
+  cfg.stack_bytes = 320 << 10;
+  cfg.prefault_stack_bytes = 256 << 10;  // exactly the 64 KiB reserve short of the request
+  RtThread t(cfg, c, clock);
+  t.start();
+  while (c.n.load() < 10) std::this_thread::yield();
+  t.stop();
+  EXPECT_GE(t.ticks(), 10u);
+  bool clipped = false;
+  for (const auto& w : t.warnings())
+    clipped |= w.find("stack prefault clipped") != std::string::npos;
+  EXPECT_TRUE(clipped);
+}
+
 }  // namespace
 }  // namespace coverbal::target
