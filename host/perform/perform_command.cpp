@@ -50,25 +50,11 @@ void performUsage(std::FILE* out) {
       "  --controller target|stand-in  control loop in the sim (default target: target/rt)\n"
       "  --require-sync         exit 1 unless every stroke onset is within +-20 ms\n"
       "  --target               perform on a running coverbal-target over DDS instead, with\n"
-      "                         live audio (see --robot, --domain, --lead, --wait)\n"
-      "  --robot NAME           --target: the robot's DDS partition (default\n"
-      "                         $COVERBAL_DDS_PARTITION, else coverbal)\n"
-      "  --domain N             --target: DDS domain id (default $COVERBAL_DDS_DOMAIN, else 0)\n"
-      "  --dds-profile FILE     --target: Cyclone DDS XML (default $CYCLONEDDS_URI, else the\n"
-      "                         shipped loopback profile)\n"
-      "  --no-audio             --target: do not play the speech (it is written to speech.wav)\n"
-      "  --lead S               --target: plan time 0 this long after START (default 1.0)\n"
-      "  --wait S               --target: how long to wait for the target (default 10)\n"
+      "                         live audio; with --target:\n"
+      "%s"
       "  --quiet                no progress on stderr\n"
-      "exit codes: 0 performed, 1 the job failed (bad input, I/O, target unreachable), 2 usage\n");
-}
-
-double number(const std::string& opt, const std::string& v) {
-  char* end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || !std::isfinite(d))
-    throw std::invalid_argument(opt + " expects a number, got '" + v + "'");
-  return d;
+      "exit codes: 0 performed, 1 the job failed (bad input, I/O, target unreachable), 2 usage\n",
+      perform::kTargetOptionsHelp);
 }
 
 }  // namespace
@@ -111,7 +97,7 @@ int runPerform(const std::vector<std::string>& args) {
       } else if (a == "--voice") {
         o.voice.name = next();
       } else if (a == "--rate") {
-        const double r = number(a, next());
+        const double r = perform::parseNumberArg(a, next());
         if (r < 80 || r > 450 || r != static_cast<int>(r))
           throw std::invalid_argument("--rate takes words per minute, 80..450");
         o.voice.rate_wpm = static_cast<int>(r);
@@ -121,17 +107,17 @@ int runPerform(const std::vector<std::string>& args) {
           throw std::invalid_argument("--sampling takes 1, 2 or 3, got '" + v + "'");
         o.planner.sampling.strategy = static_cast<motor::SamplingStrategy>(v[0] - '0');
       } else if (a == "--frame-rate") {
-        o.planner.sampling.rate_hz = number(a, next());
+        o.planner.sampling.rate_hz = perform::parseNumberArg(a, next());
         if (o.planner.sampling.rate_hz <= 0.0)
           throw std::invalid_argument("--frame-rate must be positive");
       } else if (a == "--no-forward-model") {
         o.planner.use_forward_model = false;
       } else if (a == "--stroke-lead") {
-        o.planner.stroke_lead_s = number(a, next());
+        o.planner.stroke_lead_s = perform::parseNumberArg(a, next());
         if (o.planner.stroke_lead_s < 0.0)
           throw std::invalid_argument("--stroke-lead must be >= 0 (with or before the word)");
       } else if (a == "--utterance") {
-        const double n = number(a, next());
+        const double n = perform::parseNumberArg(a, next());
         if (n < 1 || n != static_cast<std::size_t>(n))
           throw std::invalid_argument("--utterance takes 1, 2, ...");
         o.utterance = static_cast<std::size_t>(n) - 1;
@@ -153,23 +139,7 @@ int runPerform(const std::vector<std::string>& args) {
         require_sync = true;
       } else if (a == "--target") {
         use_target = true;
-      } else if (a == "--robot") {
-        target.robot = next();
-      } else if (a == "--domain") {
-        const double d = number(a, next());
-        if (d < 0 || d > 232 || d != static_cast<int>(d))
-          throw std::invalid_argument("--domain takes 0..232");
-        target.domain = static_cast<int>(d);
-      } else if (a == "--lead") {
-        target.lead_s = number(a, next());
-        if (target.lead_s < 0.05) throw std::invalid_argument("--lead must be >= 0.05 s");
-      } else if (a == "--no-audio") {
-        target.play_audio = false;
-      } else if (a == "--dds-profile") {
-        target.dds_config_uri = "file://" + next();
-      } else if (a == "--wait") {
-        target.wait_s = number(a, next());
-        if (target.wait_s < 0.0) throw std::invalid_argument("--wait must be >= 0");
+      } else if (perform::parseTargetOption(args, i, target)) {
       } else if (!a.empty() && a[0] == '-') {
         throw std::invalid_argument("unknown option " + a);
       } else if (o.murml_path.empty()) {

@@ -310,18 +310,12 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
   }
 }
 
-PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
-  auto report = [&](const char* stage, double t = 0.0, double d = 0.0) {
-    if (progress) progress({stage, t, d});
-  };
-  PerformResult r;
+void summariseUtterance(const PerformOptions& o, const PreparedUtterance& prepared,
+                        PerformResult& r) {
+  const scheduler::PlannedUtterance& p = prepared.plan;
   r.murml_path = o.murml_path;
   r.condition = study::toString(o.condition);
   r.forward_model = o.planner.use_forward_model;
-  const PreparedUtterance prepared = prepareUtterance(o, progress);
-  const scheduler::PlannedUtterance& p = prepared.plan;
-  const std::string& urdf = prepared.urdf_path;
-  const std::string& hardware = prepared.hardware_path;
   r.utterance_text = prepared.text;
   r.warnings = prepared.warnings;
   r.adaptations = adaptationLines(p);
@@ -331,25 +325,48 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   r.frames = p.frames.size();
   r.chunks = p.chunks.size();
   r.command_lead_s = prepared.command_lead_s;
+}
 
-  // 3. Output folder: speech and timeline.
-  r.out_dir = o.out_dir;
+const std::string& outputFile(PerformResult& r, const std::string& role, const std::string& name) {
+  return r.files[role] = (fs::path(r.out_dir) / name).string();
+}
+
+void makeOutputFolder(const scheduler::PlannedUtterance& p, PerformResult& r) {
   std::error_code ec;
   fs::create_directories(r.out_dir, ec);
   if (ec || !fs::is_directory(r.out_dir))
-    throw PerformError(r.out_dir + ": error: cannot create the output folder (" + ec.message() +
-                       ")");
-  auto file = [&](const std::string& role, const std::string& name) {
-    r.files[role] = (fs::path(r.out_dir) / name).string();
-    return r.files[role];
+    throw PerformError(r.out_dir + ": error: cannot create the output folder" +
+                       (ec ? " (" + ec.message() + ")" : std::string()));
+  speech::writeWav(outputFile(r, "speech", "speech.wav"), p.speech.pcm, p.speech.sample_rate_hz);
+  std::ofstream t(outputFile(r, "timeline", "timeline.json"), std::ios::binary);
+  t << scheduler::UtterancePlanner::timelineJson(p);
+  t.close();
+  if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
+}
+
+void appendNameValues(std::vector<std::string>& out,
+                      std::initializer_list<std::pair<std::string_view, std::uint64_t>> values) {
+  for (const auto& [name, value] : values)
+    out.push_back(std::string(name) + "=" + std::to_string(value));
+}
+
+PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
+  auto report = [&](const char* stage, double t = 0.0, double d = 0.0) {
+    if (progress) progress({stage, t, d});
   };
-  speech::writeWav(file("speech", "speech.wav"), p.speech.pcm, p.speech.sample_rate_hz);
-  {
-    std::ofstream t(file("timeline", "timeline.json"), std::ios::binary);
-    t << scheduler::UtterancePlanner::timelineJson(p);
-    t.close();
-    if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
-  }
+  PerformResult r;
+  const PreparedUtterance prepared = prepareUtterance(o, progress);
+  const scheduler::PlannedUtterance& p = prepared.plan;
+  const std::string& urdf = prepared.urdf_path;
+  const std::string& hardware = prepared.hardware_path;
+  summariseUtterance(o, prepared, r);
+
+  // 3. Output folder: speech and timeline.
+  r.out_dir = o.out_dir;
+  makeOutputFolder(p, r);
+  auto file = [&](const std::string& role, const std::string& name) {
+    return outputFile(r, role, name);
+  };
 
   // 4. The simulated robot: the target's controller, CiA 402 drives on virtual CAN, the plant.
   sim::SimSetup setup;

@@ -12,13 +12,16 @@
 // file:line where there is one.
 #pragma once
 
-#include <functional>
 #include <array>
+#include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "host/perform/sim_controller_factory.hpp"
@@ -138,6 +141,20 @@ struct PreparedUtterance {
 };
 PreparedUtterance prepareUtterance(const PerformOptions& options, const ProgressFn& progress = {});
 std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p);
+
+// What every run reports of its prepared utterance, whatever performs it: the source, the
+// condition, the speech text, warnings, adaptations and the plan's sizes and times.
+void summariseUtterance(const PerformOptions& options, const PreparedUtterance& prepared,
+                        PerformResult& r);
+// Creates r.out_dir (and its parents) and writes the files every run has there: speech.wav and
+// timeline.json (r.files["speech"], r.files["timeline"]). Throws PerformError.
+void makeOutputFolder(const scheduler::PlannedUtterance& p, PerformResult& r);
+// r.files[role] := r.out_dir/name; returns it.
+const std::string& outputFile(PerformResult& r, const std::string& role, const std::string& name);
+
+// Appends "name=value" lines (PerformResult::controller_counters' form) in the order given.
+void appendNameValues(std::vector<std::string>& out,
+                      std::initializer_list<std::pair<std::string_view, std::uint64_t>> values);
 
 // Fills r.gestures (stroke onsets) and r.tracking from the actual wrist positions p_act_W
 // sampled at plan times t_plan (increasing), against the plan; r.command_lead_s must be set.

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "host/perform/perform_engine.hpp"
 #include "sim/controllers/stand_in_controller.hpp"
 #include "sim/controllers/target_sim_controller.hpp"
 
@@ -23,25 +24,21 @@ SimControllerHandle makeSimController(ControllerKind kind, sim::SimHarness& harn
   h.counters = [raw] {
     const target::ControllerCounters& k = raw->controller().counters();
     std::vector<std::string> out;
-    auto add = [&](const char* name, std::uint64_t v) {
-      out.push_back(std::string(name) + "=" + std::to_string(v));
-    };
-    add("ticks", k.ticks);
-    add("frames_accepted", k.frames_accepted);
+    appendNameValues(out, {{"ticks", k.ticks}, {"frames_accepted", k.frames_accepted}});
     for (std::size_t c = 1; c < k.frames_rejected.size(); ++c)  // by reason; 0 is kOk
       if (k.frames_rejected[c])
-        add((std::string("frames_rejected_") + target::toString(static_cast<target::FrameCheck>(c)))
-                .c_str(),
-            k.frames_rejected[c]);
-    add("frames_dropped_queue_full", k.frames_dropped_queue_full);
-    add("starts", k.starts);
-    add("ends", k.ends);
-    add("stops", k.stops);
-    add("stream_timeouts", k.stream_timeouts);
-    add("drive_faults", k.drive_faults);
-    add("limited_ticks", k.limited_ticks);
-    add("ik_invalid", k.ik_invalid);
-    add("ik_collision_ticks", k.ik_collision_ticks);
+        appendNameValues(out, {{std::string("frames_rejected_") +
+                                    target::toString(static_cast<target::FrameCheck>(c)),
+                                k.frames_rejected[c]}});
+    appendNameValues(out, {{"frames_dropped_queue_full", k.frames_dropped_queue_full},
+                           {"starts", k.starts},
+                           {"ends", k.ends},
+                           {"stops", k.stops},
+                           {"stream_timeouts", k.stream_timeouts},
+                           {"drive_faults", k.drive_faults},
+                           {"limited_ticks", k.limited_ticks},
+                           {"ik_invalid", k.ik_invalid},
+                           {"ik_collision_ticks", k.ik_collision_ticks}});
     return out;
   };
   h.controller = std::move(c);

@@ -1,11 +1,15 @@
 #include "host/perform/target_performer.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "host/dds/host_link.hpp"
@@ -19,15 +23,6 @@ namespace coverbal::perform {
 namespace fs = std::filesystem;
 
 namespace {
-
-void sleepUntilRealtime(std::int64_t t_ns) {
-  while (true) {
-    const std::int64_t now = speech::realtimeNowNs();
-    if (now >= t_ns) return;
-    std::this_thread::sleep_for(
-        std::chrono::nanoseconds(std::min<std::int64_t>(t_ns - now, 2'000'000)));
-  }
-}
 
 const char* supervisorName(std::uint8_t s) {
   switch (s) {
@@ -48,45 +43,62 @@ const char* supervisorName(std::uint8_t s) {
   }
 }
 
+// Set on scope exit: after START a failure still stops the robot; the audio thread always ends.
+class RunGuard {
+ public:
+  RunGuard(host::HostLink& link, std::atomic<bool>& audio_stop, std::thread& audio)
+      : link_(link), audio_stop_(audio_stop), audio_(audio) {}
+  ~RunGuard() {
+    if (armed_) link_.stop();
+    audio_stop_ = true;
+    if (audio_.joinable()) audio_.join();
+  }
+  RunGuard(const RunGuard&) = delete;
+  RunGuard& operator=(const RunGuard&) = delete;
+  void arm() { armed_ = true; }
+  void disarm() { armed_ = false; }
+
+ private:
+  host::HostLink& link_;
+  std::atomic<bool>& audio_stop_;
+  std::thread& audio_;
+  bool armed_ = false;
+};
+
+std::string fmtS(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
 }  // namespace
 
 TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
-                                const ProgressFn& progress) {
+                                const ProgressFn& progress, const std::atomic<bool>* abort) {
   TargetRunResult out;
   PerformResult& r = out.result;
-  r.murml_path = o.murml_path;
-  r.condition = study::toString(o.condition);
-  r.forward_model = o.planner.use_forward_model;
+  auto aborted = [&] { return abort != nullptr && abort->load(); };
   msgs::DdsSettings settings = msgs::DdsSettings::fromEnvironment();
   if (!t.robot.empty()) settings.partition = t.robot;
   if (t.domain >= 0) settings.domain_id = static_cast<std::uint32_t>(t.domain);
   if (!t.dds_config_uri.empty()) settings.config_uri = t.dds_config_uri;
-  r.robot = "coverbal-target '" + settings.partition + "' over DDS";
   PreparedUtterance prepared = prepareUtterance(o, progress);
   const scheduler::PlannedUtterance& p = prepared.plan;
-  r.utterance_text = prepared.text;
-  r.warnings = prepared.warnings;
-  r.adaptations = adaptationLines(p);
-  r.audio_s = p.speech.durationMs() / 1000.0;
-  r.pause_s = p.timing.total_pause_s;
-  r.plan_end_s = p.end_s;
-  r.frames = p.frames.size();
-  r.chunks = p.chunks.size();
-  r.command_lead_s = prepared.command_lead_s;
+  summariseUtterance(o, prepared, r);
+  r.robot = "coverbal-target '" + settings.partition + "' over DDS";
   r.out_dir = o.out_dir;
-  std::error_code ec;
-  fs::create_directories(r.out_dir, ec);
-  if (ec || !fs::is_directory(r.out_dir))
-    throw PerformError(r.out_dir + ": error: cannot create the output folder");
+  makeOutputFolder(p, r);
   auto file = [&](const std::string& role, const std::string& name) {
-    r.files[role] = (fs::path(r.out_dir) / name).string();
-    return r.files[role];
+    return outputFile(r, role, name);
   };
-  speech::writeWav(file("speech", "speech.wav"), p.speech.pcm, p.speech.sample_rate_hz);
-  {
-    std::ofstream f(file("timeline", "timeline.json"), std::ios::binary);
-    f << scheduler::UtterancePlanner::timelineJson(p);
-  }
+  auto finishAborted = [&](const std::string& why) {
+    out.aborted = true;
+    out.stop_outcome = why;
+    r.warnings.push_back("coverbal perform: aborted: " + why);
+    out.warnings = r.warnings;
+    return out;
+  };
+  if (aborted()) return finishAborted("before START; the robot did not move");
 
   host::HostLink link(settings);
   if (progress) progress({"waiting for coverbal-target '" + settings.partition + "' on DDS", 0, 0});
@@ -95,18 +107,25 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
                        settings.partition + "' (domain " + std::to_string(settings.domain_id) +
                        ") within " + std::to_string(t.wait_s) +
                        " s: start it, or check --robot/--domain");
-  const std::uint64_t utterance_id = 1;
+  if (aborted()) return finishAborted("before START; the robot did not move");
+  // Unique per START (CLOCK_REALTIME ns): the target refuses a START of the id it last ran.
+  const auto utterance_id = static_cast<std::uint64_t>(speech::realtimeNowNs());
   const std::int64_t epoch_ns = speech::realtimeNowNs() + static_cast<std::int64_t>(t.lead_s * 1e9);
+  std::atomic<bool> audio_stop{false};
+  std::thread audio;
+  RunGuard guard(link, audio_stop, audio);
+  guard.arm();  // START may have reached the target even if its acknowledgement did not
   if (!link.startUtterance(utterance_id, epoch_ns))
     throw PerformError("coverbal perform: the target did not acknowledge START in time");
+  out.moved = true;
   r.epoch_s = 0.0;
 
-  // Audio from the same epoch, on its own thread (play() blocks until done).
+  // Audio from the same epoch, on its own thread (play() blocks until done or audio_stop).
   speech::PlaybackResult played;
-  std::thread audio;
   if (t.play_audio) {
     speech::PlaybackOptions po;
     po.device = t.audio_device;
+    po.stop = &audio_stop;
     audio = std::thread(
         [&] { played = speech::play(p.speech.pcm, p.speech.sample_rate_hz, epoch_ns, po); });
   }
@@ -122,6 +141,8 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   std::vector<int> column;  // joint-state index → model joint
   std::uint8_t last_state = 255;
   std::optional<coverbal_msgs_ControllerStatus> last_status;
+  double last_speed_rad_s = 0.0;  // fastest joint of the newest joint state
+  auto planNow = [&] { return 1e-9 * static_cast<double>(speech::realtimeNowNs() - epoch_ns); };
   auto drain = [&] {
     while (auto s = link.takeJointState()) {
       if (column.size() != s->name.size()) {
@@ -131,6 +152,8 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
       std::vector<double> q(static_cast<std::size_t>(robot.numJoints()), 0.0);
       for (std::size_t i = 0; i < s->name.size() && i < s->position_rad.size(); ++i)
         if (column[i] >= 0) q[static_cast<std::size_t>(column[i])] = s->position_rad[i];
+      last_speed_rad_s = 0.0;
+      for (double v : s->velocity_rad_s) last_speed_rad_s = std::max(last_speed_rad_s, std::abs(v));
       const double tp = 1e-9 * static_cast<double>(s->stamp_realtime_ns - epoch_ns);
       if (!t_plan.empty() && tp <= t_plan.back()) continue;
       t_plan.push_back(tp);
@@ -149,56 +172,87 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
     }
     while (auto st = link.takeStatus()) {
       if (st->supervisor_state != last_state) {
-        r.supervisor_events.push_back(
-            std::to_string(1e-9 * static_cast<double>(speech::realtimeNowNs() - epoch_ns)) +
-            " s: " + (last_state == 255 ? "(start)" : supervisorName(last_state)) + " -> " +
-            supervisorName(st->supervisor_state));
+        r.supervisor_events.push_back(fmtS("%.3f", planNow()) + " s: " +
+                                      (last_state == 255 ? "(start)" : supervisorName(last_state)) +
+                                      " -> " + supervisorName(st->supervisor_state));
         last_state = st->supervisor_state;
+        if (progress)
+          progress({std::string("target ") + supervisorName(last_state), planNow(), p.end_s});
       }
       last_status = *st;
     }
   };
   std::int64_t last_publish = speech::realtimeNowNs();
   for (const auto& f : p.frames) {
+    if (aborted()) break;
     const std::int64_t due =
         epoch_ns + f.plan_time_ns - static_cast<std::int64_t>(t.frame_lead_s * 1e9);
     const std::int64_t at =
         std::min(due, last_publish + static_cast<std::int64_t>(t.max_gap_s * 1e9));
-    sleepUntilRealtime(at);
-    if (!link.publishFrame(f))
+    while (speech::realtimeNowNs() < at && !aborted())
+      std::this_thread::sleep_for(std::chrono::nanoseconds(
+          std::min<std::int64_t>(at - speech::realtimeNowNs(), 2'000'000)));
+    if (aborted()) break;
+    frames::TaskFrame g = f;
+    g.utterance_id = utterance_id;
+    if (!link.publishFrame(g))
       r.warnings.push_back("coverbal perform: a frame could not be published");
     last_publish = std::max(at, speech::realtimeNowNs());
     drain();
   }
-  link.endUtterance(utterance_id);
+  if (!aborted()) link.endUtterance(utterance_id);
   const std::int64_t end_ns = epoch_ns + static_cast<std::int64_t>((p.end_s + t.settle_s) * 1e9);
-  while (speech::realtimeNowNs() < end_ns) {
+  while (speech::realtimeNowNs() < end_ns && !aborted()) {
     link.waitForJointState(10'000'000);
     drain();
-    if (progress)
-      progress({"simulate", 1e-9 * static_cast<double>(speech::realtimeNowNs() - epoch_ns),
-                p.end_s + t.settle_s});
+    if (progress) progress({"simulate", planNow(), p.end_s + t.settle_s});
+  }
+  guard.disarm();   // the utterance is over (or STOP is sent below): nothing left to stop
+  if (aborted()) {  // cut short: the loops above ended early
+    // STOP: the supervisor brakes every joint within its acceleration limit, then holds.
+    out.aborted = true;
+    audio_stop = true;
+    const std::int64_t stop_ns = speech::realtimeNowNs();
+    const double stop_plan_s = planNow();
+    const bool sent = link.stop();
+    const std::int64_t deadline = stop_ns + static_cast<std::int64_t>(t.stop_wait_s * 1e9);
+    while (!out.held && speech::realtimeNowNs() < deadline) {
+      link.waitForJointState(10'000'000);
+      drain();
+      // A status produced after the STOP whose supervisor is neither tracking nor braking.
+      out.held = last_status && last_status->stamp_realtime_ns > stop_ns &&
+                 last_status->supervisor_state != coverbal_msgs_SUPERVISOR_TRACKING &&
+                 last_status->supervisor_state != coverbal_msgs_SUPERVISOR_STOPPING;
+    }
+    const std::string state = last_status ? supervisorName(last_status->supervisor_state) : "?";
+    out.stop_outcome =
+        std::string(sent ? "STOP sent" : "STOP could NOT be sent") + " at " +
+        fmtS("%.3f", stop_plan_s) + " s plan time; " +
+        (out.held ? "the target reported " + state + " (holding) " +
+                        fmtS("%.3f",
+                             1e-9 * static_cast<double>(last_status->stamp_realtime_ns - stop_ns)) +
+                        " s later, fastest joint " + fmtS("%.3f", last_speed_rad_s) + " rad/s"
+                  : "the target did not report holding within " + fmtS("%.1f", t.stop_wait_s) +
+                        " s (last state " + state + "): check the robot");
+    r.warnings.push_back("coverbal perform: aborted: " + out.stop_outcome);
   }
   drain();
   js.close();
   if (audio.joinable()) audio.join();
   out.playback = played.message;
-  if (t.play_audio && played.status != speech::PlaybackResult::Status::kPlayed)
+  if (t.play_audio && played.status != speech::PlaybackResult::Status::kPlayed && !out.aborted)
     r.warnings.push_back("coverbal perform: audio: " + played.message);
   if (last_status) {
     const auto& s = *last_status;
-    auto c = [&](const char* name, std::uint64_t v) {
-      r.controller_counters.push_back(std::string(name) + "=" + std::to_string(v));
-    };
-    c("frames_received", s.frames_received);
-    c("frames_accepted", s.frames_accepted);
-    c("frames_rejected", s.frames_rejected);
-    c("commands_rejected", s.commands_rejected);
-    c("deadline_missed", s.deadline_missed);
-    c("liveliness_lost", s.liveliness_lost);
-    c("rt_ticks", s.rt_ticks);
-    c("rt_overruns", s.rt_overruns);
-    c("fault_kind", s.fault_kind);
+    appendNameValues(r.controller_counters, {{"frames_received", s.frames_received},
+                                             {"frames_accepted", s.frames_accepted},
+                                             {"frames_rejected", s.frames_rejected},
+                                             {"commands_rejected", s.commands_rejected},
+                                             {"deadline_missed", s.deadline_missed},
+                                             {"liveliness_lost", s.liveliness_lost},
+                                             {"rt_ticks", s.rt_ticks},
+                                             {"rt_overruns", s.rt_overruns},
+                                             {"fault_kind", s.fault_kind}});
   }
   r.controller = "target::Controller in coverbal-target (joint states over DDS, " +
                  std::to_string(t_plan.size()) + " samples)";
@@ -214,6 +268,53 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   }
   out.warnings = r.warnings;
   return out;
+}
+
+const char* const kTargetOptionsHelp =
+    "  --robot NAME           the robot's DDS partition (default $COVERBAL_DDS_PARTITION, else\n"
+    "                         coverbal)\n"
+    "  --domain N             DDS domain id (default $COVERBAL_DDS_DOMAIN, else 0)\n"
+    "  --dds-profile FILE     Cyclone DDS XML (default $CYCLONEDDS_URI, else the shipped\n"
+    "                         loopback profile)\n"
+    "  --no-audio             do not play the speech live (it is written to speech.wav)\n"
+    "  --lead S               plan time 0 this long after START (default 1.0)\n"
+    "  --wait S               how long to wait for the target on DDS (default 10)\n";
+
+double parseNumberArg(const std::string& opt, const std::string& v) {
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !std::isfinite(d))
+    throw std::invalid_argument(opt + " expects a number, got '" + v + "'");
+  return d;
+}
+
+bool parseTargetOption(const std::vector<std::string>& args, std::size_t& i, TargetOptions& t) {
+  const std::string& a = args[i];
+  auto next = [&]() -> const std::string& {
+    if (i + 1 >= args.size()) throw std::invalid_argument("option " + a + " needs a value");
+    return args[++i];
+  };
+  if (a == "--robot") {
+    t.robot = next();
+  } else if (a == "--domain") {
+    const double d = parseNumberArg(a, next());
+    if (d < 0 || d > 232 || d != static_cast<int>(d))
+      throw std::invalid_argument("--domain takes 0..232");
+    t.domain = static_cast<int>(d);
+  } else if (a == "--lead") {
+    t.lead_s = parseNumberArg(a, next());
+    if (t.lead_s < 0.05) throw std::invalid_argument("--lead must be >= 0.05 s");
+  } else if (a == "--no-audio") {
+    t.play_audio = false;
+  } else if (a == "--dds-profile") {
+    t.dds_config_uri = "file://" + next();
+  } else if (a == "--wait") {
+    t.wait_s = parseNumberArg(a, next());
+    if (t.wait_s < 0.0) throw std::invalid_argument("--wait must be >= 0");
+  } else {
+    return false;
+  }
+  return true;
 }
 
 }  // namespace coverbal::perform

@@ -4,8 +4,17 @@
 // (at most `max_gap_s` apart so the target's stream deadline holds) → END → the robot's joint
 // states read back until the utterance is over, and measured as in the sim (stroke onsets from
 // FK of the reported joints). Writes speech.wav, timeline.json, joint_states.csv, summary.json.
+//
+// Abort (the study console's abort key): from another thread at any time. Before START nothing
+// has moved and the run just ends; after START the target gets STOP (its supervisor decelerates
+// every joint within its limits and holds: HOLDING, reported as IDLE on the wire), the live audio
+// is cut, and the run waits until the target reports that state (or stop_wait_s passes).
+// Every START has its own utterance id (the target refuses a START of the id it is running, and
+// it keeps the last one after END), so one host can perform any number of utterances in a row.
 #pragma once
 
+#include <atomic>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -22,6 +31,7 @@ struct TargetOptions {
   double frame_lead_s = 0.3;   // frames published this long before their plan time
   double max_gap_s = 0.05;     // longest gap between two published frames
   double settle_s = 0.5;       // joint states read this long past the utterance's end
+  double stop_wait_s = 10.0;   // abort: how long to wait for the target to report holding
   bool play_audio = true;
   std::string audio_device = "default";
 };
@@ -32,10 +42,25 @@ struct TargetRunResult {
   std::vector<std::string> warnings;
   std::string playback;  // what the audio output did
   std::size_t joint_states = 0;
+  bool aborted = false;      // the abort flag was set (what was measured up to then is in result)
+  bool moved = false;        // START was acknowledged: the target had the utterance
+  bool held = false;         // aborted after START: the target reported holding after the STOP
+  std::string stop_outcome;  // aborted: what the stop did, for the operator and the session log
 };
 
-// Throws PerformError (target not found, START not acknowledged, DDS errors).
+// Throws PerformError (target not found, START not acknowledged, DDS errors); after START an
+// exception first sends STOP. `abort` (may be null) is read from this thread only.
 TargetRunResult performOnTarget(const PerformOptions& options, const TargetOptions& target,
-                                const ProgressFn& progress = {});
+                                const ProgressFn& progress = {},
+                                const std::atomic<bool>* abort = nullptr);
+
+// Command line: if args[i] is one of the target options (--robot, --domain, --dds-profile,
+// --no-audio, --lead, --wait) consumes it and its value into `t` and returns true. Throws
+// std::invalid_argument with a message naming the option on a missing or bad value.
+bool parseTargetOption(const std::vector<std::string>& args, std::size_t& i, TargetOptions& t);
+// Their help lines (two-space indented, one option a line, newline-terminated).
+extern const char* const kTargetOptionsHelp;
+// A finite number from a command-line value; throws std::invalid_argument naming `option`.
+double parseNumberArg(const std::string& option, const std::string& value);
 
 }  // namespace coverbal::perform

@@ -75,8 +75,21 @@ PlaybackResult play(const std::vector<std::int16_t>& samples, int sample_rate_hz
   // remaining wait (at sample resolution, not the sleep's).
   const std::int64_t lead_ns = static_cast<std::int64_t>(options.buffer_ms) * 1'000'000;
   const std::int64_t wake = start_realtime_ns - lead_ns;
-  if (realtimeNowNs() < wake) {
-    timespec ts{static_cast<time_t>(wake / 1'000'000'000), static_cast<long>(wake % 1'000'000'000)};
+  auto stopped = [&] { return options.stop != nullptr && options.stop->load(); };
+  auto stopResult = [&](std::size_t written) {
+    snd_pcm_drop(h.pcm);
+    r.status = PlaybackResult::Status::kStopped;
+    r.samples_written = written;
+    r.message = "playback stopped after " + std::to_string(written) + " of " +
+                std::to_string(samples.size()) + " samples";
+    return r;
+  };
+  // Sleeps in steps of at most 10 ms so that a stop is seen while waiting for the start.
+  for (std::int64_t now = realtimeNowNs(); now < wake; now = realtimeNowNs()) {
+    if (stopped()) return stopResult(0);
+    const std::int64_t until = std::min(wake, now + 10'000'000);
+    timespec ts{static_cast<time_t>(until / 1'000'000'000),
+                static_cast<long>(until % 1'000'000'000)};
     while (clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
     }
   }
@@ -92,10 +105,17 @@ PlaybackResult play(const std::vector<std::int16_t>& samples, int sample_rate_hz
   std::vector<std::int16_t> buf(static_cast<std::size_t>(silence), 0);
   buf.insert(buf.end(), samples.begin(), samples.end());
   r.start_error_ns = now + silence * 1'000'000'000 / sample_rate_hz - start_realtime_ns;
+  // Pieces of a quarter buffer: a blocking write returns within about that long, so a stop is
+  // seen that soon.
+  const std::size_t piece =
+      std::max<std::size_t>(1, static_cast<std::size_t>(sample_rate_hz) *
+                                   static_cast<std::size_t>(options.buffer_ms) / 4000);
+  const auto silence_n = static_cast<std::size_t>(silence);
   std::size_t off = 0;
   while (off < buf.size()) {
-    const snd_pcm_sframes_t w =
-        snd_pcm_writei(h.pcm, buf.data() + off, static_cast<snd_pcm_uframes_t>(buf.size() - off));
+    if (stopped()) return stopResult(off > silence_n ? off - silence_n : 0);
+    const snd_pcm_sframes_t w = snd_pcm_writei(
+        h.pcm, buf.data() + off, static_cast<snd_pcm_uframes_t>(std::min(piece, buf.size() - off)));
     if (w < 0) {
       if (snd_pcm_recover(h.pcm, static_cast<int>(w), 1) < 0) {
         r.status = PlaybackResult::Status::kFailed;
@@ -106,8 +126,10 @@ PlaybackResult play(const std::vector<std::int16_t>& samples, int sample_rate_hz
     }
     off += static_cast<std::size_t>(w);
   }
+  if (stopped()) return stopResult(samples.size());
   snd_pcm_drain(h.pcm);
   r.status = PlaybackResult::Status::kPlayed;
+  r.samples_written = samples.size();
   r.message = "played " + std::to_string(samples.size()) + " samples on '" + options.device + "'";
   return r;
 }

@@ -10,12 +10,13 @@ target_link_libraries(coverbal_study PUBLIC Eigen3::Eigen coverbal_murml PRIVATE
 
 # The Wizard-of-Oz session: the console, its session log and the performers it drives.
 find_package(Threads REQUIRED)
-add_library(coverbal_study_session session_log.cpp performer.cpp sim_performer.cpp
+add_library(coverbal_study_session session_log.cpp performer.cpp performed_utterance.cpp
+            sim_performer.cpp dds_performer.cpp
             wizard_console.cpp)
 target_include_directories(coverbal_study_session PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_study_session
-  PUBLIC coverbal_study coverbal_util
-  PRIVATE coverbal_scheduler coverbal_perform coverbal_murml coverbal_speech coverbal_config
+  PUBLIC coverbal_study coverbal_util coverbal_perform
+  PRIVATE coverbal_scheduler coverbal_murml coverbal_speech coverbal_config
           Threads::Threads
           coverbal_flags)
 

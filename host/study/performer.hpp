@@ -1,11 +1,13 @@
 // What the Wizard-of-Oz console asks of the robot side: perform one utterance of the scenario,
 // as the session's condition transformed it. The console does not know how: the plan-only
 // performer here schedules the utterance (speech synthesis, chunks, gesture phases, motor plan and
-// frames) without moving anything; a performer driving the simulated robot or the real target
-// over DDS (the `coverbal perform` engine, host/perform) implements the same interface.
+// frames) without moving anything; the performers driving the simulated robot (sim_performer.hpp)
+// or a coverbal-target over DDS (dds_performer.hpp) with the `coverbal perform` engine
+// (host/perform) implement the same interface.
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,6 +23,9 @@ struct PerformRequest {
   std::string murml;                     // the file's text with the condition applied
   Condition condition = Condition::kCongruent;
   std::map<std::string, std::string> bindings;  // `$place` → MURML value text
+  // What the performer is doing now ("scheduling", "target TRACKING", ...), for the display;
+  // called from the performing thread. May be empty.
+  std::function<void(const std::string&)> progress;
 };
 
 // Stroke onset minus affiliate onset of one gesture (ms; > 0: the gesture is late).
@@ -37,6 +42,8 @@ struct PerformResult {
   std::string sync_source;  // "planned" or "measured"
   std::vector<SyncError> sync;
   std::vector<std::string> warnings;
+  std::string output_dir;                 // where the performer wrote its files ("" if none)
+  std::vector<std::string> robot_events;  // supervisor state changes, the stop's outcome
 };
 const char* toString(PerformResult::Status s);
 
@@ -45,8 +52,8 @@ class Performer {
   virtual ~Performer() = default;
   virtual std::string name() const = 0;
   // Performs the utterance; returns when it is over. `abort` may be set from another thread at
-  // any time: the performer then brings the robot to a safe stop and returns kAborted. Never
-  // throws: failures are kFailed with a message.
+  // any time: the performer then brings the robot to a safe stop and returns kAborted (kFailed if
+  // the robot could not be confirmed stopped). Never throws: failures are kFailed with a message.
   virtual PerformResult perform(const PerformRequest& request, const std::atomic<bool>& abort) = 0;
 };
 

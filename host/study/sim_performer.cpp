@@ -2,11 +2,9 @@
 
 #include <atomic>
 #include <exception>
-#include <filesystem>
-#include <fstream>
 
 #include "host/perform/perform_engine.hpp"
-#include "host/study/session_log.hpp"
+#include "host/study/performed_utterance.hpp"
 
 namespace coverbal::study {
 
@@ -24,41 +22,16 @@ class SimPerformer final : public Performer {
     PerformResult out;
     out.sync_source = "measured";
     try {
-      const std::string id = req.utterance != nullptr ? req.utterance->id : "utterance";
-      // One folder per performance, named by its UTC start (a resumed session never overwrites).
-      std::string stamp = utcNow();
-      for (char& c : stamp)
-        if (c == ':') c = '-';
-      const std::string dir =
-          (std::filesystem::path(out_parent_) / (stamp + "-" + std::to_string(++count_) + "-" + id))
-              .string();
-      std::filesystem::create_directories(dir);
-      // The console has applied the session's condition (its own incongruent selection): the
-      // engine performs that text as written.
-      const std::string file = dir + "/utterance.murml";
-      {
-        std::ofstream f(file, std::ios::binary);
-        f << req.murml;
-        if (!f) throw std::runtime_error(file + ": error: cannot write the file");
-      }
-      perform::PerformOptions o;
-      o.murml_path = file;
-      o.out_dir = dir;
-      o.condition = Condition::kCongruent;
-      o.bindings = req.bindings;
-      const perform::PerformResult r = perform::perform(o, [&](const perform::PerformProgress&) {
+      const perform::PerformOptions o = prepareUtteranceFolder(out_parent_, ++count_, req);
+      out.output_dir = o.out_dir;
+      const perform::ProgressFn show = forwardProgress(req);
+      const perform::PerformResult r = perform::perform(o, [&](const perform::PerformProgress& p) {
+        // The simulated robot stops with the simulation: nothing moves outside it.
         if (abort.load()) throw Aborted{};
+        if (show) show(p);
       });
-      out.duration_s = r.plan_end_s;
-      for (const auto& g : r.gestures) {
-        if (g.executed_stroke_onset_s) {
-          out.sync.push_back({g.id, (*g.executed_stroke_onset_s - g.affiliate_onset_s) * 1000.0});
-        } else {
-          out.warnings.push_back("gesture " + g.id + ": no executed stroke onset (" + g.note + ")");
-        }
-      }
-      out.warnings.insert(out.warnings.end(), r.warnings.begin(), r.warnings.end());
-      out.message = "performed on the simulated robot; output in " + dir;
+      takeMeasurements(r, out);
+      out.message = "performed on the simulated robot; output in " + o.out_dir;
     } catch (const Aborted&) {
       out.status = PerformResult::Status::kAborted;
       out.message = "simulation stopped";

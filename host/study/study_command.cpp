@@ -5,15 +5,18 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <optional>
 #include <fstream>
+#include <optional>
+#include <stdexcept>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "host/cli/commands.hpp"
 #include "host/murml/task_space.hpp"
+#include "host/perform/target_performer.hpp"
 #include "host/study/conditions.hpp"
+#include "host/study/dds_performer.hpp"
 #include "host/study/performer.hpp"
 #include "host/study/place_bindings.hpp"
 #include "host/study/scenario.hpp"
@@ -35,7 +38,8 @@ void usage(std::FILE* out) {
       "       coverbal study plan --condition unimodal|congruent|incongruent [--scenario FILE]\n"
       "                           [--gestures ID,ID,... | --seed N [--count K]] [--out DIR]\n"
       "       coverbal study run --condition C --participant P [--scenario FILE] [--log FILE]\n"
-      "                          [--gestures ...| --seed N [--count K]] [--performer plan|sim]\n"
+      "                          [--gestures ...| --seed N [--count K]]\n"
+      "                          [--performer plan|sim|target [target options]]\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
@@ -47,9 +51,14 @@ void usage(std::FILE* out) {
       "       is appended to the session log (JSON lines, flushed per line; default\n"
       "       study-sessions/P.jsonl); an existing log of the same session is resumed.\n"
       "       --performer plan (default) plans each utterance without a robot; sim performs it\n"
-      "       on the simulated robot (`coverbal perform`'s engine; each utterance's output in\n"
-      "       P-performed/ beside the log). The real target over DDS is not wired in yet.\n",
-      kDefaultScenario);
+      "       on the simulated robot (`coverbal perform`'s engine); target performs it on a\n"
+      "       running coverbal-target over DDS (the real robot, or coverbal-target --sim) with\n"
+      "       the speech played live, as `coverbal perform --target` does; abort sends the\n"
+      "       target STOP (it brakes and holds) and cuts the audio. sim and target write each\n"
+      "       utterance's output in P-performed/ beside the log and log the measured sync.\n"
+      "target options (--performer target):\n"
+      "%s",
+      kDefaultScenario, perform::kTargetOptionsHelp);
 }
 
 std::vector<std::string> splitList(const std::string& s) {
@@ -67,6 +76,21 @@ bool parseUnsigned(const std::string& s, unsigned long long& out) {
     out = std::stoull(s);
     return true;
   } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// A target option (perform::parseTargetOption) at args[i]; a bad value is reported like every
+// other malformed option (false, so the caller's "malformed option" message names it) after
+// printing why.
+bool isTargetOption(const std::vector<std::string>& args, std::size_t& i,
+                    perform::TargetOptions& target, const std::string& sub) {
+  const std::size_t at = i;
+  try {
+    return perform::parseTargetOption(args, i, target);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "coverbal study %s: %s\n", sub.c_str(), e.what());
+    i = at;
     return false;
   }
 }
@@ -96,6 +120,8 @@ int runStudy(const std::vector<std::string>& args) {
   std::optional<study::Condition> condition;
   study::IncongruentSelection sel;
   bool have_seed = false, have_count = false;
+  perform::TargetOptions target;
+  bool target_options = false;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
     const bool has_value = i + 1 < args.size();
@@ -119,6 +145,8 @@ int runStudy(const std::vector<std::string>& args) {
       log_path = args[++i];
     } else if (sub == "run" && a == "--performer" && has_value) {
       performer = args[++i];
+    } else if (sub == "run" && isTargetOption(args, i, target, sub)) {
+      target_options = true;
     } else if (sub != "check" && a == "--gestures" && has_value) {
       sel.kind = study::IncongruentSelection::Kind::kExplicit;
       sel.ids = splitList(args[++i]);
@@ -172,22 +200,29 @@ int runStudy(const std::vector<std::string>& args) {
                      "coverbal study run: --participant ID is required (no spaces or slashes)\n");
         return 2;
       }
-      if (performer != "plan" && performer != "sim") {
-        std::fprintf(stderr, "coverbal study run: unknown --performer '%s' (plan or sim)\n",
+      if (performer != "plan" && performer != "sim" && performer != "target") {
+        std::fprintf(stderr, "coverbal study run: unknown --performer '%s' (plan, sim or target)\n",
                      performer.c_str());
+        return 2;
+      }
+      if (target_options && performer != "target") {
+        std::fprintf(stderr, "coverbal study run: the target options need --performer target\n");
         return 2;
       }
       if (log_path.empty()) log_path = "study-sessions/" + participant + ".jsonl";
       const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
       const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
       const murml::TaskSpace ts(robot);
-      std::unique_ptr<study::Performer> perf =
-          performer == "sim"
-              ? study::makeSimPerformer(
-                    (std::filesystem::path(log_path).parent_path() / (participant + "-performed"))
-                        .string())
-              : study::makePlanOnlyPerformer(config::referenceUrdfPath(),
-                                             config::referenceHardwarePath());
+      const std::string performed =
+          (std::filesystem::path(log_path).parent_path() / (participant + "-performed")).string();
+      std::unique_ptr<study::Performer> perf;
+      if (performer == "sim")
+        perf = study::makeSimPerformer(performed);
+      else if (performer == "target")
+        perf = study::makeDdsPerformer(performed, target);
+      else
+        perf = study::makePlanOnlyPerformer(config::referenceUrdfPath(),
+                                            config::referenceHardwarePath());
       study::SessionLog log(log_path);
       study::ConsoleSession cs;
       cs.scenario = &s;

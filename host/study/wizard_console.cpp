@@ -217,6 +217,7 @@ int runWizardConsole(const ConsoleSession& cs) {
     req.utterance = &u;
     req.condition = plan.condition;
     req.bindings = cs.bindings;
+    req.progress = [&out](const std::string& stage) { out.print("  · " + stage + "\n"); };
     try {
       req.murml = applyToMurml(readText(u.file), plan, u.id);
     } catch (const std::exception& e) {
@@ -265,12 +266,14 @@ int runWizardConsole(const ConsoleSession& cs) {
                    .str("message", r.message)
                    .str("sync_source", r.sync_source)
                    .raw("sync_errors", sync)
-                   .raw("warnings", jsonStringArray(r.warnings)));
+                   .raw("warnings", jsonStringArray(r.warnings))
+                   .raw("robot_events", jsonStringArray(r.robot_events))
+                   .str("output", r.output_dir));
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s: %s (%.2f s, worst |sync| %.0f ms %s)\n", toString(r.status),
                   u.id.c_str(), r.duration_s, worst, r.sync_source.c_str());
     out.print(buf);
-    if (r.status == PerformResult::Status::kFailed) out.print("  " + r.message + "\n");
+    if (r.status != PerformResult::Status::kDone) out.print("  " + r.message + "\n");
     if (r.status == PerformResult::Status::kDone) {
       last_done = running;
       if (!running_repeat && running == next) ++next;

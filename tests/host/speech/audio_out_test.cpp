@@ -1,6 +1,8 @@
 // WAV round trip and live playback's behaviour without a sound device.
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include "host/speech/live_playback.hpp"
 #include "host/speech/speech_error.hpp"
 #include "host/speech/wav_io.hpp"
@@ -69,6 +71,29 @@ TEST(LivePlayback, StartAlignmentOnTheNullDevice) {
   const PlaybackResult late =
       play(pcm, 22050, realtimeNowNs() - 1'000'000'000, {"null", 50, 20'000'000});
   EXPECT_EQ(late.status, PlaybackResult::Status::kLate) << late.message;
+}
+
+TEST(LivePlayback, StopEndsPlaybackAndDropsTheRest) {
+  if (!probePlaybackDevice("null").empty()) GTEST_SKIP() << "no ALSA null PCM configured";
+  const std::vector<std::int16_t> pcm(22050 * 20, 100);  // 20 s
+  std::atomic<bool> stop{true};
+  PlaybackOptions o{"null", 50, 10'000'000'000};  // late: never, on a loaded machine
+  o.stop = &stop;
+  // Stopped while waiting for a start a minute away: nothing was written.
+  const PlaybackResult before = play(pcm, 22050, realtimeNowNs() + 60'000'000'000LL, o);
+  EXPECT_EQ(before.status, PlaybackResult::Status::kStopped) << before.message;
+  EXPECT_EQ(before.samples_written, 0u);
+  // Stopped once the start is due (its wait is over): the write loop drops everything. (The
+  // null PCM consumes faster than real time, so a stop half-way cannot be placed reliably.)
+  const PlaybackResult due = play(pcm, 22050, realtimeNowNs(), o);
+  EXPECT_EQ(due.status, PlaybackResult::Status::kStopped) << due.message;
+  EXPECT_EQ(due.samples_written, 0u);
+  // Not stopped: everything is written.
+  stop = false;
+  const PlaybackResult all =
+      play(std::vector<std::int16_t>(2205, 100), 22050, realtimeNowNs() + 100'000'000, o);
+  EXPECT_EQ(all.status, PlaybackResult::Status::kPlayed) << all.message;
+  EXPECT_EQ(all.samples_written, 2205u);
 }
 
 }  // namespace

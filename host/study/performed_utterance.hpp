@@ -1,0 +1,29 @@
+// What the console's performers on the `coverbal perform` engine (sim_performer.hpp,
+// dds_performer.hpp) share: every triggered utterance gets its own folder under the session's,
+// named by its UTC start (a resumed session never overwrites one), holding the MURML text as the
+// console conditioned it and the engine's output; the engine's measurements become the console's
+// result (measured sync: executed stroke onset minus affiliate onset).
+#pragma once
+
+#include <string>
+
+#include "host/perform/perform_engine.hpp"
+#include "host/study/performer.hpp"
+
+namespace coverbal::study {
+
+// Creates out_parent/<UTC stamp>-<count>-<utterance id>/ with utterance.murml (req.murml) and
+// returns the engine's options for it: that file, that folder, the request's bindings, and the
+// congruent condition (the console has applied the session's own). Throws std::runtime_error.
+perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, int count,
+                                               const PerformRequest& req);
+
+// Fills out's duration, measured sync errors (a gesture without an executed stroke onset is a
+// warning saying why), warnings, output folder and supervisor events from the engine's result.
+void takeMeasurements(const perform::PerformResult& r, PerformResult& out);
+
+// The engine's progress as the console shows it: every stage once ("simulate" only the first
+// time), to req.progress.
+perform::ProgressFn forwardProgress(const PerformRequest& req);
+
+}  // namespace coverbal::study
