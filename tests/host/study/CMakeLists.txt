@@ -28,8 +28,18 @@ coverbal_add_test(NAME study_kitchen_murml_test SOURCES kitchen_murml_test.cpp
                   LIBS coverbal_study coverbal_murml coverbal_config LABELS unit)
 # The console through a pseudo-terminal (the real binary), killed and resumed; and in-process.
 coverbal_add_test(NAME study_wizard_console_test SOURCES wizard_console_test.cpp
-                  LIBS coverbal_study_session coverbal_study coverbal_util LABELS unit)
+                  LIBS coverbal_study_session coverbal_study coverbal_murml coverbal_config
+                       coverbal_util LABELS "unit;sim" TIMEOUT 900)
 target_compile_definitions(study_wizard_console_test PRIVATE
                            COVERBAL_EXE="$<TARGET_FILE:coverbal>"
                            COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(study_wizard_console_test coverbal)
+# The console against coverbal-target --sim over DDS on loopback (the real binaries).
+include(CoverbalDds)
+coverbal_add_dds_test(NAME dds_wizard_console_test SOURCES wizard_console_dds_test.cpp
+                      LIBS coverbal_util coverbal_msgs LABELS integration no-sanitizer TIMEOUT 900)
+target_compile_definitions(dds_wizard_console_test PRIVATE
+                           COVERBAL_TARGET_BIN="$<TARGET_FILE:coverbal-target>"
+                           COVERBAL_EXE="$<TARGET_FILE:coverbal>"
+                           COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dds_wizard_console_test coverbal-target coverbal)

@@ -14,94 +14,40 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "host/study/conditions.hpp"
+#include "host/murml/task_space.hpp"
 #include "host/study/performer.hpp"
+#include "host/study/place_bindings.hpp"
 #include "host/study/scenario.hpp"
 #include "host/study/session_log.hpp"
+#include "host/study/sim_performer.hpp"
 #include "host/study/wizard_console.hpp"
+#include "tests/host/study/console_test_support.hpp"
+#include "shared/config/hardware_config.hpp"
 #include "shared/util/json.hpp"
 
 namespace coverbal::study {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
-std::string readFile(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<json::Value> parseLines(const std::string& path, std::string* text_out = nullptr) {
-  const std::string text = readFile(path);
-  if (text_out != nullptr) *text_out = text;
-  EXPECT_TRUE(!text.empty() && text.back() == '\n') << "every line is complete";
-  std::vector<json::Value> lines;
-  std::stringstream ss(text);
-  std::string line;
-  int n = 0;
-  while (std::getline(ss, line)) {
-    ++n;
-    json::Value v = json::parse(line, path + ":" + std::to_string(n));  // throws if damaged
-    EXPECT_EQ(v.kind(), json::Value::Kind::kObject);
-    EXPECT_EQ(v.at("seq").asInt(), n);
-    lines.push_back(std::move(v));
-  }
-  return lines;
-}
-
-// Reads from fd until `needle` appears in the accumulated output (true) or the time runs out.
-bool readUntil(int fd, std::string& acc, const std::string& needle, double timeout_s) {
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-  std::size_t from = 0;
-  for (;;) {
-    if (acc.find(needle, from) != std::string::npos) return true;
-    if (Clock::now() > deadline) return false;
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[4096];
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n <= 0) return acc.find(needle, from) != std::string::npos;
-    acc.append(buf, static_cast<std::size_t>(n));
-    (void)from;
-  }
-}
-
-struct Child {
-  pid_t pid = -1;
-  int master = -1;
-};
+using namespace console_test;
 
 Child spawnConsole(const std::string& log) {
-  Child c;
-  c.pid = ::forkpty(&c.master, nullptr, nullptr, nullptr);
-  if (c.pid == 0) {
-    if (::chdir(COVERBAL_SOURCE_DIR) != 0) _exit(127);
-    ::execl(COVERBAL_EXE, "coverbal", "study", "run", "--condition", "incongruent", "--participant",
-            "P07", "--log", log.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return c;
+  return spawnOnPty(
+      COVERBAL_EXE,
+      {"study", "run", "--condition", "incongruent", "--participant", "P07", "--log", log},
+      COVERBAL_SOURCE_DIR);
 }
 
 void send(const Child& c, char key) {
-  ASSERT_EQ(::write(c.master, &key, 1), 1);
-}
-
-const json::Value* findEvent(const std::vector<json::Value>& lines, const std::string& event,
-                             const std::string& utterance) {
-  for (const auto& v : lines)
-    if (v.at("event").asString() == event &&
-        (utterance.empty() || v.stringOr("utterance", "") == utterance))
-      return &v;
-  return nullptr;
+  sendKey(c.master, key);
 }
 
 TEST(WizardConsole, DrivenThroughAPtyTheLogSurvivesSigkillAndTheSessionResumes) {
@@ -257,10 +203,8 @@ TEST(WizardConsole, AbortStopsTheRunningUtteranceAndDoesNotAdvance) {
   // Unimodal: the performer got the greeting without any gesture.
   EXPECT_EQ(perf.last_murml.find("<gesture"), std::string::npos);
   const auto lines = parseLines(log.path());
-  std::vector<std::string> events;
-  for (const auto& v : lines) events.push_back(v.at("event").asString());
-  EXPECT_EQ(events, (std::vector<std::string>{"session_start", "trigger", "abort_requested",
-                                              "aborted", "quit"}));
+  EXPECT_EQ(eventNames(lines), (std::vector<std::string>{"session_start", "trigger",
+                                                         "abort_requested", "aborted", "quit"}));
   for (int fd : {keys[0], keys[1], display[0], display[1]}) ::close(fd);
   // A log of another participant is refused.
   {
@@ -278,6 +222,84 @@ TEST(WizardConsole, AbortStopsTheRunningUtteranceAndDoesNotAdvance) {
     EXPECT_TRUE(readUntil(d2[0], msg, "belongs to participant 'P1'", 5)) << msg;
     for (int fd : {k2[0], k2[1], d2[0], d2[1]}) ::close(fd);
   }
+  fs::remove_all(dir);
+}
+
+// The sim performer in the console: an utterance performed on the simulated robot and measured
+// (sync errors from the executed wrists, its output folder), then one aborted while the
+// simulated robot is moving.
+TEST(WizardConsole, SimPerformerPerformsMeasuresAndAborts) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("coverbal-simwoz-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  constexpr double kTimeout = 300.0;  // speech, planning and a 16 s simulation on a loaded machine
+  const Scenario s = loadScenario("examples/kitchen/kitchen.scenario.json");
+  const ConditionPlan plan = planCondition(s, Condition::kCongruent);
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  std::unique_ptr<Performer> perf = makeSimPerformer((dir / "P3-performed").string());
+  SessionLog log((dir / "P3.jsonl").string());
+  int keys[2], display[2];
+  ASSERT_EQ(::pipe(keys), 0);
+  ASSERT_EQ(::pipe(display), 0);
+  ConsoleSession cs;
+  cs.scenario = &s;
+  cs.plan = &plan;
+  cs.participant = "P3";
+  cs.bindings = placeBindings(s, murml::TaskSpace(robot));
+  cs.performer = perf.get();
+  cs.log = &log;
+  cs.in_fd = keys[0];
+  cs.out_fd = display[1];
+  int rc = -1;
+  std::thread t([&] { rc = runWizardConsole(cs); });
+  std::string out;
+  auto key = [&](char k) { sendKey(keys[1], k); };
+  ASSERT_TRUE(readUntil(display[0], out, "next: greeting", kTimeout)) << out;
+  key('n');
+  ASSERT_TRUE(readUntil(display[0], out, "done: greeting", kTimeout)) << out;
+  EXPECT_NE(out.find("· moving the robot"), std::string::npos) << out;
+  ASSERT_TRUE(readUntil(display[0], out, "next: instruction1", kTimeout)) << out;
+  const std::size_t second = out.size();
+  key('n');
+  ASSERT_NE(readUntilFrom(display[0], out, "· moving the robot", second, kTimeout),
+            std::string::npos)
+      << out;
+  key('a');
+  ASSERT_NE(readUntilFrom(display[0], out, "aborted: instruction1", second, kTimeout),
+            std::string::npos)
+      << out;
+  ASSERT_NE(readUntilFrom(display[0], out, "next: instruction1", second + 1, kTimeout),
+            std::string::npos)
+      << out;  // not advanced
+  key('q');
+  t.join();
+  EXPECT_EQ(rc, 0);
+  const auto lines = parseLines(log.path());
+  EXPECT_EQ(eventNames(lines),
+            (std::vector<std::string>{"session_start", "trigger", "done", "trigger",
+                                      "abort_requested", "aborted", "quit"}));
+  const json::Value* done = findEvent(lines, "done", "greeting");
+  ASSERT_NE(done, nullptr);
+  EXPECT_EQ(done->at("sync_source").asString(), "measured");
+  // Every gesture of the greeting is either measured or a warning says why it is not.
+  std::size_t missed = 0;
+  for (const auto& w : done->at("warnings").asArray())
+    missed += w.asString().find("no executed stroke onset") != std::string::npos;
+  EXPECT_EQ(done->at("sync_errors").asArray().size() + missed, 2u);
+  EXPECT_GE(done->at("sync_errors").asArray().size(), 1u);
+  EXPECT_GT(done->at("duration_s").asNumber(), 5.0);
+  const std::string folder = done->at("output").asString();
+  EXPECT_TRUE(fs::exists(fs::path(folder) / "summary.json")) << folder;
+  EXPECT_TRUE(fs::exists(fs::path(folder) / "utterance.murml")) << folder;
+  bool tracked = false;
+  for (const auto& e : done->at("robot_events").asArray())
+    tracked |= e.asString().find("-> tracking") != std::string::npos;
+  EXPECT_TRUE(tracked);
+  const json::Value* aborted = findEvent(lines, "aborted", "instruction1");
+  ASSERT_NE(aborted, nullptr);
+  EXPECT_EQ(aborted->at("message").asString(), "simulation stopped");
+  for (int fd : {keys[0], keys[1], display[0], display[1]}) ::close(fd);
   fs::remove_all(dir);
 }
 
