@@ -214,6 +214,7 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
     audio_stop = true;
     const std::int64_t stop_ns = speech::realtimeNowNs();
     const double stop_plan_s = planNow();
+    out.stopped_at_s = stop_plan_s;
     const bool sent = link.stop();
     const std::int64_t deadline = stop_ns + static_cast<std::int64_t>(t.stop_wait_s * 1e9);
     while (!out.held && speech::realtimeNowNs() < deadline) {

@@ -42,10 +42,11 @@ struct TargetRunResult {
   std::vector<std::string> warnings;
   std::string playback;  // what the audio output did
   std::size_t joint_states = 0;
-  bool aborted = false;      // the abort flag was set (what was measured up to then is in result)
-  bool moved = false;        // START was acknowledged: the target had the utterance
-  bool held = false;         // aborted after START: the target reported holding after the STOP
-  std::string stop_outcome;  // aborted: what the stop did, for the operator and the session log
+  bool aborted = false;       // the abort flag was set (what was measured up to then is in result)
+  bool moved = false;         // START was acknowledged: the target had the utterance
+  bool held = false;          // aborted after START: the target reported holding after the STOP
+  std::string stop_outcome;   // aborted: what the stop did, for the operator and the session log
+  double stopped_at_s = 0.0;  // aborted after START: plan time of the STOP (s)
 };
 
 // Throws PerformError (target not found, START not acknowledged, DDS errors); after START an

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <exception>
+#include <optional>
 
 #include "host/study/performed_utterance.hpp"
 #include "shared/msgs/participant.hpp"
@@ -29,7 +30,9 @@ class DdsPerformer final : public Performer {
       out.output_dir = o.out_dir;
       const perform::TargetRunResult t =
           perform::performOnTarget(o, target_, forwardProgress(req), &abort);
-      takeMeasurements(t.result, out);
+      takeMeasurements(
+          t.result, out,
+          t.aborted ? std::optional<double>(t.moved ? t.stopped_at_s : 0.0) : std::nullopt);
       if (!t.aborted) {
         out.message = "performed on " + t.result.robot + "; output in " + o.out_dir;
       } else {

@@ -1,5 +1,6 @@
 #include "host/study/performed_utterance.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -33,11 +34,14 @@ perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, in
   return o;
 }
 
-void takeMeasurements(const perform::PerformResult& r, PerformResult& out) {
+void takeMeasurements(const perform::PerformResult& r, PerformResult& out,
+                      std::optional<double> stopped_at_s) {
   out.sync_source = "measured";
-  out.duration_s = r.plan_end_s;
+  out.duration_s = stopped_at_s ? std::clamp(*stopped_at_s, 0.0, r.plan_end_s) : r.plan_end_s;
   for (const auto& g : r.gestures) {
-    if (g.executed_stroke_onset_s)
+    if (stopped_at_s && g.planned_stroke_onset_s > *stopped_at_s && !g.executed_stroke_onset_s)
+      out.warnings.push_back("gesture " + g.id + ": not reached (stopped before its stroke)");
+    else if (g.executed_stroke_onset_s)
       out.sync.push_back({g.id, (*g.executed_stroke_onset_s - g.affiliate_onset_s) * 1000.0});
     else
       out.warnings.push_back("gesture " + g.id + ": no executed stroke onset (" + g.note + ")");
@@ -56,6 +60,10 @@ perform::ProgressFn forwardProgress(const PerformRequest& req) {
       if (*simulating) return;
       *simulating = true;
       fn("moving the robot");
+    } else if (p.stage == "speech") {
+      fn("synthesising speech");
+    } else if (p.stage == "plan") {
+      fn("scheduling");
     } else {
       fn(p.stage);
     }

@@ -5,6 +5,7 @@
 // result (measured sync: executed stroke onset minus affiliate onset).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "host/perform/perform_engine.hpp"
@@ -20,7 +21,10 @@ perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, in
 
 // Fills out's duration, measured sync errors (a gesture without an executed stroke onset is a
 // warning saying why), warnings, output folder and supervisor events from the engine's result.
-void takeMeasurements(const perform::PerformResult& r, PerformResult& out);
+// stopped_at_s: the run was stopped at that plan time (s): the duration ends there, and gestures
+// whose stroke was planned later are listed as not reached rather than as missed.
+void takeMeasurements(const perform::PerformResult& r, PerformResult& out,
+                      std::optional<double> stopped_at_s = std::nullopt);
 
 // The engine's progress as the console shows it: every stage once ("simulate" only the first
 // time), to req.progress.

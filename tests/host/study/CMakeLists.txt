@@ -37,7 +37,8 @@ add_dependencies(study_wizard_console_test coverbal)
 # The console against coverbal-target --sim over DDS on loopback (the real binaries).
 include(CoverbalDds)
 coverbal_add_dds_test(NAME dds_wizard_console_test SOURCES wizard_console_dds_test.cpp
-                      LIBS coverbal_util coverbal_msgs LABELS integration no-sanitizer TIMEOUT 900)
+                      LIBS coverbal_study_session coverbal_study coverbal_murml coverbal_config
+                           coverbal_util coverbal_msgs LABELS integration no-sanitizer TIMEOUT 900)
 target_compile_definitions(dds_wizard_console_test PRIVATE
                            COVERBAL_TARGET_BIN="$<TARGET_FILE:coverbal-target>"
                            COVERBAL_EXE="$<TARGET_FILE:coverbal>"

@@ -8,11 +8,20 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
+#include <memory>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "host/perform/target_performer.hpp"
+#include "host/murml/task_space.hpp"
+#include "host/study/dds_performer.hpp"
+#include "host/study/place_bindings.hpp"
+#include "host/study/performer.hpp"
+#include "host/study/scenario.hpp"
+#include "shared/config/hardware_config.hpp"
 #include "shared/util/json.hpp"
 #include "tests/host/study/console_test_support.hpp"
 #include "tests/support/dds_test_support.hpp"
@@ -139,6 +148,43 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
   ASSERT_NE(stopping, std::string::npos) << end.out;
   EXPECT_NE(end.out.find("state holding", stopping), std::string::npos) << end.out;
   EXPECT_NE(end.out.find("arms held"), std::string::npos) << end.out;
+  fs::remove_all(dir);
+}
+
+// Without a target: the performer fails with a message naming the partition; aborted before
+// START it ends at once and says that nothing moved.
+TEST(DdsPerformer, NoTargetFailsAndAnEarlyAbortMovesNothing) {
+  const msgs::DdsSettings settings = coverbal::testing::uniqueDdsSettings();
+  const fs::path dir =
+      fs::temp_directory_path() / ("coverbal-ddsperf-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  perform::TargetOptions t;
+  t.robot = settings.partition;
+  t.domain = static_cast<int>(settings.domain_id);
+  t.wait_s = 2.0;
+  t.play_audio = false;
+  const std::unique_ptr<Performer> perf = makeDdsPerformer(dir.string(), t);
+  EXPECT_EQ(perf->name(), "coverbal-target '" + settings.partition + "' over DDS");
+  const Scenario s = loadScenario("examples/kitchen/kitchen.scenario.json");
+  PerformRequest req;
+  req.utterance = s.utterance("greeting");
+  ASSERT_NE(req.utterance, nullptr);
+  req.murml = readFile(req.utterance->file);
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  req.bindings =
+      placeBindings(s, murml::TaskSpace(config::loadRobot(config::referenceUrdfPath(), hw)));
+  std::atomic<bool> abort{false};
+  const PerformResult failed = perf->perform(req, abort);
+  EXPECT_EQ(failed.status, PerformResult::Status::kFailed);
+  EXPECT_NE(failed.message.find("no coverbal-target on DDS partition '" + settings.partition),
+            std::string::npos)
+      << failed.message;
+  abort = true;
+  const PerformResult early = perf->perform(req, abort);
+  EXPECT_EQ(early.status, PerformResult::Status::kAborted);
+  EXPECT_NE(early.message.find("the robot did not move"), std::string::npos) << early.message;
+  EXPECT_EQ(early.duration_s, 0.0);
+  EXPECT_TRUE(fs::exists(fs::path(early.output_dir) / "speech.wav")) << early.output_dir;
   fs::remove_all(dir);
 }
 
