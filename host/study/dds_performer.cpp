@@ -1,7 +1,6 @@
 #include "host/study/dds_performer.hpp"
 
 #include <atomic>
-#include <exception>
 #include <optional>
 
 #include "host/study/performed_utterance.hpp"
@@ -23,29 +22,24 @@ class DdsPerformer final : public Performer {
   }
 
   PerformResult perform(const PerformRequest& req, const std::atomic<bool>& abort) override {
-    PerformResult out;
-    out.sync_source = "measured";
-    try {
-      const perform::PerformOptions o = prepareUtteranceFolder(out_parent_, ++count_, req);
-      out.output_dir = o.out_dir;
-      const perform::TargetRunResult t =
-          perform::performOnTarget(o, target_, forwardProgress(req), &abort);
-      takeMeasurements(
-          t.result, out,
-          t.aborted ? std::optional<double>(t.moved ? t.stopped_at_s : 0.0) : std::nullopt);
-      if (!t.aborted) {
-        out.message = "performed on " + t.result.robot + "; output in " + o.out_dir;
-      } else {
-        out.robot_events.push_back("abort: " + t.stop_outcome);
-        out.message = t.stop_outcome;
-        out.status =
-            t.moved && !t.held ? PerformResult::Status::kFailed : PerformResult::Status::kAborted;
-      }
-    } catch (const std::exception& e) {
-      out.status = PerformResult::Status::kFailed;
-      out.message = e.what();
-    }
-    return out;
+    return performInFolder(
+        out_parent_, ++count_, req, [&](const perform::PerformOptions& o, PerformResult& out) {
+          const perform::TargetRunResult t =
+              perform::performOnTarget(o, target_, forwardProgress(req), &abort);
+          // Aborted: measured up to the STOP (before START: nothing ran).
+          std::optional<double> stopped_at_s;
+          if (t.aborted) stopped_at_s = t.moved ? t.stopped_at_s : 0.0;
+          takeMeasurements(t.result, out, stopped_at_s);
+          if (!t.aborted) {
+            out.message = "performed on " + t.result.robot + "; output in " + o.out_dir;
+            return;
+          }
+          out.robot_events.push_back("abort: " + t.stop_outcome);
+          out.message = t.stop_outcome;
+          // Not confirmed holding after the STOP: the experimenter must look at the robot.
+          out.status =
+              t.moved && !t.held ? PerformResult::Status::kFailed : PerformResult::Status::kAborted;
+        });
   }
 
  private:

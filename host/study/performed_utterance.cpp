@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <exception>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -32,6 +33,22 @@ perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, in
   o.condition = Condition::kCongruent;
   o.bindings = req.bindings;
   return o;
+}
+
+PerformResult performInFolder(
+    const std::string& out_parent, int count, const PerformRequest& req,
+    const std::function<void(const perform::PerformOptions&, PerformResult&)>& body) {
+  PerformResult out;
+  out.sync_source = "measured";
+  try {
+    const perform::PerformOptions o = prepareUtteranceFolder(out_parent, count, req);
+    out.output_dir = o.out_dir;
+    body(o, out);
+  } catch (const std::exception& e) {
+    out.status = PerformResult::Status::kFailed;
+    out.message = e.what();
+  }
+  return out;
 }
 
 void takeMeasurements(const perform::PerformResult& r, PerformResult& out,

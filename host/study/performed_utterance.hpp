@@ -5,6 +5,7 @@
 // result (measured sync: executed stroke onset minus affiliate onset).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -18,6 +19,13 @@ namespace coverbal::study {
 // congruent condition (the console has applied the session's own). Throws std::runtime_error.
 perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, int count,
                                                const PerformRequest& req);
+
+// Performer::perform's frame for the engine's performers: a result whose sync is measured, the
+// utterance's folder prepared (prepareUtteranceFolder, out.output_dir), then `body` with its
+// options; an exception from either makes the result kFailed with its message.
+PerformResult performInFolder(
+    const std::string& out_parent, int count, const PerformRequest& req,
+    const std::function<void(const perform::PerformOptions&, PerformResult&)>& body);
 
 // Fills out's duration, measured sync errors (a gesture without an executed stroke onset is a
 // warning saying why), warnings, output folder and supervisor events from the engine's result.

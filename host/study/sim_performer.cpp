@@ -1,7 +1,6 @@
 #include "host/study/sim_performer.hpp"
 
 #include <atomic>
-#include <exception>
 
 #include "host/perform/perform_engine.hpp"
 #include "host/study/performed_utterance.hpp"
@@ -19,27 +18,23 @@ class SimPerformer final : public Performer {
   std::string name() const override { return "simulated robot (coverbal perform)"; }
 
   PerformResult perform(const PerformRequest& req, const std::atomic<bool>& abort) override {
-    PerformResult out;
-    out.sync_source = "measured";
-    try {
-      const perform::PerformOptions o = prepareUtteranceFolder(out_parent_, ++count_, req);
-      out.output_dir = o.out_dir;
-      const perform::ProgressFn show = forwardProgress(req);
-      const perform::PerformResult r = perform::perform(o, [&](const perform::PerformProgress& p) {
-        // The simulated robot stops with the simulation: nothing moves outside it.
-        if (abort.load()) throw Aborted{};
-        if (show) show(p);
-      });
-      takeMeasurements(r, out);
-      out.message = "performed on the simulated robot; output in " + o.out_dir;
-    } catch (const Aborted&) {
-      out.status = PerformResult::Status::kAborted;
-      out.message = "simulation stopped";
-    } catch (const std::exception& e) {
-      out.status = PerformResult::Status::kFailed;
-      out.message = e.what();
-    }
-    return out;
+    return performInFolder(
+        out_parent_, ++count_, req, [&](const perform::PerformOptions& o, PerformResult& out) {
+          const perform::ProgressFn show = forwardProgress(req);
+          try {
+            const perform::PerformResult r =
+                perform::perform(o, [&](const perform::PerformProgress& p) {
+                  // The simulated robot stops with the simulation: nothing moves outside it.
+                  if (abort.load()) throw Aborted{};
+                  if (show) show(p);
+                });
+            takeMeasurements(r, out);
+            out.message = "performed on the simulated robot; output in " + o.out_dir;
+          } catch (const Aborted&) {
+            out.status = PerformResult::Status::kAborted;
+            out.message = "simulation stopped";
+          }
+        });
   }
 
  private:

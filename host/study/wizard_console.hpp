@@ -3,11 +3,13 @@
 // session's condition. Keys: n / space / Enter perform the next utterance, r repeats the last one,
 // a aborts the running one safely (the performer stops the robot), s skips the next one (an
 // utterance that cannot be performed must not block the session), q quits. The display shows
-// the sequence (done, next), what is running and how each ended.
+// the sequence (done, next), what is running (with the performer's stages: scheduling, waiting
+// for the target, the target's supervisor state) and how each ended.
 //
 // Every event goes to the session log (session_log.hpp) as it happens: session start or resume
 // (participant, condition, every gesture decision), each trigger (with the gesture substitutions
-// of that utterance), each result (status, duration, sync errors), abort requests, quit. A log
+// of that utterance), each result (status, duration, sync errors, the robot's supervisor events
+// and the stop's outcome, the performer's output folder), abort requests, quit. A log
 // that exists already is resumed: it must be the same participant and condition (and the same
 // incongruent set), and the sequence continues after the last utterance it records as done or
 // skipped.

@@ -1,6 +1,6 @@
 // Helpers of the Wizard-of-Oz console tests: the console run as the experimenter runs it (the
-// real `coverbal study run` on a pseudo-terminal) or in-process on pipes, its display read until
-// a text appears, and its session log parsed line by line.
+// real `coverbal study run` on a pseudo-terminal) or in-process on pipes (PipedConsole), its
+// display read until a text appears, and its session log parsed line by line.
 #pragma once
 
 #include <poll.h>
@@ -15,8 +15,10 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "host/study/wizard_console.hpp"
 #include "shared/util/json.hpp"
 
 namespace coverbal::study::console_test {
@@ -106,6 +108,51 @@ inline const json::Value* findEvent(const std::vector<json::Value>& lines, const
       return &v;
   return nullptr;
 }
+
+// The console in-process: keys through one pipe, the display through another, on its own
+// thread. Destroying it closes the keys (the console then ends as at the end of input) and joins.
+class PipedConsole {
+ public:
+  // session: everything but the fds, which are set here.
+  explicit PipedConsole(const ConsoleSession& session) : cs_(session) {
+    ok_ = ::pipe(keys_) == 0 && ::pipe(display_) == 0;
+    cs_.in_fd = keys_[0];
+    cs_.out_fd = display_[1];
+    if (ok_) thread_ = std::thread([this] { rc_ = runWizardConsole(cs_); });
+  }
+  ~PipedConsole() {
+    closeFd(keys_[1]);
+    join();
+    for (int* fd : {&keys_[0], &display_[0], &display_[1]}) closeFd(*fd);
+  }
+  PipedConsole(const PipedConsole&) = delete;
+  PipedConsole& operator=(const PipedConsole&) = delete;
+
+  bool ok() const { return ok_; }
+  void key(char k) { sendKey(keys_[1], k); }
+  // Whether `text` appears on the display at or after `from` within timeout_s.
+  bool waitFor(const std::string& text, double timeout_s, std::size_t from = 0) {
+    return readUntilFrom(display_[0], out_, text, from, timeout_s) != std::string::npos;
+  }
+  const std::string& out() const { return out_; }
+  // The console's return code once it has ended.
+  int join() {
+    if (thread_.joinable()) thread_.join();
+    return rc_;
+  }
+
+ private:
+  static void closeFd(int& fd) {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+  ConsoleSession cs_;
+  int keys_[2] = {-1, -1}, display_[2] = {-1, -1};
+  bool ok_ = false;
+  int rc_ = -1;
+  std::string out_;
+  std::thread thread_;
+};
 
 inline std::vector<std::string> eventNames(const std::vector<json::Value>& lines) {
   std::vector<std::string> events;

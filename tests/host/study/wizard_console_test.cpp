@@ -174,53 +174,42 @@ TEST(WizardConsole, AbortStopsTheRunningUtteranceAndDoesNotAdvance) {
   const ConditionPlan plan = planCondition(s, Condition::kUnimodal);
   BlockingPerformer perf;
   SessionLog log((dir / "P1.jsonl").string());
-  int keys[2], display[2];
-  ASSERT_EQ(::pipe(keys), 0);
-  ASSERT_EQ(::pipe(display), 0);
   ConsoleSession cs;
   cs.scenario = &s;
   cs.plan = &plan;
   cs.participant = "P1";
   cs.performer = &perf;
   cs.log = &log;
-  cs.in_fd = keys[0];
-  cs.out_fd = display[1];
-  int rc = -1;
-  std::thread t([&] { rc = runWizardConsole(cs); });
-  std::string out;
-  auto key = [&](char k) { ASSERT_EQ(::write(keys[1], &k, 1), 1); };
-  ASSERT_TRUE(readUntil(display[0], out, "next: greeting", 30)) << out;
-  key('n');
-  ASSERT_TRUE(readUntil(display[0], out, "RUNNING greeting", 30)) << out;
-  key('n');  // busy: ignored
-  ASSERT_TRUE(readUntil(display[0], out, "busy", 30)) << out;
-  key('a');
-  ASSERT_TRUE(readUntil(display[0], out, "aborted: greeting", 30)) << out;
-  ASSERT_TRUE(readUntil(display[0], out, "next: greeting", 30)) << out;  // not advanced
-  key('q');
-  t.join();
-  EXPECT_EQ(rc, 0);
+  {
+    PipedConsole console(cs);
+    ASSERT_TRUE(console.ok());
+    ASSERT_TRUE(console.waitFor("next: greeting", 30)) << console.out();
+    console.key('n');
+    ASSERT_TRUE(console.waitFor("RUNNING greeting", 30)) << console.out();
+    console.key('n');  // busy: ignored
+    ASSERT_TRUE(console.waitFor("busy", 30)) << console.out();
+    console.key('a');
+    ASSERT_TRUE(console.waitFor("aborted: greeting", 30)) << console.out();
+    ASSERT_TRUE(console.waitFor("next: greeting", 30, console.out().find("aborted")))
+        << console.out();  // not advanced
+    console.key('q');
+    EXPECT_EQ(console.join(), 0);
+  }
   // Unimodal: the performer got the greeting without any gesture.
   EXPECT_EQ(perf.last_murml.find("<gesture"), std::string::npos);
   const auto lines = parseLines(log.path());
   EXPECT_EQ(eventNames(lines), (std::vector<std::string>{"session_start", "trigger",
                                                          "abort_requested", "aborted", "quit"}));
-  for (int fd : {keys[0], keys[1], display[0], display[1]}) ::close(fd);
   // A log of another participant is refused.
   {
-    int k2[2], d2[2];
-    ASSERT_EQ(::pipe(k2), 0);
-    ASSERT_EQ(::pipe(d2), 0);
     SessionLog again(log.path());
     ConsoleSession other = cs;
     other.participant = "P2";
     other.log = &again;
-    other.in_fd = k2[0];
-    other.out_fd = d2[1];
-    EXPECT_EQ(runWizardConsole(other), 1);
-    std::string msg;
-    EXPECT_TRUE(readUntil(d2[0], msg, "belongs to participant 'P1'", 5)) << msg;
-    for (int fd : {k2[0], k2[1], d2[0], d2[1]}) ::close(fd);
+    PipedConsole console(other);
+    ASSERT_TRUE(console.ok());
+    EXPECT_EQ(console.join(), 1);
+    EXPECT_TRUE(console.waitFor("belongs to participant 'P1'", 5)) << console.out();
   }
   fs::remove_all(dir);
 }
@@ -239,9 +228,6 @@ TEST(WizardConsole, SimPerformerPerformsMeasuresAndAborts) {
   const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
   std::unique_ptr<Performer> perf = makeSimPerformer((dir / "P3-performed").string());
   SessionLog log((dir / "P3.jsonl").string());
-  int keys[2], display[2];
-  ASSERT_EQ(::pipe(keys), 0);
-  ASSERT_EQ(::pipe(display), 0);
   ConsoleSession cs;
   cs.scenario = &s;
   cs.plan = &plan;
@@ -249,32 +235,24 @@ TEST(WizardConsole, SimPerformerPerformsMeasuresAndAborts) {
   cs.bindings = placeBindings(s, murml::TaskSpace(robot));
   cs.performer = perf.get();
   cs.log = &log;
-  cs.in_fd = keys[0];
-  cs.out_fd = display[1];
-  int rc = -1;
-  std::thread t([&] { rc = runWizardConsole(cs); });
-  std::string out;
-  auto key = [&](char k) { sendKey(keys[1], k); };
-  ASSERT_TRUE(readUntil(display[0], out, "next: greeting", kTimeout)) << out;
-  key('n');
-  ASSERT_TRUE(readUntil(display[0], out, "done: greeting", kTimeout)) << out;
-  EXPECT_NE(out.find("· moving the robot"), std::string::npos) << out;
-  ASSERT_TRUE(readUntil(display[0], out, "next: instruction1", kTimeout)) << out;
-  const std::size_t second = out.size();
-  key('n');
-  ASSERT_NE(readUntilFrom(display[0], out, "· moving the robot", second, kTimeout),
-            std::string::npos)
-      << out;
-  key('a');
-  ASSERT_NE(readUntilFrom(display[0], out, "aborted: instruction1", second, kTimeout),
-            std::string::npos)
-      << out;
-  ASSERT_NE(readUntilFrom(display[0], out, "next: instruction1", second + 1, kTimeout),
-            std::string::npos)
-      << out;  // not advanced
-  key('q');
-  t.join();
-  EXPECT_EQ(rc, 0);
+  {
+    PipedConsole console(cs);
+    ASSERT_TRUE(console.ok());
+    ASSERT_TRUE(console.waitFor("next: greeting", kTimeout)) << console.out();
+    console.key('n');
+    ASSERT_TRUE(console.waitFor("done: greeting", kTimeout)) << console.out();
+    EXPECT_NE(console.out().find("· moving the robot"), std::string::npos) << console.out();
+    ASSERT_TRUE(console.waitFor("next: instruction1", kTimeout)) << console.out();
+    const std::size_t second = console.out().size();
+    console.key('n');
+    ASSERT_TRUE(console.waitFor("· moving the robot", kTimeout, second)) << console.out();
+    console.key('a');
+    ASSERT_TRUE(console.waitFor("aborted: instruction1", kTimeout, second)) << console.out();
+    ASSERT_TRUE(console.waitFor("next: instruction1", kTimeout, second + 1))
+        << console.out();  // not advanced
+    console.key('q');
+    EXPECT_EQ(console.join(), 0);
+  }
   const auto lines = parseLines(log.path());
   EXPECT_EQ(eventNames(lines),
             (std::vector<std::string>{"session_start", "trigger", "done", "trigger",
@@ -299,7 +277,6 @@ TEST(WizardConsole, SimPerformerPerformsMeasuresAndAborts) {
   const json::Value* aborted = findEvent(lines, "aborted", "instruction1");
   ASSERT_NE(aborted, nullptr);
   EXPECT_EQ(aborted->at("message").asString(), "simulation stopped");
-  for (int fd : {keys[0], keys[1], display[0], display[1]}) ::close(fd);
   fs::remove_all(dir);
 }
 
