@@ -112,6 +112,7 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   const auto utterance_id = static_cast<std::uint64_t>(speech::realtimeNowNs());
   const std::int64_t epoch_ns = speech::realtimeNowNs() + static_cast<std::int64_t>(t.lead_s * 1e9);
   std::atomic<bool> audio_stop{false};
+  speech::PlaybackResult played;  // written by the audio thread, which the guard joins first
   std::thread audio;
   RunGuard guard(link, audio_stop, audio);
   guard.arm();  // START may have reached the target even if its acknowledgement did not
@@ -121,13 +122,13 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   r.epoch_s = 0.0;
 
   // Audio from the same epoch, on its own thread (play() blocks until done or audio_stop).
-  speech::PlaybackResult played;
   if (t.play_audio) {
     speech::PlaybackOptions po;
     po.device = t.audio_device;
     po.stop = &audio_stop;
-    audio = std::thread(
-        [&] { played = speech::play(p.speech.pcm, p.speech.sample_rate_hz, epoch_ns, po); });
+    audio = std::thread([&played, &p, epoch_ns, po] {  // po by value: it outlives this block
+      played = speech::play(p.speech.pcm, p.speech.sample_rate_hz, epoch_ns, po);
+    });
   }
 
   // Frames ahead of their plan time, never more than max_gap apart; joint states meanwhile.
@@ -278,6 +279,7 @@ const char* const kTargetOptionsHelp =
     "  --dds-profile FILE     Cyclone DDS XML (default $CYCLONEDDS_URI, else the shipped\n"
     "                         loopback profile)\n"
     "  --no-audio             do not play the speech live (it is written to speech.wav)\n"
+    "  --audio-device NAME    ALSA playback device for the live speech (default default)\n"
     "  --lead S               plan time 0 this long after START (default 1.0)\n"
     "  --wait S               how long to wait for the target on DDS (default 10)\n";
 
@@ -307,6 +309,8 @@ bool parseTargetOption(const std::vector<std::string>& args, std::size_t& i, Tar
     if (t.lead_s < 0.05) throw std::invalid_argument("--lead must be >= 0.05 s");
   } else if (a == "--no-audio") {
     t.play_audio = false;
+  } else if (a == "--audio-device") {
+    t.audio_device = next();
   } else if (a == "--dds-profile") {
     t.dds_config_uri = "file://" + next();
   } else if (a == "--wait") {

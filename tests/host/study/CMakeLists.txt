@@ -44,3 +44,20 @@ target_compile_definitions(dds_wizard_console_test PRIVATE
                            COVERBAL_EXE="$<TARGET_FILE:coverbal>"
                            COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(dds_wizard_console_test coverbal-target coverbal)
+# `study run`'s performer options: usage errors (exit 2) that name the problem.
+add_test(NAME study_run_cli_target_options_need_target
+         COMMAND coverbal study run --condition congruent --participant P1 --robot r2
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_run_cli_target_options_need_target PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "the target options need --performer target")
+add_test(NAME study_run_cli_bad_target_option
+         COMMAND coverbal study run --condition congruent --participant P1 --performer target
+                 --domain 999
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_run_cli_bad_target_option PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "--domain takes 0..232.*malformed option '--domain'")
+add_test(NAME study_run_cli_unknown_performer
+         COMMAND coverbal study run --condition congruent --participant P1 --performer robot
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_run_cli_unknown_performer PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "unknown --performer 'robot' \\(plan, sim or target\\)")

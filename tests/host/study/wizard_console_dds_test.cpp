@@ -2,7 +2,8 @@
 // `coverbal study run --performer target` on a pseudo-terminal, the target `coverbal-target
 // --sim` (the Simbody plant in real time). An utterance is triggered, repeated (a second START on
 // the same target), and the next one aborted while the robot tracks it: the target gets STOP,
-// its supervisor brakes and holds, and the log says so.
+// its supervisor brakes and holds, and the log says so. The speech goes to ALSA's null device
+// (where there is none, the performer warns and carries on), so the audio thread runs too.
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -66,7 +67,7 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
   const std::string log = (dir / "PD.jsonl").string();
   Child c = spawnOnPty(COVERBAL_EXE,
                        {"study", "run", "--condition", "congruent", "--participant", "PD", "--log",
-                        log, "--performer", "target", "--no-audio", "--wait", "60"},
+                        log, "--performer", "target", "--audio-device", "null", "--wait", "60"},
                        COVERBAL_SOURCE_DIR, env);
   ASSERT_GT(c.pid, 0);
   std::string out;
@@ -136,7 +137,8 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
   EXPECT_NE(message.find("STOP sent"), std::string::npos) << message;
   EXPECT_NE(message.find("(holding)"), std::string::npos) << message;
   EXPECT_TRUE(hasEvent(*aborted, "abort: STOP sent"));
-  EXPECT_TRUE(hasEvent(*aborted, "TRACKING -> STOPPING"));
+  // Out of TRACKING after the STOP (braking can be too short for a status sample to show it).
+  EXPECT_TRUE(hasEvent(*aborted, "TRACKING -> STOPPING") || hasEvent(*aborted, "TRACKING -> IDLE"));
   // The target's own account (its state lines on stdout): after the last tracking, of the
   // aborted utterance, it braked and held; SIGTERM then stops it with the arms held.
   target.signal(SIGTERM);
@@ -144,9 +146,9 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
   EXPECT_EQ(end.exit_code, 0) << end.out;
   const std::size_t tracking = end.out.rfind("state tracking");
   ASSERT_NE(tracking, std::string::npos) << end.out;
-  const std::size_t stopping = end.out.find("state stopping", tracking);
-  ASSERT_NE(stopping, std::string::npos) << end.out;
-  EXPECT_NE(end.out.find("state holding", stopping), std::string::npos) << end.out;
+  // Holding lasts the target's rest delay (2 s), so its 50 ms state poll always shows it; the
+  // braking before it may be too short to be seen.
+  EXPECT_NE(end.out.find("state holding", tracking), std::string::npos) << end.out;
   EXPECT_NE(end.out.find("arms held"), std::string::npos) << end.out;
   fs::remove_all(dir);
 }
