@@ -105,6 +105,9 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
   ::close(c.master);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
 
+  // Any failure below shows the session log and the end of the display.
+  SCOPED_TRACE("session log:\n" + readFile(log));
+  SCOPED_TRACE("display (end):\n" + out.substr(out.size() > 4000 ? out.size() - 4000 : 0));
   const auto lines = parseLines(log);
   EXPECT_EQ(eventNames(lines),
             (std::vector<std::string>{"session_start", "trigger", "done", "trigger", "done",
