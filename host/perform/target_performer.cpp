@@ -102,7 +102,17 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
 
   host::HostLink link(settings);
   if (progress) progress({"waiting for coverbal-target '" + settings.partition + "' on DDS", 0, 0});
-  if (!link.waitForTarget(static_cast<std::int64_t>(t.wait_s * 1e9)))
+  // In slices, so that an abort is seen while waiting.
+  const std::int64_t wait_until_ns =
+      speech::realtimeNowNs() + static_cast<std::int64_t>(t.wait_s * 1e9);
+  bool found = false;
+  while (!found && !aborted()) {
+    const std::int64_t left = wait_until_ns - speech::realtimeNowNs();
+    found = link.waitForTarget(std::clamp<std::int64_t>(left, 0, 100'000'000));
+    if (left <= 0) break;
+  }
+  if (!found && aborted()) return finishAborted("before START; the robot did not move");
+  if (!found)
     throw PerformError("coverbal perform: no coverbal-target on DDS partition '" +
                        settings.partition + "' (domain " + std::to_string(settings.domain_id) +
                        ") within " + std::to_string(t.wait_s) +

@@ -157,7 +157,7 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
 }
 
 // Without a target: the performer fails with a message naming the partition; aborted before
-// START it ends at once and says that nothing moved.
+// START (before or while waiting for the target) it ends at once and says that nothing moved.
 TEST(DdsPerformer, NoTargetFailsAndAnEarlyAbortMovesNothing) {
   const msgs::DdsSettings settings = coverbal::testing::uniqueDdsSettings();
   const fs::path dir =
@@ -190,6 +190,16 @@ TEST(DdsPerformer, NoTargetFailsAndAnEarlyAbortMovesNothing) {
   EXPECT_NE(early.message.find("the robot did not move"), std::string::npos) << early.message;
   EXPECT_EQ(early.duration_s, 0.0);
   EXPECT_TRUE(fs::exists(fs::path(early.output_dir) / "speech.wav")) << early.output_dir;
+  // Aborted while waiting for the target (a minute here): the wait ends at once.
+  abort = false;
+  t.wait_s = 60.0;
+  const std::unique_ptr<Performer> patient = makeDdsPerformer(dir.string(), t);
+  req.progress = [&](const std::string& stage) {
+    if (stage.find("waiting for coverbal-target") != std::string::npos) abort = true;
+  };
+  const PerformResult waiting = patient->perform(req, abort);
+  EXPECT_EQ(waiting.status, PerformResult::Status::kAborted) << waiting.message;
+  EXPECT_NE(waiting.message.find("the robot did not move"), std::string::npos) << waiting.message;
   fs::remove_all(dir);
 }
 
