@@ -56,8 +56,8 @@ TargetRunResult performOnTarget(const PerformOptions& options, const TargetOptio
                                 const std::atomic<bool>* abort = nullptr);
 
 // Command line: if args[i] is one of the target options (--robot, --domain, --dds-profile,
-// --no-audio, --audio-device, --lead, --wait) consumes it and its value into `t` and returns true. Throws
-// std::invalid_argument with a message naming the option on a missing or bad value.
+// --no-audio, --audio-device, --lead, --wait) consumes it and its value into `t` and returns true.
+// Throws std::invalid_argument with a message naming the option on a missing or bad value.
 bool parseTargetOption(const std::vector<std::string>& args, std::size_t& i, TargetOptions& t);
 // Their help lines (two-space indented, one option a line, newline-terminated).
 extern const char* const kTargetOptionsHelp;
