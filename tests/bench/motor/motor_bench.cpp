@@ -1,16 +1,33 @@
 // Planning + sampling of a 3-chunk utterance on the reference robot (TTS excluded): the
-// "planning + sampling" figure of docs/PERFORMANCE.md (goal ≤ 2 ms). Reference in the same run:
-// tabulating the finished plan at the target's 1 kHz (what streaming every tick would cost).
+// "planning + sampling" figure of docs/PERFORMANCE.md (goal ≤ 2 ms, issues #8 and #12).
+//
+// The figure (BM_Kitchen3Chunk/N): the kitchen study's 3-chunk instructions
+// (examples/kitchen/instructionN.murml, N = 2, 4, 6) through the scheduler's whole plan() —
+// gesture forms, forward-model preparation estimates, chunk timing and pause insertion, the motor
+// plan with IK feasibility, adaptive frame sampling (strategy 3, 20 frames/s, 2 mm / 2°) and the
+// blackboards. The MURML is parsed and bound, and the speech synthesised (espeak-ng), once before
+// timing: TTS is excluded; each iteration gets its own copy of the synthesised speech, made outside
+// the timed region (the planner inserts pauses into it).
+// The synthetic utterance below (BM_Plan, BM_Sample, BM_PlanAndSample) splits the motor layer's
+// share into planning and the three sampling strategies. Reference in the same run: tabulating the
+// finished plan at the target's 1 kHz (what streaming every tick would cost).
 #include <benchmark/benchmark.h>
 
 #include <fstream>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "host/motor/frame_sampler.hpp"
 #include "host/motor/motor_planner.hpp"
+#include "host/murml/parser.hpp"
+#include "host/murml/values.hpp"
+#include "host/scheduler/utterance_planner.hpp"
+#include "host/speech/espeak_synthesizer.hpp"
+#include "host/study/scenario.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace {
@@ -153,6 +170,73 @@ void BM_PlanAndSample(benchmark::State& state) {
   state.counters["within_tol"] = r.within_tolerance ? 1.0 : 0.0;
 }
 BENCHMARK(BM_PlanAndSample)->Unit(benchmark::kMicrosecond);
+
+// ---- The kitchen study's 3-chunk instructions through the scheduler ----
+
+struct Kitchen {
+  config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  scheduler::UtterancePlanner planner{robot, hw};
+  struct Instruction {
+    murml::Utterance utterance;
+    speech::Utterance speech;  // synthesised once (TTS excluded from the timing)
+    int chunks = 0;            // as the scenario declares
+  };
+  std::map<int, Instruction> instructions;
+
+  Kitchen() {
+    const std::string dir = std::string(COVERBAL_SOURCE_DIR) + "/examples/kitchen/";
+    const study::Scenario scenario = study::loadScenario(dir + "kitchen.scenario.json");
+    std::map<std::string, std::string> bindings;  // the study's places, as `coverbal perform`
+    for (const auto& place : scenario.places)
+      bindings[place.name] =
+          murml::format(murml::ValueData(planner.taskSpace().locationOfPoint_W(place.p_W_m)));
+    for (const auto& u : scenario.utterances) {
+      if (u.role != "instruction" || u.chunks != 3) continue;
+      murml::ParseResult parsed = murml::parseFile(u.file);
+      if (!parsed.ok()) throw std::runtime_error(u.file + ": does not parse");
+      murml::Document doc = std::move(*parsed.document);
+      for (const auto& d : murml::bind(doc, bindings))
+        if (d.severity == murml::Severity::kError) throw std::runtime_error(d.str());
+      Instruction in;
+      in.utterance = doc.utterances.at(0);
+      in.speech = speech::synthesize(scheduler::UtterancePlanner::speechInput(in.utterance));
+      in.chunks = u.chunks;
+      instructions[std::stoi(u.id.substr(std::string("instruction").size()))] = std::move(in);
+    }
+  }
+};
+
+const Kitchen& kitchen() {
+  static const Kitchen k;
+  return k;
+}
+
+// The figure: one 3-chunk kitchen instruction, planned and sampled (TTS excluded).
+void BM_Kitchen3Chunk(benchmark::State& state) {
+  const Kitchen& k = kitchen();
+  const auto it = k.instructions.find(static_cast<int>(state.range(0)));
+  if (it == k.instructions.end()) {
+    state.SkipWithError("not a 3-chunk instruction of examples/kitchen");
+    return;
+  }
+  const Kitchen::Instruction& in = it->second;
+  scheduler::PlannedUtterance p;
+  for (auto _ : state) {
+    state.PauseTiming();
+    speech::Utterance speech = in.speech;
+    state.ResumeTiming();
+    p = k.planner.plan(in.utterance, std::move(speech));
+    benchmark::DoNotOptimize(p);
+  }
+  state.counters["chunks"] = static_cast<double>(p.chunks.size());
+  state.counters["gestures"] = static_cast<double>(p.gestures.size());
+  state.counters["frames"] = static_cast<double>(p.sampling.samples);
+  state.counters["span_s"] = p.motion.endTime() - p.motion.startTime();
+  state.counters["within_tol"] = p.sampling.within_tolerance ? 1.0 : 0.0;
+  state.counters["infeasible"] = static_cast<double>(p.motion.report().infeasible.size());
+}
+BENCHMARK(BM_Kitchen3Chunk)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
 
 // Reference: evaluate the finished plan at 1 kHz over its span.
 void BM_Reference_Tabulate1kHz(benchmark::State& state) {
