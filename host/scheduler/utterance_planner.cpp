@@ -29,6 +29,23 @@ model::ArmJoints armJoints(const model::RobotModel& m, model::Side s,
   return out;
 }
 
+// Held-orientation solves (preparationDuration): the position rows weigh this much (×5 per row) so
+// the orientation is not bought by moving the wrist, which may move at most this far.
+constexpr double kHeldPositionWeight = 25.0;
+constexpr double kHeldPositionTolerance_m = 2e-3;
+
+// Seeded by the position's solution: no restarts from elsewhere (a held orientation the arm cannot
+// take at that position keeps the position's solution), and a bounded number of steps: most
+// held orientations of the kitchen gestures are beyond a 5-DOF arm (0.05–1.5 rad short), so the
+// solve ends at a compromise, not at convergence, and the forward model needs the joints to a
+// few hundredths of a radian, not the last polish of an unreachable goal.
+ik::IkConfig heldOrientationIkConfig() {
+  ik::IkConfig c;
+  c.solve_restarts = 0;
+  c.solve_max_iterations = 40;
+  return c;
+}
+
 }  // namespace
 
 UtterancePlanner::UtterancePlanner(const model::RobotModel& robot,
@@ -39,7 +56,8 @@ UtterancePlanner::UtterancePlanner(const model::RobotModel& robot,
       task_space_(robot_),
       forward_(robot_, config.forward),
       rest_q_(config::restPose(robot_, hardware_)),
-      ik_(robot_) {
+      ik_(robot_),
+      ik_held_(robot_, heldOrientationIkConfig()) {
   motor_ = std::make_unique<motor::MotorPlanner>(
       robot_, rest_q_, hardware_.hand_presets,
       motor::VirtualHuman::load(motor::VirtualHuman::referencePath()));
@@ -90,12 +108,25 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
     const motor::OrientationPriority prio = arm.priority.value_or(
         arm.hand_shape == frames::HandShape::kPointing ? motor::OrientationPriority::kFinger
                                                        : motor::OrientationPriority::kPalm);
-    ik::ArmTarget t;
-    t.p_WH = target;
-    t.R_WH = motor::handRotation(arm.orientation, prio);
-    t.w_orientation_H = motor::orientationWeights(prio);
+    // Where the target's tracking IK settles (its position rows dominate): the position first,
+    // then the held hand-frame components (the soft one free) with the wrist kept there. Solving
+    // all three components at the position's weight instead settles at a compromise centimetres
+    // off the wrist position (a 5-DOF arm cannot hold all three) and never converges, so the
+    // solver ran its whole restart budget for a pose the robot never takes.
+    ik::ArmTarget pos;
+    pos.p_WH = target;
+    pos.w_orientation_H.setZero();
     ik_.updateKinematics(data);
-    ik_.solveArm(arm.side, t, data);
+    ik_.solveArm(arm.side, pos, data);
+    const model::ArmJoints q_pos = data.q_arm[s];
+    const Eigen::Vector3d w = motor::orientationWeights(prio);
+    ik::ArmTarget held;
+    held.p_WH = target;
+    held.R_WH = motor::handRotation(arm.orientation, prio);
+    held.w_position = kHeldPositionWeight;
+    for (int i = 0; i < 3; ++i) held.w_orientation_H[i] = w[i] >= 0.5 * w.maxCoeff() ? 1.0 : 0.0;
+    const ik::SolveResult held_r = ik_held_.solveArm(arm.side, held, data);
+    if (!(held_r.position_error_m <= kHeldPositionTolerance_m)) data.q_arm[s] = q_pos;
     std::vector<double> q_to = q_from;
     for (int i = 0; i < model::kArmDof; ++i)
       q_to[static_cast<std::size_t>(robot_.arm(arm.side).joint_index[i])] = data.q_arm[s][i];

@@ -96,7 +96,8 @@ class UtterancePlanner {
   ForwardModel forward_;
   std::vector<double> rest_q_;
   std::unique_ptr<motor::MotorPlanner> motor_;
-  ik::IkSolver ik_;
+  ik::IkSolver ik_;       // preparation estimates: positions
+  ik::IkSolver ik_held_;  // and the held orientation at them (no restarts)
 };
 
 }  // namespace coverbal::scheduler
