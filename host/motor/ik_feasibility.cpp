@@ -43,6 +43,15 @@ ik::IkConfig warmConfig(const IkFeasibilityOptions& o) {
   return c;
 }
 
+// Held-orientation solves from a warm start: its two seeds are the position's solution and the best
+// table seed (solve()); the solver's own restarts from fixed joint offsets add nothing to them
+// but iterations (a held orientation beyond the arm ran all of them, most of checkPath's time).
+ik::IkConfig heldConfig(const IkFeasibilityOptions& o) {
+  ik::IkConfig c = warmConfig(o);
+  c.solve_restarts = 0;
+  return c;
+}
+
 double cost(const FeasibilityResult& r) {
   return r.position_error_m + kSeedMetrePerRad * r.orientation_error_rad;
 }
@@ -54,6 +63,7 @@ IkFeasibility::IkFeasibility(const model::RobotModel& model, const IkFeasibility
       options_(options),
       solver_(model_, options.ik),
       solver_warm_(model_, warmConfig(options)),
+      solver_held_(model_, heldConfig(options)),
       workspace_(model_, options.workspace) {
   const IkFeasibilityOptions& o = options_;
   if (!(o.position_tolerance_m > 0.0) || !(o.orientation_tolerance_rad > 0.0) ||
@@ -224,6 +234,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
                           ik::IkData& data, FeasibilityResult& r, int& iterations) const {
   const int s = model::index(side);
   const ik::IkSolver& solver = warm ? solver_warm_ : solver_;
+  const ik::IkSolver& held_solver = warm ? solver_held_ : solver_;
   // 1. The position, within the joint limits and out of collision. Its solution is the warm
   //    start of the next pose (continuity along the movement).
   ik::ArmTarget pos = q.target;
@@ -264,7 +275,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
       if (bestSeeds(side, q, 1, seeds) < 1) break;
       data.q_arm[s] = seeds_[s][static_cast<std::size_t>(seeds[0])].q;
     }
-    const ik::SolveResult so = solver.solveArm(side, held, data);
+    const ik::SolveResult so = held_solver.solveArm(side, held, data);
     iterations += so.iterations;
     const Eigen::Isometry3d& Xo = data.robot.arm[s].X_WT;
     const double oe =

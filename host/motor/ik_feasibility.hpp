@@ -120,6 +120,7 @@ class IkFeasibility final : public FeasibilityChecker {
   IkFeasibilityOptions options_;
   ik::IkSolver solver_;       // from table seeds
   ik::IkSolver solver_warm_;  // from a neighbouring pose's solution: fewer iterations
+  ik::IkSolver solver_held_;  // held orientation from a warm start: no restarts
   WorkspaceFeasibility workspace_;
   std::array<model::ArmJoints, 2> rest_q_{};
   std::array<std::vector<Seed>, 2> seeds_;
