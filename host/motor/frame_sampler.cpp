@@ -181,15 +181,14 @@ class Core {
     return r;
   }
 
-  IntervalResult evalInterval(const std::vector<long>& sel, std::size_t k) const {
-    return evalWindow(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
-                      k + 2 < sel.size() ? sel[k + 2] : -1);
-  }
-
-  // Worst deviation of a whole selection.
+  // Worst deviation of a whole selection. Windows already scanned in full (strategy 3's cache)
+  // are not scanned again.
   IntervalResult evalAll(const std::vector<long>& sel) const {
     IntervalResult total;
-    for (std::size_t k = 0; k + 1 < sel.size(); ++k) merge(total, evalInterval(sel, k));
+    for (std::size_t k = 0; k + 1 < sel.size(); ++k) {
+      merge(total, cached(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
+                          k + 2 < sel.size() ? sel[k + 2] : -1));
+    }
     return total;
   }
 

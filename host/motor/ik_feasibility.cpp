@@ -338,8 +338,26 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   std::vector<char> solved(n, 0);
 
   // Solves pose i, warm-started from `warm` (nullptr: from the table); falls back to the table
-  // seeds when the warm start does not reach it.
-  auto solveAt = [&](std::size_t i, const model::ArmJoints* warm, bool table_fallback) {
+  // seeds when the warm start does not reach it. `from` is the pose whose solution `warm` is (or
+  // n): a pose that repeats it exactly (a hold's start and end, and every scan pose in between)
+  // with a reached position takes that full check's result and solution: solving it again from
+  // that solution repeats the same check (the position is met within the solver's tolerance at
+  // once, the orientation check starts from the same joints and the same table seed).
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  auto samePose = [&](std::size_t i, std::size_t j) {
+    const PoseQuery &a = poses[i], &b = poses[j];
+    return a.key == b.key && a.p_WH == b.p_WH && a.R_WH.coeffs() == b.R_WH.coeffs() &&
+           a.w_orientation_H == b.w_orientation_H;
+  };
+  auto solveAt = [&](std::size_t i, std::size_t from, bool table_fallback) {
+    const model::ArmJoints* warm = from != kNone ? &q_sol[from] : nullptr;
+    if (from != kNone && (out[from].feasible || out[from].position_reachable) &&
+        samePose(i, from)) {
+      out[i] = out[from];
+      q_sol[i] = q_sol[from];
+      solved[i] = 1;
+      return;
+    }
     const PoseQuery& pq = poses[i];
     if (!pq.p_WH.allFinite() || !pq.R_WH.coeffs().allFinite()) {
       out[i] = check(side, pq.p_WH, pq.R_WH, pq.w_orientation_H);
@@ -388,13 +406,11 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   const std::size_t stride = static_cast<std::size_t>(options_.path_stride);
   // The table is tried where a warm start fails on entering an unreachable stretch (another
   // branch of the IK may reach it), not again inside it.
-  const model::ArmJoints* warm = nullptr;
-  const FeasibilityResult* last = nullptr;
+  std::size_t last = kNone;
   for (std::size_t i = 0; i < n; ++i) {
     if (!(i % stride == 0 || i + 1 == n || poses[i].key || !pre_ok[i])) continue;
-    solveAt(i, warm, last == nullptr || last->feasible || last->position_reachable);
-    warm = &q_sol[i];
-    last = &out[i];
+    solveAt(i, last, last == kNone || out[last].feasible || out[last].position_reachable);
+    last = i;
   }
   // Pass 2: the gaps between a reachable and an unreachable check are solved pose by pose (the
   // stretch's exact ends); inside an unreachable stretch the correction (reachable − asked) is
@@ -406,7 +422,7 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
     while (b < n && !solved[b]) ++b;
     if (b >= n) break;
     if (b > a + 1 && reachable(a) != reachable(b)) {
-      for (std::size_t i = a + 1; i < b; ++i) solveAt(i, &q_sol[i - 1], reachable(i - 1));
+      for (std::size_t i = a + 1; i < b; ++i) solveAt(i, i - 1, reachable(i - 1));
     } else if (b > a + 1 && !reachable(a)) {
       const Eigen::Vector3d dpa = out[a].p_WH - poses[a].p_WH, dpb = out[b].p_WH - poses[b].p_WH;
       const Eigen::Quaterniond dRa = out[a].R_WH * poses[a].R_WH.conjugate();
