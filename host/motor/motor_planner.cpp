@@ -44,6 +44,17 @@ LocalMotorProgram tagged(LocalMotorProgram l, const GestureSpec& g, Phase p) {
   return l;
 }
 
+// A quintic move that continues a limb's state (position, velocity, acceleration) and comes to
+// rest at p1: the handover of the MCP to the next gesture.
+QuinticMove continuing(const PointState& from, const Eigen::Vector3d& p1) {
+  QuinticMove m;
+  m.p0 = from.p;
+  m.v0 = from.v;
+  m.a0 = from.a;
+  m.p1 = p1;
+  return m;
+}
+
 OrientationPriority priorityOf(const ArmMovement& a) {
   if (a.priority) return *a.priority;
   return a.hand_shape == frames::HandShape::kPointing ? OrientationPriority::kFinger
@@ -228,6 +239,25 @@ double MotorPlanner::preparationStart(const GestureSpec& g, const MotorControlPr
   return t;
 }
 
+double MotorPlanner::addPreparation(const GestureSpec& g, MotorControlProgram& mcp,
+                                    const Timing& tm, const Eigen::Vector3d& p_start,
+                                    const Eigen::Quaterniond& q_start, frames::HandShape hand,
+                                    const Eigen::Vector3d& weights) const {
+  // The MCP hands the arm over from whatever it does at t_prep (position, velocity and
+  // acceleration continue into the quintic move).
+  const double t_prep = preparationStart(g, mcp, p_start, tm.stroke_start_s);
+  const PointState from = mcp.point(t_prep);
+  const Eigen::Quaterniond q_from = mcp.orientation(t_prep);
+  mcp.handOver(t_prep);
+  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s,
+                                         continuing(from, p_start)),
+                 g, Phase::kPreparation));
+  mcp.add(tagged(LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights),
+                 g, Phase::kPreparation));
+  mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, hand), g, Phase::kPreparation));
+  return t_prep;
+}
+
 double MotorPlanner::addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp,
                                           model::Side side, const Timing& tm,
                                           const Eigen::Vector3d& p_end,
@@ -296,22 +326,8 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
     }
   }
 
-  // Preparation: the MCP hands the arm over from whatever it does at t_prep.
-  const double t_prep = preparationStart(g, mcp, arm.p_WH_start, tm.stroke_start_s);
-  const PointState from = mcp.point(t_prep);
-  const Eigen::Quaterniond q_from = mcp.orientation(t_prep);
-  mcp.handOver(t_prep);
-  QuinticMove prep;
-  prep.p0 = from.p;
-  prep.v0 = from.v;
-  prep.a0 = from.a;
-  prep.p1 = arm.p_WH_start;
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, prep), g,
-                 Phase::kPreparation));
-  mcp.add(tagged(LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights),
-                 g, Phase::kPreparation));
-  mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, arm.hand_shape), g,
-                 Phase::kPreparation));
+  const double t_prep =
+      addPreparation(g, mcp, tm, arm.p_WH_start, q_start, arm.hand_shape, weights);
 
   // Join speeds: tangent-continuous joins at the smaller mean speed, corners at rest.
   const std::size_t n = segs.size();
@@ -429,22 +445,8 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
   }
   const Eigen::Vector3d weights =
       orientationWeights(OrientationPriority::kPalm, options_.secondary_orientation_weight);
-  const double t_prep = preparationStart(g, mcp, points.front(), tm.stroke_start_s);
-  const PointState from = mcp.point(t_prep);
-  const Eigen::Quaterniond q_from = mcp.orientation(t_prep);
-  mcp.handOver(t_prep);
-  QuinticMove prep;
-  prep.p0 = from.p;
-  prep.v0 = from.v;
-  prep.a0 = from.a;
-  prep.p1 = points.front();
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, prep), g,
-                 Phase::kPreparation));
-  mcp.add(tagged(
-      LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, orients.front(), {}, weights), g,
-      Phase::kPreparation));
-  mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, kf.hand_shape), g,
-                 Phase::kPreparation));
+  const double t_prep =
+      addPreparation(g, mcp, tm, points.front(), orients.front(), kf.hand_shape, weights);
   const Eigen::Vector3d p_end = points.back();
   const Eigen::Quaterniond q_end = orients.back();
   if (times.size() > 1) {
@@ -482,13 +484,9 @@ void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& t
   }
   const PointState from = mcp.point(t_prep, Channel::kGaze);
   mcp.handOver(t_prep);
-  QuinticMove shift;
-  shift.p0 = from.p;
-  shift.v0 = from.v;
-  shift.a0 = from.a;
-  shift.p1 = target;
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, t_prep, tm.stroke_start_s, shift), g,
-                 Phase::kPreparation));
+  mcp.add(tagged(
+      LocalMotorProgram::move(Channel::kGaze, t_prep, tm.stroke_start_s, continuing(from, target)),
+      g, Phase::kPreparation));
   QuinticMove hold;
   hold.p0 = hold.p1 = target;
   mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, tm.stroke_start_s, tm.hold_end_s, hold), g,

@@ -80,6 +80,11 @@ class MotorPlanner {
   void planGaze(const GestureSpec& g, double t_prep, const Timing& timing, MotorPlan& plan) const;
   // Shortest quintic gaze shift (s) between two gaze points the head's speed allows.
   double gazeShiftDuration(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const;
+  // The preparation of an arm into (p_start, q_start, hand) at the stroke onset, from its state
+  // when it starts; returns that start.
+  double addPreparation(const GestureSpec& g, MotorControlProgram& mcp, const Timing& timing,
+                        const Eigen::Vector3d& p_start, const Eigen::Quaterniond& q_start,
+                        frames::HandShape hand, const Eigen::Vector3d& weights) const;
   double addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp, model::Side side,
                               const Timing& timing, const Eigen::Vector3d& p_end,
                               const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
