@@ -621,7 +621,7 @@ void MotorPlanner::checkFeasibility(MotorPlan& plan) const {
         continue;
       }
       PoseQuery q;
-      q.p_WH = mcp.point(t).p;
+      q.p_WH = mcp.point(t, Channel::kPosition, false).p;
       q.R_WH = mcp.orientation(t);
       q.w_orientation_H = mcp.orientationWeights(t);
       q.key = is_key;
@@ -716,7 +716,7 @@ void MotorPlan::evaluate(double t, PlanSample& out) const {
     const MotorControlProgram& m = arms_[s];
     ArmSample& a = out.arm[s];
     a.active = m.active(t);
-    const PointState ps = m.point(t);
+    const PointState ps = m.point(t, Channel::kPosition, false);
     a.p_WH = ps.p;
     a.v_WH = ps.v;
     a.R_WH = m.orientation(t);
@@ -750,7 +750,7 @@ void MotorPlan::evaluate(double t, PlanSample& out) const {
     }
   }
   out.gaze_active = head_.active(t);
-  out.p_WG = head_.point(t, Channel::kGaze).p;
+  out.p_WG = head_.point(t, Channel::kGaze, false).p;
 }
 
 std::vector<double> MotorPlan::segmentBoundaries() const {

@@ -117,11 +117,11 @@ LocalMotorProgram LocalMotorProgram::hand(double t0, double t1, frames::HandShap
   return l;
 }
 
-PointState LocalMotorProgram::point(double t) const {
+PointState LocalMotorProgram::point(double t, bool acceleration) const {
   PointState s;
   t = std::clamp(t, t0_, t1_);
   if (const auto* m = std::get_if<QuinticMove>(&motion_)) {
-    m->evaluate(t - t0_, s.p, &s.v, &s.a);
+    m->evaluate(t - t0_, s.p, &s.v, acceleration ? &s.a : nullptr);
   } else if (const auto* pm = std::get_if<Path>(&motion_)) {
     const double T = t1_planned_ - t0_;
     if (!(T > 0.0)) {
@@ -132,10 +132,11 @@ PointState LocalMotorProgram::point(double t) const {
     const double tau = (t - t0_) / T;
     const double sg = pm->law.sigma(tau);
     const double ds = pm->law.dsigma(tau) / T;
-    const double dds = pm->law.ddsigma(tau) / (T * T);
     Eigen::Vector3d dp;
     pm->path.evaluate(sg, s.p, dp);
     s.v = dp * ds;
+    if (!acceleration) return s;
+    const double dds = pm->law.ddsigma(tau) / (T * T);
     // d²g/ds² by a central difference in s (paths are C¹ with smooth pieces; only handovers read
     // the acceleration).
     constexpr double h = 1e-5;
@@ -162,6 +163,7 @@ PointState LocalMotorProgram::point(double t) const {
           ((u3 - u2) * h) * vb;
     s.v = ((6 * u2 - 6 * u) / h) * a + (3 * u2 - 4 * u + 1) * va + ((-6 * u2 + 6 * u) / h) * b +
           (3 * u2 - 2 * u) * vb;
+    if (!acceleration) return s;
     s.a = ((12 * u - 6) / (h * h)) * a + ((6 * u - 4) / h) * va + ((-12 * u + 6) / (h * h)) * b +
           ((6 * u - 2) / h) * vb;
   }
@@ -238,14 +240,14 @@ const LocalMotorProgram* MotorControlProgram::find(Channel c, double t) const {
   return &*(it - 1);
 }
 
-PointState MotorControlProgram::point(double t, Channel c) const {
+PointState MotorControlProgram::point(double t, Channel c, bool acceleration) const {
   const LocalMotorProgram* l = find(c, t);
   if (l == nullptr) {
     PointState s;
     s.p = rest_.p;
     return s;
   }
-  PointState s = l->point(t);
+  PointState s = l->point(t, acceleration);
   if (t > l->end()) s.v = s.a = Eigen::Vector3d::Zero();  // holding the end
   return s;
 }

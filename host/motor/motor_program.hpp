@@ -64,8 +64,10 @@ class LocalMotorProgram {
   std::string gesture;
   Phase phase = Phase::kStroke;
 
-  // Evaluation at t, clamped into [start, end] (precondition: the matching channel).
-  PointState point(double t) const;
+  // Evaluation at t, clamped into [start, end] (precondition: the matching channel). Without
+  // `acceleration` the state's a is left zero (p and v are the same): only handovers read it, and
+  // a stroke path's costs two more path evaluations.
+  PointState point(double t, bool acceleration = true) const;
   Eigen::Quaterniond orientation(double t) const;
   const Eigen::Vector3d& orientationWeights() const { return w_orientation_H_; }
   frames::HandShape handShape() const { return hand_; }
@@ -123,8 +125,8 @@ class MotorControlProgram {
   // The limb is commanded by a gesture over [t0, t1] (merged with overlapping intervals).
   void addActivity(double t0, double t1);
 
-  // kPosition (arms) or kGaze (head).
-  PointState point(double t, Channel c = Channel::kPosition) const;
+  // kPosition (arms) or kGaze (head); `acceleration` as LocalMotorProgram::point.
+  PointState point(double t, Channel c = Channel::kPosition, bool acceleration = true) const;
   Eigen::Quaterniond orientation(double t) const;
   Eigen::Vector3d orientationWeights(double t) const;
   frames::HandShape handShape(double t) const;
