@@ -164,11 +164,12 @@ class Core {
     const frames::TaskFrame* N = n >= 0 ? &cand_[static_cast<std::size_t>(n)].frame : nullptr;
     auto lo = std::upper_bound(dense_ns_.begin(), dense_ns_.end(), A.plan_time_ns);
     auto hi = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), B.plan_time_ns);
+    const frames::FrameSpan span(P, A, B, N);
     frames::TaskFrame out;
     Worst w;
     for (auto it = lo; it < hi; ++it) {
       const std::size_t j = static_cast<std::size_t>(it - dense_ns_.begin());
-      frames::interpolateFrames(P, A, B, N, *it, out);
+      span.at(*it, out);
       const double t_s = static_cast<double>(*it) * 1e-9;
       const double ratio = accumulate(out, dense_[j], t_s, &tol_, plan_.gazeOrigin_W(), w);
       if (ratio > r.ratio) {

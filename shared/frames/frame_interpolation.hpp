@@ -66,50 +66,83 @@ inline double frameSeconds(const TaskFrame& f, std::int64_t t_ref_ns) {
   return static_cast<double>(f.plan_time_ns - t_ref_ns) * 1e-9;
 }
 
+// The interpolation between two consecutive frames a and b, prepared once (knot times and the
+// Hermite tangents of every interpolated path) for evaluation at many times t_ns (t_a ≤ t_ns ≤
+// t_b): the host's sampler scans each window at its check rate. prev / next are the frames before a
+// and after b, nullptr when absent. The span refers to a and b (they must outlive it), not to prev
+// and next. interpolateFrames below is the same span evaluated once.
+class FrameSpan {
+ public:
+  FrameSpan(const TaskFrame* prev, const TaskFrame& a, const TaskFrame& b, const TaskFrame* next)
+      : a_(&a), b_(&b) {
+    const std::int64_t t_ref = a.plan_time_ns;
+    tb_ = frameSeconds(b, t_ref);
+    const double tp = prev != nullptr ? frameSeconds(*prev, t_ref) : 0.0;
+    const double tn = next != nullptr ? frameSeconds(*next, t_ref) : 0.0;
+    for (int i = 0; i < 2; ++i) {
+      const ArmGoal& ga = a.arm[i];
+      const ArmGoal& gb = b.arm[i];
+      // The path is interpolated only while both ends command the arm; at an activity change the
+      // discrete rule applies to the pose too (the target holds or rests the arm itself).
+      arm_path_[i] = ga.active && gb.active;
+      if (!arm_path_[i]) continue;
+      const bool p_ok = prev != nullptr && prev->arm[i].active;
+      const bool n_ok = next != nullptr && next->arm[i].active;
+      v_a_[i] = hermiteTangent(p_ok, p_ok ? prev->arm[i].p_WH : ga.p_WH, tp, ga.p_WH, kTa, true,
+                               gb.p_WH, tb_);
+      v_b_[i] = hermiteTangent(true, ga.p_WH, kTa, gb.p_WH, tb_, n_ok,
+                               n_ok ? next->arm[i].p_WH : gb.p_WH, tn);
+    }
+    gaze_path_ = a.gaze_active && b.gaze_active;
+    if (gaze_path_) {
+      const bool p_ok = prev != nullptr && prev->gaze_active;
+      const bool n_ok = next != nullptr && next->gaze_active;
+      gaze_v_a_ =
+          hermiteTangent(p_ok, p_ok ? prev->p_WG : a.p_WG, tp, a.p_WG, kTa, true, b.p_WG, tb_);
+      gaze_v_b_ =
+          hermiteTangent(true, a.p_WG, kTa, b.p_WG, tb_, n_ok, n_ok ? next->p_WG : b.p_WG, tn);
+    }
+  }
+
+  // The interpolated frame at t_ns. Identity fields (utterance, sequence) are a's.
+  void at(std::int64_t t_ns, TaskFrame& out) const {
+    const TaskFrame& a = *a_;
+    const TaskFrame& b = *b_;
+    const double t = static_cast<double>(t_ns - a.plan_time_ns) * 1e-9;
+    const bool at_b = t_ns >= b.plan_time_ns;
+    const TaskFrame& discrete = at_b ? b : a;
+    out.utterance_id = a.utterance_id;
+    out.sequence = discrete.sequence;
+    out.plan_time_ns = t_ns;
+    const double u = tb_ > 0.0 ? (t - kTa) / tb_ : 1.0;
+    for (int i = 0; i < 2; ++i) {
+      ArmGoal& g = out.arm[i];
+      g = discrete.arm[i];
+      if (!arm_path_[i]) continue;
+      g.p_WH = hermitePosition(a.arm[i].p_WH, v_a_[i], kTa, b.arm[i].p_WH, v_b_[i], tb_, t);
+      g.R_WH = slerpOrientation(a.arm[i].R_WH, b.arm[i].R_WH, u);
+    }
+    out.gaze_active = discrete.gaze_active;
+    out.p_WG = discrete.p_WG;
+    if (gaze_path_) out.p_WG = hermitePosition(a.p_WG, gaze_v_a_, kTa, b.p_WG, gaze_v_b_, tb_, t);
+  }
+
+ private:
+  static constexpr double kTa = 0.0;  // times are relative to a's
+  const TaskFrame* a_;
+  const TaskFrame* b_;
+  double tb_ = 0.0;
+  bool arm_path_[2] = {false, false};
+  Eigen::Vector3d v_a_[2], v_b_[2];  // arm tangents (m/s), where arm_path_
+  bool gaze_path_ = false;
+  Eigen::Vector3d gaze_v_a_, gaze_v_b_;
+};
+
 // The interpolated frame at t_ns between a and b (t_a ≤ t_ns ≤ t_b). prev / next are the frames
 // before a and after b, nullptr when absent. Identity fields (utterance, sequence) are a's.
 inline void interpolateFrames(const TaskFrame* prev, const TaskFrame& a, const TaskFrame& b,
                               const TaskFrame* next, std::int64_t t_ns, TaskFrame& out) {
-  const std::int64_t t_ref = a.plan_time_ns;
-  const double ta = 0.0;
-  const double tb = frameSeconds(b, t_ref);
-  const double t = static_cast<double>(t_ns - t_ref) * 1e-9;
-  const double tp = prev != nullptr ? frameSeconds(*prev, t_ref) : 0.0;
-  const double tn = next != nullptr ? frameSeconds(*next, t_ref) : 0.0;
-  const bool at_b = t_ns >= b.plan_time_ns;
-  const TaskFrame& discrete = at_b ? b : a;
-  out.utterance_id = a.utterance_id;
-  out.sequence = discrete.sequence;
-  out.plan_time_ns = t_ns;
-  const double u = tb > 0.0 ? (t - ta) / tb : 1.0;
-  for (int i = 0; i < 2; ++i) {
-    const ArmGoal& ga = a.arm[i];
-    const ArmGoal& gb = b.arm[i];
-    ArmGoal& g = out.arm[i];
-    g = discrete.arm[i];
-    // The path is interpolated only while both ends command the arm; at an activity change the
-    // discrete rule applies to the pose too (the target holds or rests the arm itself).
-    if (!(ga.active && gb.active)) continue;
-    const bool p_ok = prev != nullptr && prev->arm[i].active;
-    const bool n_ok = next != nullptr && next->arm[i].active;
-    const Eigen::Vector3d v_a = hermiteTangent(p_ok, p_ok ? prev->arm[i].p_WH : ga.p_WH, tp,
-                                               ga.p_WH, ta, true, gb.p_WH, tb);
-    const Eigen::Vector3d v_b = hermiteTangent(true, ga.p_WH, ta, gb.p_WH, tb, n_ok,
-                                               n_ok ? next->arm[i].p_WH : gb.p_WH, tn);
-    g.p_WH = hermitePosition(ga.p_WH, v_a, ta, gb.p_WH, v_b, tb, t);
-    g.R_WH = slerpOrientation(ga.R_WH, gb.R_WH, u);
-  }
-  out.gaze_active = discrete.gaze_active;
-  out.p_WG = discrete.p_WG;
-  if (a.gaze_active && b.gaze_active) {
-    const bool p_ok = prev != nullptr && prev->gaze_active;
-    const bool n_ok = next != nullptr && next->gaze_active;
-    const Eigen::Vector3d v_a =
-        hermiteTangent(p_ok, p_ok ? prev->p_WG : a.p_WG, tp, a.p_WG, ta, true, b.p_WG, tb);
-    const Eigen::Vector3d v_b =
-        hermiteTangent(true, a.p_WG, ta, b.p_WG, tb, n_ok, n_ok ? next->p_WG : b.p_WG, tn);
-    out.p_WG = hermitePosition(a.p_WG, v_a, ta, b.p_WG, v_b, tb, t);
-  }
+  FrameSpan(prev, a, b, next).at(t_ns, out);
 }
 
 }  // namespace coverbal::frames
