@@ -37,9 +37,12 @@ struct Worst {
   double min_abs_dot = 1.0;
 };
 
-// Adds the deviation of `interp` from `plan` at t; returns the largest tolerance ratio.
+// Adds the deviation of `interp` from `plan` at t; returns the largest tolerance ratio, or — where
+// the gaze's cannot exceed max(floor, the arms') — the arms' (the caller keeps the largest ratio
+// seen, floor, and compares with it: the same decisions and values as with the gaze's).
 double accumulate(const frames::TaskFrame& interp, const frames::TaskFrame& plan, double t_s,
-                  const Tolerance* tol, const Eigen::Vector3d& p_W_eye, Worst& w) {
+                  const Tolerance* tol, const Eigen::Vector3d& p_W_eye, Worst& w,
+                  double floor = 0.0) {
   Deviation& d = w.dev;
   double ratio = 0.0;
   for (int i = 0; i < 2; ++i) {
@@ -63,9 +66,17 @@ double accumulate(const frames::TaskFrame& interp, const frames::TaskFrame& plan
   if (plan.gaze_active) {
     d.gaze_m = std::max(d.gaze_m, (interp.p_WG - plan.p_WG).norm());
     const Eigen::Vector3d a = interp.p_WG - p_W_eye, b = plan.p_WG - p_W_eye;
-    const double ga = std::atan2(a.cross(b).norm(), a.dot(b));
-    d.gaze_rad = std::max(d.gaze_rad, ga);
-    if (tol != nullptr) ratio = std::max(ratio, ga * tol->inv_angle);
+    const double sin_part = a.cross(b).norm(), cos_part = a.dot(b);
+    // atan2(s, c) ≤ s / c for c > 0 (kept above the computed angle's rounding by the factor): the
+    // angle is computed only where it may raise the worst gaze angle or the worst ratio.
+    const double bound = cos_part > 0.0 ? sin_part / cos_part * (1.0 + 1e-9)
+                                        : std::numeric_limits<double>::infinity();
+    if (!(bound <= d.gaze_rad &&
+          (tol == nullptr || bound * tol->inv_angle <= std::max(ratio, floor)))) {
+      const double ga = std::atan2(sin_part, cos_part);
+      d.gaze_rad = std::max(d.gaze_rad, ga);
+      if (tol != nullptr) ratio = std::max(ratio, ga * tol->inv_angle);
+    }
   }
   return ratio;
 }
@@ -171,7 +182,7 @@ class Core {
       const std::size_t j = static_cast<std::size_t>(it - dense_ns_.begin());
       span.at(*it, out);
       const double t_s = static_cast<double>(*it) * 1e-9;
-      const double ratio = accumulate(out, dense_[j], t_s, &tol_, plan_.gazeOrigin_W(), w);
+      const double ratio = accumulate(out, dense_[j], t_s, &tol_, plan_.gazeOrigin_W(), w, r.ratio);
       if (ratio > r.ratio) {
         r.ratio = ratio;
         r.worst_t_s = t_s;

@@ -377,9 +377,28 @@ int main(int argc, char** argv) {
                yes(ours / ref <= 1.25)};
   });
   row("planning + sampling of a 3-chunk instruction, TTS excluded (CPU time)", "≤ 2 ms", [&] {
-    const double t = r.bench("motor_bench", "BM_PlanAndSample").timeNs("cpu_time");
+    // The kitchen study's 3-chunk instructions through the scheduler's whole plan(): the slowest.
+    double t = 0.0;
+    std::string worst;
+    for (const char* n : {"2", "4", "6"}) {
+      const double ti =
+          r.bench("motor_bench", std::string("BM_Kitchen3Chunk/") + n).timeNs("cpu_time");
+      if (ti > t) {
+        t = ti;
+        worst = n;
+      }
+    }
     const double ref = r.bench("motor_bench", "BM_Reference_Tabulate1kHz").timeNs("cpu_time");
-    return Row{"", dur(t), "(plan tabulated at 1 kHz: " + dur(ref) + ")", "—", "", yes(t <= 2e6)};
+    notes.push_back("Planning + sampling: the slowest of the kitchen instructions 2, 4 and 6 (" +
+                    std::string("instruction") + worst + "), scheduler included; the synthetic " +
+                    "3-gesture utterance of the motor layer alone: " +
+                    dur(r.bench("motor_bench", "BM_PlanAndSample").timeNs("cpu_time")) + ".");
+    return Row{"",
+               dur(t) + " (kitchen instruction" + worst + ")",
+               "(plan tabulated at 1 kHz: " + dur(ref) + ")",
+               "—",
+               "",
+               yes(t <= 2e6)};
   });
   row("TTS speed, espeak-ng, 3-chunk instruction (wall clock, zygote worker)", "≥ 100×", [&] {
     const Bench b = r.bench("speech_bench", "BM_Synthesize3ChunkInstruction/0");
