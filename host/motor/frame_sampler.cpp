@@ -265,7 +265,8 @@ class Core {
       };
       const long li = static_cast<long>(i);
       // Windows after removing sel[i]: (i-2, i-1 | i+1), (i-1 | i+1), (i-1 | i+1, i+2).
-      bool ok = fits(at(li - 2), at(li - 1), at(li + 1), at(li + 2), limit);
+      bool ok = fits(at(li - 2), at(li - 1), at(li + 1), at(li + 2), limit,
+                     cand_[static_cast<std::size_t>(sel[i])].frame.plan_time_ns);
       if (ok && li - 2 >= 0) ok = fits(at(li - 3), at(li - 2), at(li - 1), at(li + 1), limit);
       if (ok && li + 2 < static_cast<long>(sel.size())) {
         ok = fits(at(li - 1), at(li + 1), at(li + 2), at(li + 3), limit);
@@ -305,10 +306,29 @@ class Core {
 
   // Whether a window stays within limit; a window that does not is not scanned to its end (and
   // not cached), one that does is cached in full.
-  bool fits(long p, long a, long b, long n, double limit) const {
+  // probe_ns: a time where the window most likely exceeds the limit (the dropped sample's),
+  // checked first: a window beyond the limit there is beyond it, whatever the scan in time order
+  // would find first.
+  bool fits(long p, long a, long b, long n, double limit, std::int64_t probe_ns = -1) const {
     const std::array<long, 4> k{p, a, b, n};
     const auto it = cache_.find(k);
     if (it != cache_.end()) return it->second.ratio <= limit;
+    if (probe_ns >= 0) {
+      const auto& A = cand_[static_cast<std::size_t>(a)].frame;
+      const auto& B = cand_[static_cast<std::size_t>(b)].frame;
+      const auto j = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), probe_ns);
+      if (j != dense_ns_.end() && *j > A.plan_time_ns && *j < B.plan_time_ns) {
+        const frames::TaskFrame* P = p >= 0 ? &cand_[static_cast<std::size_t>(p)].frame : nullptr;
+        const frames::TaskFrame* N = n >= 0 ? &cand_[static_cast<std::size_t>(n)].frame : nullptr;
+        frames::TaskFrame out;
+        frames::FrameSpan(P, A, B, N).at(*j, out);
+        Worst w;
+        const std::size_t jj = static_cast<std::size_t>(j - dense_ns_.begin());
+        if (accumulate(out, dense_[jj], static_cast<double>(*j) * 1e-9, &tol_, plan_.gazeOrigin_W(),
+                       w) > limit)
+          return false;
+      }
+    }
     const IntervalResult r = evalWindow(p, a, b, n, limit);
     if (r.ratio > limit) return false;
     cache_.emplace(k, r);

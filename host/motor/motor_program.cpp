@@ -75,7 +75,7 @@ LocalMotorProgram LocalMotorProgram::slerp(double t0, double t1, const Eigen::Qu
   l.channel_ = Channel::kOrientation;
   l.t0_ = t0;
   l.t1_ = l.t1_planned_ = t1;
-  l.motion_ = Slerp{q0.normalized(), q1.normalized(), law};
+  l.motion_ = Slerp{frames::SlerpArc(q0.normalized(), q1.normalized()), law};
   l.w_orientation_H_ = w_orientation_H;
   return l;
 }
@@ -175,7 +175,7 @@ Eigen::Quaterniond LocalMotorProgram::orientation(double t) const {
   const double T = t1_planned_ - t0_;
   const double tau = T > 0.0 ? (t - t0_) / T : 1.0;
   if (const auto* s = std::get_if<Slerp>(&motion_)) {
-    return frames::slerpOrientation(s->q0, s->q1, s->law.sigma(tau));
+    return s->arc.at(s->law.sigma(tau));
   }
   if (const auto* a = std::get_if<ArcTurn>(&motion_)) {
     return (a->arc.rotationAt(a->law.sigma(tau)) * a->q0).normalized();

@@ -18,6 +18,7 @@
 
 #include "host/motor/stroke_path.hpp"
 #include "host/motor/time_law.hpp"
+#include "shared/frames/frame_interpolation.hpp"
 #include "shared/frames/task_frame.hpp"
 
 namespace coverbal::motor {
@@ -84,7 +85,7 @@ class LocalMotorProgram {
     std::vector<Eigen::Vector3d> p, v;
   };
   struct Slerp {
-    Eigen::Quaterniond q0, q1;
+    frames::SlerpArc arc;  // q0 → q1 (the arc's angle computed once)
     TimeLaw law;
   };
   struct ArcTurn {

@@ -61,6 +61,42 @@ inline Eigen::Quaterniond slerpOrientation(const Eigen::Quaterniond& q_a,
   return q_a.slerp(u, q_b).normalized();
 }
 
+// slerpOrientation between two fixed orientations, evaluated at many u: the arc's angle (acos,
+// sin) is computed once. at(u) equals slerpOrientation(q_a, q_b, u) bit for bit — the same
+// arithmetic as Eigen's QuaternionBase::slerp, with theta and sin(theta) hoisted.
+class SlerpArc {
+ public:
+  SlerpArc() = default;
+  SlerpArc(const Eigen::Quaterniond& q_a, const Eigen::Quaterniond& q_b)
+      : a_(q_a.coeffs()), b_(q_b.coeffs()), d_(q_a.dot(q_b)) {
+    const double one = 1.0 - Eigen::NumTraits<double>::epsilon();
+    linear_ = std::abs(d_) >= one;
+    if (!linear_) {
+      theta_ = std::acos(std::abs(d_));
+      sin_theta_ = std::sin(theta_);
+    }
+  }
+  Eigen::Quaterniond at(double u) const {
+    u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    double scale0, scale1;
+    if (linear_) {
+      scale0 = 1.0 - u;
+      scale1 = u;
+    } else {
+      scale0 = std::sin((1.0 - u) * theta_) / sin_theta_;
+      scale1 = std::sin(u * theta_) / sin_theta_;
+    }
+    if (d_ < 0.0) scale1 = -scale1;
+    return Eigen::Quaterniond(scale0 * a_ + scale1 * b_).normalized();
+  }
+
+ private:
+  Eigen::Vector4d a_ = Eigen::Quaterniond::Identity().coeffs();
+  Eigen::Vector4d b_ = Eigen::Quaterniond::Identity().coeffs();
+  double d_ = 1.0, theta_ = 0.0, sin_theta_ = 0.0;
+  bool linear_ = true;
+};
+
 // Plan time of a frame in s relative to a reference, exact for differences below ~100 days.
 inline double frameSeconds(const TaskFrame& f, std::int64_t t_ref_ns) {
   return static_cast<double>(f.plan_time_ns - t_ref_ns) * 1e-9;
@@ -92,6 +128,7 @@ class FrameSpan {
                                gb.p_WH, tb_);
       v_b_[i] = hermiteTangent(true, ga.p_WH, kTa, gb.p_WH, tb_, n_ok,
                                n_ok ? next->arm[i].p_WH : gb.p_WH, tn);
+      arc_[i] = SlerpArc(ga.R_WH, gb.R_WH);
     }
     gaze_path_ = a.gaze_active && b.gaze_active;
     if (gaze_path_) {
@@ -120,7 +157,7 @@ class FrameSpan {
       g = discrete.arm[i];
       if (!arm_path_[i]) continue;
       g.p_WH = hermitePosition(a.arm[i].p_WH, v_a_[i], kTa, b.arm[i].p_WH, v_b_[i], tb_, t);
-      g.R_WH = slerpOrientation(a.arm[i].R_WH, b.arm[i].R_WH, u);
+      g.R_WH = arc_[i].at(u);
     }
     out.gaze_active = discrete.gaze_active;
     out.p_WG = discrete.p_WG;
@@ -134,6 +171,7 @@ class FrameSpan {
   double tb_ = 0.0;
   bool arm_path_[2] = {false, false};
   Eigen::Vector3d v_a_[2], v_b_[2];  // arm tangents (m/s), where arm_path_
+  SlerpArc arc_[2];                  // arm orientations, where arm_path_
   bool gaze_path_ = false;
   Eigen::Vector3d gaze_v_a_, gaze_v_b_;
 };

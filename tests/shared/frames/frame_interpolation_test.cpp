@@ -83,5 +83,25 @@ TEST(FrameInterpolation, InactiveArmIsNotInterpolated) {
   EXPECT_TRUE(out.arm[0].active);
 }
 
+// The hoisted slerp (FrameSpan, the planner's orientation programs) is Eigen's slerp bit for bit,
+// including the nearly-equal (linear) and opposite-hemisphere cases.
+TEST(FrameInterpolation, SlerpArcIsSlerpOrientationBitForBit) {
+  const Eigen::Quaterniond qa =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -0.5).normalized()));
+  const Eigen::Quaterniond others[] = {
+      Eigen::Quaterniond(Eigen::AngleAxisd(-1.9, Eigen::Vector3d(0.3, -1, 2).normalized())),
+      Eigen::Quaterniond(-qa.coeffs()),  // the same rotation, other hemisphere
+      qa,
+      (qa * Eigen::Quaterniond(Eigen::AngleAxisd(3e-9, Eigen::Vector3d::UnitZ()))).normalized()};
+  for (const Eigen::Quaterniond& qb : others) {
+    const SlerpArc arc(qa, qb);
+    for (int k = -2; k <= 102; ++k) {
+      const double u = k / 100.0;
+      const Eigen::Quaterniond want = slerpOrientation(qa, qb, u), got = arc.at(u);
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(got.coeffs()[c], want.coeffs()[c]) << "u " << u;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace coverbal::frames
