@@ -7,7 +7,7 @@
 // plan with IK feasibility, adaptive frame sampling (strategy 3, 20 frames/s, 2 mm / 2°) and the
 // blackboards. The MURML is parsed and bound, and the speech synthesised (espeak-ng), once before
 // timing: TTS is excluded; each iteration gets its own copy of the synthesised speech, made outside
-// the timed region (the planner inserts pauses into it).
+// the timed region (the planner inserts pauses into it), and frees the previous result there.
 // The synthetic utterance below (BM_Plan, BM_Sample, BM_PlanAndSample) splits the motor layer's
 // share into planning and the three sampling strategies. Reference in the same run: tabulating the
 // finished plan at the target's 1 kHz (what streaming every tick would cost).
@@ -225,6 +225,7 @@ void BM_Kitchen3Chunk(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     speech::Utterance speech = in.speech;
+    p = scheduler::PlannedUtterance{};  // the previous result is freed outside the timing too
     state.ResumeTiming();
     p = k.planner.plan(in.utterance, std::move(speech));
     benchmark::DoNotOptimize(p);
