@@ -147,9 +147,6 @@ class Core {
     // The plan's end must be a frame even when it fell within 1 ms of a grid point.
     cand_.back().hard = true;
     cand_.front().hard = true;
-    for (Candidate& c : cand_) c.frame = FrameSampler::frameAt(plan, toNs(c.t_s));
-    for (std::size_t i = 0; i < cand_.size(); ++i)
-      cand_[i].frame.sequence = static_cast<std::uint32_t>(i);
     // Check grid.
     const double dt = 1.0 / o.check_rate_hz;
     const std::size_t n_dense = static_cast<std::size_t>(std::ceil((t1 - t0) / dt)) + 2;
@@ -158,6 +155,17 @@ class Core {
     for (double t = t0; t < t1; t += dt) {
       dense_ns_.push_back(toNs(t));
       dense_.push_back(FrameSampler::frameAt(plan, dense_ns_.back()));
+    }
+    // Candidate frames; most grid points are check points too (the same plan time in ns: the
+    // same frame).
+    for (std::size_t i = 0; i < cand_.size(); ++i) {
+      Candidate& c = cand_[i];
+      const std::int64_t t_ns = toNs(c.t_s);
+      const auto it = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), t_ns);
+      c.frame = it != dense_ns_.end() && *it == t_ns
+                    ? dense_[static_cast<std::size_t>(it - dense_ns_.begin())]
+                    : FrameSampler::frameAt(plan, t_ns);
+      c.frame.sequence = static_cast<std::uint32_t>(i);
     }
   }
 
