@@ -337,12 +337,12 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   std::vector<model::ArmJoints> q_sol(n, model::ArmJoints::Zero());
   std::vector<char> solved(n, 0);
 
-  // Solves pose i, warm-started from `warm` (nullptr: from the table); falls back to the table
-  // seeds when the warm start does not reach it. `from` is the pose whose solution `warm` is (or
-  // n): a pose that repeats it exactly (a hold's start and end, and every scan pose in between)
-  // with a reached position takes that full check's result and solution: solving it again from
-  // that solution repeats the same check (the position is met within the solver's tolerance at
-  // once, the orientation check starts from the same joints and the same table seed).
+  // Solves pose i, warm-started from the solution of pose `from` (kNone: from the table); falls
+  // back to the table seeds when the warm start does not reach it. A pose that repeats `from`
+  // exactly (a hold's start and end, and every scan pose in between) with a reached position takes
+  // that full check's result and solution: solving it again from that solution repeats the same
+  // check (the position is met within the solver's tolerance at once, the orientation check starts
+  // from the same joints and the same table seed).
   constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   auto samePose = [&](std::size_t i, std::size_t j) {
     const PoseQuery &a = poses[i], &b = poses[j];
