@@ -357,7 +357,7 @@ class Core {
 frames::TaskFrame FrameSampler::frameAt(const MotorPlan& plan, std::int64_t t_ns,
                                         double w_position) {
   PlanSample s;
-  plan.evaluate(static_cast<double>(t_ns) * 1e-9, s);
+  plan.evaluate(static_cast<double>(t_ns) * 1e-9, s, false);
   frames::TaskFrame f;
   f.plan_time_ns = t_ns;
   for (int i = 0; i < 2; ++i) {

@@ -65,7 +65,8 @@ class MotorPlan {
   // time of an infeasible stretch (and its feasible neighbours, where the correction is zero); in
   // between, the correction (offset in position, rotation in orientation) is interpolated, so
   // evaluation is cheap, deterministic, and continuous where the stretch begins and ends.
-  void evaluate(double t_s, PlanSample& out) const;
+  // velocity false: ArmSample::v_WH is left zero (the frame sampler does not read it).
+  void evaluate(double t_s, PlanSample& out, bool velocity = true) const;
   // Start/end of every local motor program (segment and phase boundaries) in [start, end].
   std::vector<double> segmentBoundaries() const;
   // Times at which a discrete field changes (hand shape, arm or gaze activity), plus start and end:

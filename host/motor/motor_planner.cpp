@@ -621,7 +621,7 @@ void MotorPlanner::checkFeasibility(MotorPlan& plan) const {
         continue;
       }
       PoseQuery q;
-      q.p_WH = mcp.point(t, Channel::kPosition, false).p;
+      q.p_WH = mcp.point(t, Channel::kPosition, Derivatives::kNone).p;
       q.R_WH = mcp.orientation(t);
       q.w_orientation_H = mcp.orientationWeights(t);
       q.key = is_key;
@@ -711,12 +711,13 @@ void MotorPlanner::checkFeasibility(MotorPlan& plan) const {
 
 // ---- MotorPlan ----
 
-void MotorPlan::evaluate(double t, PlanSample& out) const {
+void MotorPlan::evaluate(double t, PlanSample& out, bool velocity) const {
   for (int s = 0; s < 2; ++s) {
     const MotorControlProgram& m = arms_[s];
     ArmSample& a = out.arm[s];
     a.active = m.active(t);
-    const PointState ps = m.point(t, Channel::kPosition, false);
+    const PointState ps =
+        m.point(t, Channel::kPosition, velocity ? Derivatives::kVelocity : Derivatives::kNone);
     a.p_WH = ps.p;
     a.v_WH = ps.v;
     a.R_WH = m.orientation(t);
@@ -750,7 +751,7 @@ void MotorPlan::evaluate(double t, PlanSample& out) const {
     }
   }
   out.gaze_active = head_.active(t);
-  out.p_WG = head_.point(t, Channel::kGaze, false).p;
+  out.p_WG = head_.point(t, Channel::kGaze, Derivatives::kNone).p;
 }
 
 std::vector<double> MotorPlan::segmentBoundaries() const {

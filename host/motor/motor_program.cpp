@@ -117,11 +117,12 @@ LocalMotorProgram LocalMotorProgram::hand(double t0, double t1, frames::HandShap
   return l;
 }
 
-PointState LocalMotorProgram::point(double t, bool acceleration) const {
+PointState LocalMotorProgram::point(double t, Derivatives d) const {
   PointState s;
   t = std::clamp(t, t0_, t1_);
+  const bool velocity = d != Derivatives::kNone, acceleration = d == Derivatives::kAcceleration;
   if (const auto* m = std::get_if<QuinticMove>(&motion_)) {
-    m->evaluate(t - t0_, s.p, &s.v, acceleration ? &s.a : nullptr);
+    m->evaluate(t - t0_, s.p, velocity ? &s.v : nullptr, acceleration ? &s.a : nullptr);
   } else if (const auto* pm = std::get_if<Path>(&motion_)) {
     const double T = t1_planned_ - t0_;
     if (!(T > 0.0)) {
@@ -131,9 +132,10 @@ PointState LocalMotorProgram::point(double t, bool acceleration) const {
     }
     const double tau = (t - t0_) / T;
     const double sg = pm->law.sigma(tau);
-    const double ds = pm->law.dsigma(tau) / T;
     Eigen::Vector3d dp;
     pm->path.evaluate(sg, s.p, dp);
+    if (!velocity) return s;
+    const double ds = pm->law.dsigma(tau) / T;
     s.v = dp * ds;
     if (!acceleration) return s;
     const double dds = pm->law.ddsigma(tau) / (T * T);
@@ -161,6 +163,7 @@ PointState LocalMotorProgram::point(double t, bool acceleration) const {
     const Eigen::Vector3d &a = k->p[i], &b = k->p[i + 1], &va = k->v[i], &vb = k->v[i + 1];
     s.p = (2 * u3 - 3 * u2 + 1) * a + ((u3 - 2 * u2 + u) * h) * va + (-2 * u3 + 3 * u2) * b +
           ((u3 - u2) * h) * vb;
+    if (!velocity) return s;
     s.v = ((6 * u2 - 6 * u) / h) * a + (3 * u2 - 4 * u + 1) * va + ((-6 * u2 + 6 * u) / h) * b +
           (3 * u2 - 2 * u) * vb;
     if (!acceleration) return s;
@@ -240,14 +243,14 @@ const LocalMotorProgram* MotorControlProgram::find(Channel c, double t) const {
   return &*(it - 1);
 }
 
-PointState MotorControlProgram::point(double t, Channel c, bool acceleration) const {
+PointState MotorControlProgram::point(double t, Channel c, Derivatives d) const {
   const LocalMotorProgram* l = find(c, t);
   if (l == nullptr) {
     PointState s;
     s.p = rest_.p;
     return s;
   }
-  PointState s = l->point(t, acceleration);
+  PointState s = l->point(t, d);
   if (t > l->end()) s.v = s.a = Eigen::Vector3d::Zero();  // holding the end
   return s;
 }

@@ -29,6 +29,9 @@ inline constexpr int kNumChannels = 4;
 enum class Phase { kPreparation, kStroke, kHold, kRetraction };
 const char* phaseName(Phase p);
 
+// Which derivatives of a point trajectory an evaluation computes.
+enum class Derivatives { kNone, kVelocity, kAcceleration };
+
 // A point trajectory (m, m/s, m/s²) — wrist or gaze point.
 struct PointState {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
@@ -65,10 +68,10 @@ class LocalMotorProgram {
   std::string gesture;
   Phase phase = Phase::kStroke;
 
-  // Evaluation at t, clamped into [start, end] (precondition: the matching channel). Without
-  // `acceleration` the state's a is left zero (p and v are the same): only handovers read it, and
-  // a stroke path's costs two more path evaluations.
-  PointState point(double t, bool acceleration = true) const;
+  // Evaluation at t, clamped into [start, end] (precondition: the matching channel). The
+  // derivatives not asked for are left zero (the others are the same): only handovers read the
+  // acceleration (a stroke path's costs two more path evaluations), only some callers the velocity.
+  PointState point(double t, Derivatives d = Derivatives::kAcceleration) const;
   Eigen::Quaterniond orientation(double t) const;
   const Eigen::Vector3d& orientationWeights() const { return w_orientation_H_; }
   frames::HandShape handShape() const { return hand_; }
@@ -126,8 +129,9 @@ class MotorControlProgram {
   // The limb is commanded by a gesture over [t0, t1] (merged with overlapping intervals).
   void addActivity(double t0, double t1);
 
-  // kPosition (arms) or kGaze (head); `acceleration` as LocalMotorProgram::point.
-  PointState point(double t, Channel c = Channel::kPosition, bool acceleration = true) const;
+  // kPosition (arms) or kGaze (head); `d` as LocalMotorProgram::point.
+  PointState point(double t, Channel c = Channel::kPosition,
+                   Derivatives d = Derivatives::kAcceleration) const;
   Eigen::Quaterniond orientation(double t) const;
   Eigen::Vector3d orientationWeights(double t) const;
   frames::HandShape handShape(double t) const;
