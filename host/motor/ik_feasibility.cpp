@@ -338,26 +338,36 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   std::vector<char> solved(n, 0);
 
   // Solves pose i, warm-started from the solution of pose `from` (kNone: from the table); falls
-  // back to the table seeds when the warm start does not reach it. A pose that repeats `from`
-  // exactly (a hold's start and end, and every scan pose in between) with a reached position takes
-  // that full check's result and solution: solving it again from that solution repeats the same
-  // check (the position is met within the solver's tolerance at once, the orientation check starts
-  // from the same joints and the same table seed).
+  // back to the table seeds when the warm start does not reach it.
+  // A pose that repeats `from` exactly (a hold: its start and end, and the scan poses between),
+  // where `from`'s position was reached, is not solved again: its position is reached by `from`'s
+  // solution (joints within the limits, out of collision), and a key pose takes the full check of
+  // the key pose the repetition began with (key_of), which solving it again would repeat.
   constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> key_of(n, kNone);  // the full key check that applies to pose i
   auto samePose = [&](std::size_t i, std::size_t j) {
     const PoseQuery &a = poses[i], &b = poses[j];
-    return a.key == b.key && a.p_WH == b.p_WH && a.R_WH.coeffs() == b.R_WH.coeffs() &&
+    return a.p_WH == b.p_WH && a.R_WH.coeffs() == b.R_WH.coeffs() &&
            a.w_orientation_H == b.w_orientation_H;
   };
   auto solveAt = [&](std::size_t i, std::size_t from, bool table_fallback) {
     const model::ArmJoints* warm = from != kNone ? &q_sol[from] : nullptr;
     if (from != kNone && (out[from].feasible || out[from].position_reachable) &&
-        samePose(i, from)) {
-      out[i] = out[from];
+        samePose(i, from) && (!poses[i].key || key_of[from] != kNone)) {
+      if (poses[i].key) {
+        out[i] = out[key_of[from]];
+      } else {
+        out[i] = FeasibilityResult{};
+        out[i].p_WH = poses[i].p_WH;
+        out[i].R_WH = poses[i].R_WH;
+        out[i].position_error_m = out[from].position_error_m;
+      }
       q_sol[i] = q_sol[from];
+      key_of[i] = key_of[from];
       solved[i] = 1;
       return;
     }
+    key_of[i] = poses[i].key ? i : kNone;
     const PoseQuery& pq = poses[i];
     if (!pq.p_WH.allFinite() || !pq.R_WH.coeffs().allFinite()) {
       out[i] = check(side, pq.p_WH, pq.R_WH, pq.w_orientation_H);

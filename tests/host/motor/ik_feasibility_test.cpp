@@ -140,6 +140,46 @@ TEST(IkFeasibility, PathCheckAgreesWithSingleChecksOnAReachableMovement) {
   }
 }
 
+TEST(IkFeasibility, AHoldIsCheckedInFullOnceAndReportedAtEveryPose) {
+  // A hold: the same key pose at its start and end and every scan pose between, with a finger
+  // direction the arm cannot take there (as above). Every pose is reported: the key poses with the
+  // first one's full check, the poses between with the position its solution reaches.
+  const Eigen::Isometry3d X = poseAt(R, {0.6, 0.5, 0.5, 0.5, 0.5});
+  const Eigen::Vector3d axis =
+      (X.translation() - robot().model.arm(R).X_PJ[0].translation()).normalized();
+  PoseQuery hold;
+  hold.p_WH = X.translation();
+  hold.R_WH = handRotation(HandOrientation{axis, axis.cross(Eigen::Vector3d::UnitZ())},
+                           OrientationPriority::kFinger);
+  hold.w_orientation_H = orientationWeights(OrientationPriority::kFinger);
+  hold.key = true;
+  std::vector<FeasibilityResult> once;
+  checker().checkPath(R, {hold}, once);
+  ASSERT_EQ(once.size(), 1u);
+  ASSERT_FALSE(once[0].feasible);
+  ASSERT_TRUE(once[0].position_reachable);
+  const int solves_once = IkFeasibility::lastPathStats().solves;
+
+  std::vector<PoseQuery> poses(25, hold);
+  for (std::size_t i = 1; i + 1 < poses.size(); ++i) poses[i].key = false;
+  std::vector<FeasibilityResult> out;
+  checker().checkPath(R, poses, out);
+  ASSERT_EQ(out.size(), poses.size());
+  for (std::size_t k : {std::size_t{0}, poses.size() - 1}) {
+    EXPECT_FALSE(out[k].feasible) << k;
+    EXPECT_TRUE(out[k].position_reachable) << k;
+    EXPECT_STREQ(out[k].reason, once[0].reason) << k;
+    EXPECT_EQ(out[k].orientation_error_rad, once[0].orientation_error_rad) << k;
+  }
+  // The poses between (no orientation check there) have the position reached.
+  for (std::size_t i = 1; i + 1 < out.size(); ++i) {
+    EXPECT_TRUE(out[i].feasible || out[i].position_reachable) << i;
+    EXPECT_LE((out[i].p_WH - hold.p_WH).norm(), checker().options().position_tolerance_m) << i;
+  }
+  // The start in full, the stride poses and the end from it: no more solves than one check.
+  EXPECT_EQ(IkFeasibility::lastPathStats().solves, solves_once);
+}
+
 TEST(IkFeasibility, ThePlannerChecksWithTheIkByDefault) {
   EXPECT_NE(robot().planner.checker().name().find("IK"), std::string::npos);
   EXPECT_THROW(
