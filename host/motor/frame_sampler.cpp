@@ -237,9 +237,10 @@ class Core {
     for (;;) {
       std::vector<long> add;
       for (std::size_t k = 0; k + 1 < sel.size(); ++k) {
+        if (sel[k + 1] - sel[k] < 2) continue;  // no candidate between: nothing to refine
         const IntervalResult& r = cached(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
                                          k + 2 < sel.size() ? sel[k + 2] : -1);
-        if (r.ratio <= limit || sel[k + 1] - sel[k] < 2) continue;
+        if (r.ratio <= limit) continue;
         long best = sel[k] + 1;
         double best_d = std::numeric_limits<double>::infinity();
         for (long c = sel[k] + 1; c < sel[k + 1]; ++c) {
