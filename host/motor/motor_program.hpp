@@ -18,6 +18,7 @@
 
 #include "host/motor/stroke_path.hpp"
 #include "host/motor/time_law.hpp"
+#include "shared/frames/frame_interpolation.hpp"
 #include "shared/frames/task_frame.hpp"
 
 namespace coverbal::motor {
@@ -27,6 +28,9 @@ inline constexpr int kNumChannels = 4;
 
 enum class Phase { kPreparation, kStroke, kHold, kRetraction };
 const char* phaseName(Phase p);
+
+// Which derivatives of a point trajectory an evaluation computes.
+enum class Derivatives { kNone, kVelocity, kAcceleration };
 
 // A point trajectory (m, m/s, m/s²) — wrist or gaze point.
 struct PointState {
@@ -64,8 +68,10 @@ class LocalMotorProgram {
   std::string gesture;
   Phase phase = Phase::kStroke;
 
-  // Evaluation at t, clamped into [start, end] (precondition: the matching channel).
-  PointState point(double t) const;
+  // Evaluation at t, clamped into [start, end] (precondition: the matching channel). The
+  // derivatives not asked for are left zero (the others are the same): only handovers read the
+  // acceleration (a stroke path's costs two more path evaluations), only some callers the velocity.
+  PointState point(double t, Derivatives d = Derivatives::kAcceleration) const;
   Eigen::Quaterniond orientation(double t) const;
   const Eigen::Vector3d& orientationWeights() const { return w_orientation_H_; }
   frames::HandShape handShape() const { return hand_; }
@@ -82,7 +88,7 @@ class LocalMotorProgram {
     std::vector<Eigen::Vector3d> p, v;
   };
   struct Slerp {
-    Eigen::Quaterniond q0, q1;
+    frames::SlerpArc arc;  // q0 → q1 (the arc's angle computed once)
     TimeLaw law;
   };
   struct ArcTurn {
@@ -123,8 +129,9 @@ class MotorControlProgram {
   // The limb is commanded by a gesture over [t0, t1] (merged with overlapping intervals).
   void addActivity(double t0, double t1);
 
-  // kPosition (arms) or kGaze (head).
-  PointState point(double t, Channel c = Channel::kPosition) const;
+  // kPosition (arms) or kGaze (head); `d` as LocalMotorProgram::point.
+  PointState point(double t, Channel c = Channel::kPosition,
+                   Derivatives d = Derivatives::kAcceleration) const;
   Eigen::Quaterniond orientation(double t) const;
   Eigen::Vector3d orientationWeights(double t) const;
   frames::HandShape handShape(double t) const;
