@@ -31,15 +31,16 @@ ServoTuning tuning(const json::Value& v, ServoTuning t, const std::string& what)
   v.asObject(what);
   for (const auto& [k, _] : v.asObject(what))
     if (k != "bandwidth_hz" && k != "damping_ratio" && k != "velocity_feedforward" &&
-        k != "torque_limit_scale" && k.rfind("_", 0) != 0)
+        k != "integral_hz" && k != "torque_limit_scale" && k.rfind("_", 0) != 0)
       throw json::Error(v.find(k)->error(what + ": unknown member '" + k +
                                          "' (expected bandwidth_hz, damping_ratio, "
-                                         "velocity_feedforward, torque_limit_scale)"));
+                                         "velocity_feedforward, integral_hz, torque_limit_scale)"));
   t.bandwidth_hz = number(v, "bandwidth_hz", t.bandwidth_hz, 0.1, 200.0, what + ".bandwidth_hz");
   t.damping_ratio =
       number(v, "damping_ratio", t.damping_ratio, 0.05, 10.0, what + ".damping_ratio");
   t.velocity_feedforward = number(v, "velocity_feedforward", t.velocity_feedforward, 0.0, 1.0,
                                   what + ".velocity_feedforward");
+  t.integral_hz = number(v, "integral_hz", t.integral_hz, 0.0, 50.0, what + ".integral_hz");
   t.torque_limit_scale = number(v, "torque_limit_scale", t.torque_limit_scale, 1e-3, 1.0,
                                 what + ".torque_limit_scale");
   return t;
@@ -147,7 +148,8 @@ std::string describe(const SimConfig& c) {
   auto t = [&](const ServoTuning& s) {
     os << "{\"bandwidth_hz\":" << s.bandwidth_hz << ",\"damping_ratio\":" << s.damping_ratio
        << ",\"velocity_feedforward\":" << s.velocity_feedforward
-       << ",\"torque_limit_scale\":" << s.torque_limit_scale << "}";
+       << ",\"integral_hz\":" << s.integral_hz << ",\"torque_limit_scale\":" << s.torque_limit_scale
+       << "}";
   };
   os << "{\"integrator\":\"" << integratorName(c.integrator)
      << "\",\"servo_rate_hz\":" << c.servo_rate_hz << ",\"gravity_m_s2\":" << c.gravity_m_s2

@@ -27,6 +27,10 @@ struct ServoTuning {
   // Fraction (0..1) of the setpoint velocity fed forward. Following a ramp the joint lags by
   // (1 - kff) 2 zeta / w_n: 0.3 at 6 Hz is ~37 ms, plus the SYNC latency and interpolation.
   double velocity_feedforward = 0.3;
+  // Integral action (a servo drive's PI velocity loop): Ki = Kp 2 pi integral_hz, so a constant
+  // load (gravity) leaves no steady-state error; settles with a time constant of about
+  // 1 / (2 pi integral_hz). 0: PD only (the joint sags by load / Kp). Keep well below bandwidth.
+  double integral_hz = 1.0;
   double torque_limit_scale = 1.0;  // torque saturates at scale * URDF effort (0 < scale <= 1)
 };
 

@@ -76,6 +76,7 @@ SimRig::SimRig(const model::RobotModel& model, const std::string& urdf_path,
       servoGains(plant_.effectiveInertia(j), joint.limits.damping_Nms_rad, t, p.kp_Nm_rad,
                  p.kd_Nms_rad);
       p.velocity_feedforward = t.velocity_feedforward;
+      p.ki_Nm_rad_s = p.kp_Nm_rad * 6.283185307179586 * t.integral_hz;
       p.torque_limit_Nm = t.torque_limit_scale * joint.limits.effort_Nm;
       p.counts_per_rad = node.counts_per_rad;
       p.lower_rad = joint.limits.lower_rad;

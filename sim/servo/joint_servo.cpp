@@ -23,6 +23,7 @@ void JointServo::reset(double q_rad) {
   velocity_rad_s_ = 0.0;
   have_sample_ = true;
   torque_Nm_ = 0.0;
+  integral_Nm_ = 0.0;
 }
 
 void JointServo::setTarget(double q_target_rad) {
@@ -55,6 +56,7 @@ void JointServo::enable() {
       std::clamp(measured_rad_, p_.lower_rad, p_.upper_rad);
   steps_since_target_ = interp_steps_;
   setpoint_velocity_rad_s_ = 0.0;
+  // The integral torque is kept: it still holds the same load.
 }
 
 double JointServo::update(double q_true_rad) {
@@ -77,10 +79,22 @@ double JointServo::update(double q_true_rad) {
     setpoint_rad_ = target_rad_;
     setpoint_velocity_rad_s_ = 0.0;
   }
-  const double tau =
-      p_.kp_Nm_rad * (setpoint_rad_ - measured_rad_) +
+  const double error_rad = setpoint_rad_ - measured_rad_;
+  const double pd_Nm =
+      p_.kp_Nm_rad * error_rad +
       p_.kd_Nms_rad * (p_.velocity_feedforward * setpoint_velocity_rad_s_ - velocity_rad_s_);
-  torque_Nm_ = std::clamp(tau, -p_.torque_limit_Nm, p_.torque_limit_Nm);
+  // Conditional integration: not while the output is saturated in the direction the error
+  // would drive the integral (no wind-up through a long saturated move).
+  const double unsaturated_Nm = pd_Nm + integral_Nm_;
+  const bool saturated = (unsaturated_Nm >= p_.torque_limit_Nm && error_rad > 0.0) ||
+                         (unsaturated_Nm <= -p_.torque_limit_Nm && error_rad < 0.0);
+  // Stopped (quick stop, fault reaction) the integrator is frozen at its value: the hold is a
+  // PD around the stop position plus the load torque found so far, so it settles at once and
+  // does not creep afterwards (a real drive engages its brake there).
+  if (!saturated && mode_ == ServoMode::kTracking && p_.ki_Nm_rad_s > 0.0)
+    integral_Nm_ = std::clamp(integral_Nm_ + p_.ki_Nm_rad_s * error_rad * dt_s_,
+                              -p_.torque_limit_Nm, p_.torque_limit_Nm);
+  torque_Nm_ = std::clamp(pd_Nm + integral_Nm_, -p_.torque_limit_Nm, p_.torque_limit_Nm);
   return torque_Nm_;
 }
 

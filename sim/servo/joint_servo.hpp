@@ -1,8 +1,12 @@
 // The emulated position servo of one drive, as a cyclic-synchronous-position (CSP) CiA 402 drive
 // runs it: each new target (arriving at a SYNC) is clamped into the software position limits and
-// linearly interpolated over one SYNC period; a PD law with velocity feed-forward acts on the
+// linearly interpolated over one SYNC period; a PID law with velocity feed-forward acts on the
 // quantised encoder position and a filtered encoder-difference velocity; the torque saturates at
-// the joint's effort limit and is held over the servo period (the plant's fixed step).
+// the joint's effort limit and is held over the servo period (the plant's fixed step). The
+// integral action is what a real servo drive's PI velocity loop gives: no steady-state error
+// under a constant load (gravity); anti-windup by conditional integration (the integrator holds
+// while the torque is saturated in the direction it would grow) and a clamp of the integral
+// torque to the torque limit.
 //
 // Units: rad, rad/s, N m, s. Allocation-free and exception-free after configure().
 #pragma once
@@ -14,6 +18,7 @@ namespace coverbal::sim {
 struct ServoParams {
   double kp_Nm_rad = 0.0;
   double kd_Nms_rad = 0.0;
+  double ki_Nm_rad_s = 0.0;           // integral gain (N m per rad s); 0: PD only
   double velocity_feedforward = 0.0;  // 0..1
   double torque_limit_Nm = 0.0;       // > 0
   double counts_per_rad = 0.0;        // encoder resolution at the output, > 0
@@ -70,6 +75,7 @@ class JointServo {
   double velocity_rad_s_ = 0.0;
   bool have_sample_ = false;
   double torque_Nm_ = 0.0;
+  double integral_Nm_ = 0.0;  // ki * integral of the position error, within +-torque limit
 };
 
 }  // namespace coverbal::sim

@@ -87,7 +87,9 @@ TEST_F(DriveCouplingTest, CommandsReachTheServoOneSyncLaterAndMoveTheJoint) {
   EXPECT_DOUBLE_EQ(rig_.servo(elbow).target_rad(),
                    robot_.scaling(elbow).toRad(robot_.scaling(elbow).toCounts(goal)));
   for (int k = 0; k < 1500; ++k) tick();
-  EXPECT_NEAR(rig_.plant().position_rad(elbow), goal, 0.03);  // PD: sags under the forearm's weight
+  // The servo's integral action holds the goal against the forearm's weight (a PD loop sagged
+  // ~0.02 rad here).
+  EXPECT_NEAR(rig_.plant().position_rad(elbow), goal, 0.003);
   EXPECT_NEAR(actual_[static_cast<std::size_t>(elbow)], rig_.plant().position_rad(elbow), 1e-4);
 }
 

@@ -112,17 +112,16 @@ TEST(TargetSimController, TracksTheWristStepOverCia402) {
   const auto ref_x = numbers(cols.at("ref_r_px"));
   EXPECT_NEAR(ref_x[n - 1] - ref_x[600], 0.15, 1e-9);
   // The step (minimum jerk over 1.2 s from plan 0.5 s) is over at sim 2.2 s; settled over the
-  // last 0.5 s. The bound is the PD servos' sag: without integral action each loaded joint sits
-  // gravity torque / Kp off its command (the elbow ~0.024 rad, ~7 mm at the wrist); 15 mm
-  // leaves room for the shoulder's share.
+  // last 0.5 s. The servos' integral action removes the gravity sag a PD loop leaves (gravity
+  // torque / Kp, ~7 mm at the wrist from the elbow alone): settled within 2 mm (encoder dither).
   const double settled_r = maxOver(er, n - 500, n), settled_l = maxOver(el, n - 500, n);
-  // While moving (peak 0.33 m/s): the servo lag (~45 ms, see the circle) times the speed plus
-  // the sag: about 2 cm; 4 cm bounds it.
+  // While moving (peak 0.33 m/s): the servo lag (~10 ms, see the circle) times the speed plus
+  // the transient following error: well under 2 cm; 4 cm bounds it.
   const double peak_r = maxOver(er, 1000, n);
   std::printf("step: settled error r %.4f l %.4f m, peak r %.4f m\n", settled_r, settled_l, peak_r);
   RecordProperty("settled_error_r_mm", static_cast<int>(1000 * settled_r));
   RecordProperty("peak_error_r_mm", static_cast<int>(1000 * peak_r));
-  EXPECT_LT(settled_r, 0.015);
+  EXPECT_LT(settled_r, 0.002);
   EXPECT_LT(settled_l, 0.015);
   EXPECT_LT(peak_r, 0.04);
   const auto act_x = numbers(cols.at("act_r_wrist_px")), act_z = numbers(cols.at("act_r_wrist_pz"));
@@ -167,10 +166,12 @@ TEST(TargetSimController, TracksTheCircleOverCia402) {
     const double residual_rms = std::sqrt(best / static_cast<double>(n - from));
     std::printf("circle %s: worst error %.4f m, lag %d ms, residual rms %.4f m\n", s, worst,
                 best_lag, residual_rms);
-    // The wrist moves at 0.25 m/s; a lag of tens of ms plus the PD sag (~1 cm) keeps it within
-    // 4 cm of the moving reference, and once the lag is taken out within ~1 cm.
+    // The wrist moves at 0.25 m/s; the lag (the SYNC latency, interpolation and the servos'
+    // transient following error: the PID's integral action removes the steady ramp lag a PD
+    // loop would keep) keeps it within 4 cm of the moving reference, and once the lag is taken
+    // out within ~1 cm.
     EXPECT_LT(worst, 0.04) << s;
-    EXPECT_GE(best_lag, 10) << s;
+    EXPECT_GE(best_lag, 3) << s;
     EXPECT_LE(best_lag, 150) << s;
     EXPECT_LT(residual_rms, 0.012) << s;
   }

@@ -103,8 +103,9 @@ TEST(SimHarness, TraceRecordsTheLagOfTheWristBehindTheReference) {
     }
     if (err < best_err) best_err = err, best = lag;
   }
-  // Tens to a hundred-odd ms, as on the paper's robot (IK, SYNC latency and servo lag).
-  EXPECT_GE(best, 20);
+  // IK, SYNC latency and servo lag: some ms to a hundred-odd (the servos' integral action removes
+  // the steady ramp lag of a PD loop, so steady circling shows ~10 ms).
+  EXPECT_GE(best, 3);
   EXPECT_LE(best, 200);
   RecordProperty("wrist_lag_ms", best);
   std::filesystem::remove(path);

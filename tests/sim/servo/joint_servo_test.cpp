@@ -59,6 +59,43 @@ TEST(JointServo, TorqueSaturatesAtTheEffortLimit) {
   EXPECT_DOUBLE_EQ(s.torque_Nm(), -10.0);
 }
 
+// Integral action on a unit inertia under a constant load: the PD alone settles load / Kp off
+// the target; with Ki the error goes to zero. Held saturated, the integral does not wind up.
+TEST(JointServo, IntegralActionRemovesTheSteadyErrorOfAConstantLoadWithoutWindUp) {
+  for (const double ki : {0.0, 300.0}) {
+    ServoParams p = params();
+    p.ki_Nm_rad_s = ki;
+    p.kd_Nms_rad = 20.0;
+    JointServo s;
+    s.configure(p, 0.001, 0.001);
+    s.reset(0.0);
+    double q = 0.0, v = 0.0;
+    const double load_Nm = -2.0, inertia = 1.0;
+    for (int k = 0; k < 20000; ++k) {  // 20 s, semi-implicit Euler
+      v += 0.001 * (s.update(q) + load_Nm) / inertia;
+      q += 0.001 * v;
+    }
+    if (ki == 0.0)
+      EXPECT_NEAR(q, load_Nm / p.kp_Nm_rad, 6e-3);  // -0.02 rad of sag (and encoder dither)
+    else
+      EXPECT_NEAR(q, 0.0, 2e-3);  // within a couple of encoder counts
+  }
+  // Saturated: a far target against a blocked joint for 5 s; the integral stays bounded, so
+  // once the target returns to where the joint is the torque falls off at once.
+  ServoParams p = params();
+  p.ki_Nm_rad_s = 300.0;
+  JointServo s;
+  s.configure(p, 0.001, 0.001);
+  s.reset(0.0);
+  s.setTarget(0.9);
+  for (int k = 0; k < 5000; ++k) s.update(0.0);
+  EXPECT_DOUBLE_EQ(s.torque_Nm(), 10.0);
+  s.setTarget(0.0);
+  s.update(0.0);  // the interpolation step (its feed-forward saturates)
+  // The integral is at most what it collected before saturating: far below the limit.
+  EXPECT_LT(std::abs(s.update(0.0)), 2.0);
+}
+
 TEST(JointServo, TargetsBeyondTheSoftwareLimitsAreClamped) {
   JointServo s;
   s.configure(params(), 0.001, 0.002);
