@@ -296,26 +296,19 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
     }
   }
 
-  // Preparation: the MCP hands the arm over from whatever it does at t_prep.
-  const double t_prep = preparationStart(g, mcp, arm.p_WH_start, tm.stroke_start_s);
-  const PointState from = mcp.point(t_prep);
-  const Eigen::Quaterniond q_from = mcp.orientation(t_prep);
-  mcp.handOver(t_prep);
-  QuinticMove prep;
-  prep.p0 = from.p;
-  prep.v0 = from.v;
-  prep.a0 = from.a;
-  prep.p1 = arm.p_WH_start;
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, prep), g,
-                 Phase::kPreparation));
-  mcp.add(tagged(LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights),
-                 g, Phase::kPreparation));
-  mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, arm.hand_shape), g,
-                 Phase::kPreparation));
-
-  // Join speeds: tangent-continuous joins at the smaller mean speed, corners at rest.
+  // Join speeds: tangent-continuous joins at the smaller mean speed, corners at rest; the first
+  // segment entered at speed (the preparation flows into it).
   const std::size_t n = segs.size();
   std::vector<TimeLaw> laws(n);
+  Eigen::Vector3d v_entry = Eigen::Vector3d::Zero();  // the stroke's start velocity (m/s)
+  if (n > 0 && options_.stroke_entry_speed > 0.0) {
+    Eigen::Vector3d p, d_in;
+    segs[0].path.evaluate(0.0, p, d_in);
+    if (d_in.norm() > 1e-9) {
+      laws[0].a = std::min(options_.stroke_entry_speed, TimeLaw::kMaxBoundarySpeed);
+      v_entry = d_in * (laws[0].a / segs[0].duration_s);
+    }
+  }
   for (std::size_t i = 0; i + 1 < n; ++i) {
     Eigen::Vector3d p, d_out, d_in;
     segs[i].path.evaluate(1.0, p, d_out);
@@ -331,6 +324,24 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
     laws[i].b = speed * Ti / n_out;
     laws[i + 1].a = speed * Tn / n_in;
   }
+
+  // Preparation: the MCP hands the arm over from whatever it does at t_prep.
+  const double t_prep = preparationStart(g, mcp, arm.p_WH_start, tm.stroke_start_s);
+  const PointState from = mcp.point(t_prep);
+  const Eigen::Quaterniond q_from = mcp.orientation(t_prep);
+  mcp.handOver(t_prep);
+  QuinticMove prep;
+  prep.p0 = from.p;
+  prep.v0 = from.v;
+  prep.a0 = from.a;
+  prep.p1 = arm.p_WH_start;
+  prep.v1 = v_entry;
+  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, prep), g,
+                 Phase::kPreparation));
+  mcp.add(tagged(LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights),
+                 g, Phase::kPreparation));
+  mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, arm.hand_shape), g,
+                 Phase::kPreparation));
 
   double t = tm.stroke_start_s;
   Eigen::Quaterniond q = q_start;

@@ -6,7 +6,8 @@
 //  - the preparation: a quintic move from the limb's state when the gesture takes over (rest, or
 //    wherever the previous gesture has the hand then, with its velocity and acceleration: the MCP
 //    hands the effector over) to the stroke's start, arriving at rest; orientation slerped with a
-//    minimum-jerk law; the gesture's hand shape from the preparation's start;
+//    minimum-jerk law; the gesture's hand shape from the preparation's start; into a stroke that
+//    moves, the preparation arrives with the stroke's start velocity (stroke_entry_speed);
 //  - the stroke: one program per movement segment along its path. Segment durations come from the
 //    spec or from ACE's amplitude law on the path length, scaled to fill the stroke when its end is
 //    fixed. Joins whose tangents agree are passed at a common speed (the smaller mean speed of
@@ -38,6 +39,12 @@ struct PlannerOptions {
   double head_velocity_fraction = 0.8;  // of the head joints' URDF speed a gaze shift may use
   double secondary_orientation_weight = 0.1;
   double join_tangent_tolerance_rad = 1e-3;  // joins straighter than this are passed at speed
+  // The preparation flows into a moving stroke (ACE): the stroke's first segment starts at this
+  // fraction of its mean speed (time-law boundary speed, 0..TimeLaw::kMaxBoundarySpeed) and the
+  // preparation arrives with that velocity, so the hand crosses its last centimetre to the
+  // stroke start in a few ms instead of creeping in at rest. 0: rest-to-rest (a static stroke,
+  // a posture, always starts at rest).
+  double stroke_entry_speed = 1.0;
   double feasibility_check_rate_hz = 100.0;  // poses scanned per second of activity (plus all
                                              // program boundaries); the IK checker solves a
                                              // subset of them (IkFeasibilityOptions::path_stride)

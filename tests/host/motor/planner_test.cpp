@@ -45,9 +45,13 @@ TEST(MotorPlanner, StraightStrokeHasItsEndpointsItsLineAndABellShapedSpeed) {
   EXPECT_NEAR(t1 - t0, amplitudeDuration((b - a).norm()), 1e-12);
   EXPECT_LT((m.point(t0).p - a).norm(), 1e-12);
   EXPECT_LT((m.point(t1).p - b).norm(), 1e-12);
-  EXPECT_LT(m.point(t0).v.norm(), 1e-12);
-  EXPECT_LT(m.point(t1).v.norm(), 1e-12);
   const Eigen::Vector3d u = (b - a).normalized();
+  // The preparation flows into the stroke: it starts at its mean speed along the line
+  // (PlannerOptions::stroke_entry_speed 1), and ends at rest.
+  const double mean = (b - a).norm() / (t1 - t0);
+  EXPECT_LT((m.point(t0).v - mean * u).norm(), 1e-9);
+  EXPECT_LT((m.point(t0 - 1e-4).v - m.point(t0 + 1e-4).v).norm(), 1e-3);  // continuous
+  EXPECT_LT(m.point(t1).v.norm(), 1e-12);
   double prev = 0.0, peak = 0.0, t_peak = 0.0;
   bool rising = true;
   for (double t = t0; t <= t1; t += 1e-3) {
@@ -65,8 +69,10 @@ TEST(MotorPlanner, StraightStrokeHasItsEndpointsItsLineAndABellShapedSpeed) {
     }
     prev = speed;
   }
-  EXPECT_NEAR(t_peak, 0.5 * (t0 + t1), 2e-3);
-  EXPECT_NEAR(peak, 1.875 * (b - a).norm() / (t1 - t0), 1e-3);
+  // The quintic time law σ'(0) = 1, σ'(1) = 0 peaks before mid-stroke, above the mean speed.
+  EXPECT_LT(t_peak, 0.5 * (t0 + t1));
+  EXPECT_GT(t_peak, t0);
+  EXPECT_GT(peak, 1.2 * mean);
   EXPECT_TRUE(plan.report().infeasible.empty());
 }
 
@@ -171,7 +177,7 @@ TEST(MotorPlanner, VelocityIsContinuousAtEveryJoin) {
     ++joins;
   }
   EXPECT_GE(joins, 8);
-  EXPECT_EQ(at_speed, 2);  // a→b→c and c→curve
+  EXPECT_EQ(at_speed, 3);  // preparation→a (entered at speed), a→b→c and c→curve
   // Numerically too: the velocity is the derivative of the position everywhere.
   const double h = 1e-6;
   for (double t = plan.startTime() + 1e-3; t < plan.endTime() - 1e-3; t += 7e-3) {
