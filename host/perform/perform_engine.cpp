@@ -243,8 +243,10 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     out.hold_end_s = g.phases.hold_end_s;
     out.retraction_end_s = g.phases.retraction_end_s;
     out.retracts = g.phases.retracts;
+    // The planned stroke start: where the motor program's stroke begins (the preparation's
+    // arrival, g.arrival_s after the onset in command time).
     motor::PlanSample at_stroke;
-    p.motion.evaluate(g.phases.stroke_start_s - g.command_lead_s, at_stroke);
+    p.motion.evaluate(g.phases.stroke_start_s - g.command_lead_s + g.arrival_s, at_stroke);
     bool missed = false;
     for (int s = 0; s < 2; ++s) {
       const unsigned bit = s == 0 ? scheduler::kLeftArm : scheduler::kRightArm;

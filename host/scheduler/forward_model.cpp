@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 #include <stdexcept>
 
 namespace coverbal::scheduler {
@@ -23,7 +24,59 @@ ForwardModel::ForwardModel(const model::RobotModel& model, ForwardModelConfig co
     : model_(&model), config_(config) {
   if (!(config_.limit_fraction > 0.0 && config_.limit_fraction <= 1.0))
     throw std::invalid_argument("forward model: limit_fraction must be in (0, 1]");
+  if (config_.path_samples < 8 || !(config_.max_preparation_s > config_.min_preparation_s))
+    throw std::invalid_argument(
+        "forward model: path_samples must be >= 8 and max_preparation_s > min_preparation_s");
   setServoLag(config_.servo_lag_s);
+  // Continuation along the path, as the target tracks: no restarts from other seeds (they
+  // would jump branches), and the orientation the arm cannot meet does not count as failing.
+  ik::IkConfig c = config_.tracking_ik;
+  c.solve_restarts = 0;
+  c.solve_orientation_tolerance_rad = 3.2;
+  tracking_ = std::make_shared<const ik::IkSolver>(model, c);
+}
+
+double ForwardModel::trackedArmDuration(const ArmMove& m, const model::ArmJoints& other_q,
+                                        double at_least_s) const {
+  const ik::IkSolver& solver = *tracking_;
+  const std::size_t su = static_cast<std::size_t>(model::index(m.side));
+  ik::IkData data(*model_);
+  data.q_arm[su] = m.q_from;
+  data.q_arm[1 - su] = other_q;
+  const int n = config_.path_samples;
+  std::vector<model::ArmJoints> q(static_cast<std::size_t>(n) + 1);
+  q[0] = m.q_from;
+  ik::ArmTarget t;
+  t.w_orientation_H = m.w_orientation_H;
+  for (int i = 1; i <= n; ++i) {
+    const double tau = static_cast<double>(i) / n;
+    const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    t.p_WH = m.p_from_W + s * (m.p_to_W - m.p_from_W);
+    t.R_WH = m.R_from_W.slerp(s, m.R_to_W);
+    solver.updateKinematics(data);
+    solver.solveArm(m.side, t, data);  // from the previous sample's solution
+    q[static_cast<std::size_t>(i)] = data.q_arm[su];
+  }
+  // Joint speed and acceleration per unit of normalised time τ = t / T: q' = dq/dτ and
+  // q'' = d²q/dτ² (central differences); the move needs T ≥ |q'| / v_max and T ≥ √(|q''| / a_max).
+  const double h = 1.0 / n;
+  double T = std::max(at_least_s, config_.min_preparation_s);
+  const model::ArmChain& chain = model_->arm(m.side);
+  for (int j = 0; j < model::kArmDof; ++j) {
+    const model::JointLimits& lim =
+        model_->joints()[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]
+            .limits;
+    const double v_max = config_.limit_fraction * lim.velocity_rad_s;
+    const double a_max = config_.limit_fraction * lim.acceleration_rad_s2;
+    for (int i = 1; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double dq = (q[k + 1][j] - q[k - 1][j]) / (2.0 * h);
+      const double ddq = (q[k + 1][j] - 2.0 * q[k][j] + q[k - 1][j]) / (h * h);
+      if (v_max > 0.0) T = std::max(T, std::abs(dq) / v_max);
+      if (a_max > 0.0) T = std::max(T, std::sqrt(std::abs(ddq) / a_max));
+    }
+  }
+  return std::min(T, config_.max_preparation_s);
 }
 
 void ForwardModel::setServoLag(double lag_s) {

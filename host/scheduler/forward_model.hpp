@@ -3,21 +3,47 @@
 // it to place preparations so the stroke meets its affiliate on the robot, not only in the plan.
 #pragma once
 
+#include <Eigen/Geometry>
+#include <memory>
 #include <span>
 
+#include "shared/ik/dls_ik.hpp"
 #include "shared/model/robot_model.hpp"
 
 namespace coverbal::scheduler {
 
 struct ForwardModelConfig {
   // Delay between a commanded and the executed wrist position on the plant (s). Calibrate with
-  // estimateServoLag() from a trace; the default is what the reference plant shows.
-  double servo_lag_s = 0.08;
+  // estimateServoLag() from a trace; the default is what the reference plant (the Simbody plant
+  // on its PID drives) shows over the examples' preparations: 9-36 ms, 25 ms on average
+  // (PerformForwardModel.ServoLagIsCalibratedOnThePlant checks it).
+  double servo_lag_s = 0.025;
   // Planned preparations use bell-shaped (minimum-jerk) profiles; a joint moving d rad in T s
   // peaks at 1.875 d/T rad/s and 5.774 d/T² rad/s². `limit_fraction` of each limit is used so the
   // target's clamping never has to cut into a planned movement.
   double limit_fraction = 0.8;
   double min_preparation_s = 0.2;  // even tiny preparations get this long (a natural minimum)
+  // The target's tracking IK (target::trackingIkConfig(): position before orientation), whose
+  // joint path along the planned wrist path trackedArmDuration() times.
+  ik::IkConfig tracking_ik = [] {
+    ik::IkConfig c;
+    c.orientation_task_scale = 0.02;
+    return c;
+  }();
+  int path_samples = 60;           // IK solves along a preparation (trackedArmDuration)
+  double max_preparation_s = 4.0;  // longest preparation it asks for
+};
+
+// One arm's preparation as the planner makes it: a straight minimum-jerk move of the wrist from
+// p_from to p_to (W, m) with the hand's orientation slerped alongside on the same law (task
+// weights in the hand frame), starting at joint configuration q_from (the arm's joints, rad).
+struct ArmMove {
+  model::Side side = model::Side::kRight;
+  model::ArmJoints q_from = model::ArmJoints::Zero();
+  Eigen::Vector3d p_from_W = Eigen::Vector3d::Zero(), p_to_W = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond R_from_W = Eigen::Quaterniond::Identity(),
+                     R_to_W = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_orientation_H = Eigen::Vector3d::Zero();
 };
 
 // Minimum duration (s) of a minimum-jerk move of distance_rad within the given limits.
@@ -36,9 +62,22 @@ class ForwardModel {
   double movementDuration(std::span<const double> q_from_rad,
                           std::span<const double> q_to_rad) const;
 
+  // Time (s) the move needs on the joint path the target's IK takes, not the joint-space
+  // interpolation movementDuration() assumes (near a stretched arm, around the body, or where
+  // the orientation is traded, the task-space path asks far more of some joints: from the rest
+  // pose the reference arm's shoulder yaw turns ~8 rad per unit of normalised time early in a
+  // preparation that also turns the hand). The tracking IK is solved at path_samples points of
+  // the move's minimum-jerk law, each from the previous solution (continuation, as the target
+  // tracks); the joint path's speed and acceleration per unit of normalised time must stay within
+  // limit_fraction of each joint's limits. The other arm is held at other_q (rad). At least
+  // at_least_s, at most max_preparation_s.
+  double trackedArmDuration(const ArmMove& move, const model::ArmJoints& other_q,
+                            double at_least_s) const;
+
  private:
   const model::RobotModel* model_;
   ForwardModelConfig config_;
+  std::shared_ptr<const ik::IkSolver> tracking_;
 };
 
 // Estimates the servo lag (s) from a trace: the shift that best aligns the actual wrist path with

@@ -95,11 +95,28 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
     t.R_WH = motor::handRotation(arm.orientation, prio);
     t.w_orientation_H = motor::orientationWeights(prio);
     ik_.updateKinematics(data);
+    const model::ArmJoints q_from_arm = data.q_arm[s];
     ik_.solveArm(arm.side, t, data);
     std::vector<double> q_to = q_from;
     for (int i = 0; i < model::kArmDof; ++i)
       q_to[static_cast<std::size_t>(robot_.arm(arm.side).joint_index[i])] = data.q_arm[s][i];
-    duration = std::max(duration, forward_.movementDuration(q_from, q_to));
+    // On the joint path the target's IK takes along the wrist's path (the joint-space
+    // interpolation to the end pose is only a lower bound).
+    model::ArmData from_fk;
+    model::forwardKinematics(robot_.arm(arm.side), q_from_arm, from_fk);
+    ArmMove move;
+    move.side = arm.side;
+    move.q_from = q_from_arm;
+    move.p_from_W = from_fk.X_WT.translation();
+    move.R_from_W = Eigen::Quaterniond(from_fk.X_WT.linear()).normalized();
+    move.p_to_W = target;
+    move.R_to_W = t.R_WH;
+    move.w_orientation_H = t.w_orientation_H;
+    const model::Side other =
+        arm.side == model::Side::kLeft ? model::Side::kRight : model::Side::kLeft;
+    duration =
+        std::max(duration, forward_.trackedArmDuration(move, armJoints(robot_, other, rest_q_),
+                                                       forward_.movementDuration(q_from, q_to)));
   }
   // A symmetrical gesture's mirrored arm moves the same joint distances (mirrored chains).
   if (form.spec.arms.empty()) duration = std::max(duration, config_.forward.min_preparation_s);
@@ -291,23 +308,82 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   }
 
   // 5. The motor request with the planned phase times (command time = executed − lead).
-  motor::MotorRequest request;
-  for (std::size_t c = 0; c < final_chunks.size(); ++c) {
-    const Chunk& ch = final_chunks[c];
-    if (ch.gesture < 0) continue;
-    Pending& p = pending[static_cast<std::size_t>(ch.gesture)];
+  // The stroke onset is the time the hand is at its stroke start to within the onset radius,
+  // for the plan as for the robot: the motor program's stroke begins `arrival[k]` after that
+  // (the hand's last stretch into the stroke start; a few ms where the preparation flows into a
+  // moving stroke, longer where it comes to rest in a posture), found on the motion itself.
+  const double lead = tc.command_lead_s;
+  std::vector<std::size_t> gesture_chunks;
+  for (std::size_t c = 0; c < final_chunks.size(); ++c)
+    if (final_chunks[c].gesture >= 0) gesture_chunks.push_back(c);
+  std::vector<double> arrival(gesture_chunks.size(), 0.0);
+  auto request = [&]() {
+    motor::MotorRequest r;
+    for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
+      const std::size_t c = gesture_chunks[k];
+      const Pending& p = pending[static_cast<std::size_t>(final_chunks[c].gesture)];
+      const GesturePhases& ph = *out.timing.chunks[c].gesture;
+      motor::GestureSpec spec = p.form.spec;
+      const double d = arrival[k];
+      spec.timing.preparation_start_s = ph.preparation_start_s - lead;
+      spec.timing.stroke_start_s = ph.stroke_start_s - lead + d;
+      // A moving stroke keeps its duration; the hold gives up the arrival time.
+      spec.timing.stroke_end_s = std::max(ph.stroke_end_s - lead + d, spec.timing.stroke_start_s);
+      spec.timing.hold_s = std::max(0.0, ph.hold_end_s - lead - spec.timing.stroke_end_s);
+      spec.timing.retract = ph.retracts;
+      spec.timing.retraction_end_s = ph.retracts ? ph.retraction_end_s - lead : motor::kUnset;
+      if (ph.retracts &&
+          spec.timing.retraction_end_s < spec.timing.stroke_end_s + spec.timing.hold_s)
+        spec.timing.retraction_end_s = motor::kUnset;  // the amplitude law's
+      if (spec.keyframes)
+        for (auto& key : spec.keyframes->frames) key.time_s += spec.timing.stroke_start_s;
+      r.gestures.push_back(spec);
+    }
+    return r;
+  };
+  // First time (s, command time) after from_s the arm's planned wrist is within radius of p.
+  auto entry = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W, double from_s,
+                   double to_s) {
+    motor::PlanSample ps;
+    for (double t = from_s; t < to_s; t += 5e-4) {
+      m.evaluate(t, ps);
+      if (ps.arm[static_cast<std::size_t>(side)].active &&
+          (ps.arm[static_cast<std::size_t>(side)].p_WH - p_W).norm() <= config_.onset_radius_m)
+        return t;
+    }
+    return to_s;
+  };
+  out.motion = motor_->plan(request());
+  for (int iteration = 0; iteration < 4 && config_.onset_radius_m > 0.0; ++iteration) {
+    double worst_s = 0.0;
+    for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
+      const GesturePhases& ph = *out.timing.chunks[gesture_chunks[k]].gesture;
+      const GestureForm& form =
+          pending[static_cast<std::size_t>(final_chunks[gesture_chunks[k]].gesture)].form;
+      const double onset_c = ph.stroke_start_s - lead, start_c = onset_c + arrival[k];
+      motor::PlanSample at;
+      out.motion.evaluate(start_c, at);
+      double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
+      for (int side = 0; side < 2; ++side) {
+        const unsigned bit = side == 0 ? kLeftArm : kRightArm;
+        if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
+        const double from = ph.preparation_start_s - lead;
+        error_s = std::max(
+            error_s, onset_c - entry(out.motion, side, at.arm[static_cast<std::size_t>(side)].p_WH,
+                                     from, start_c + 1e-9));
+      }
+      if (error_s == -1e300) continue;  // no arm: nothing arrives
+      const double next = std::max(0.0, arrival[k] + error_s);
+      worst_s = std::max(worst_s, std::abs(next - arrival[k]));
+      arrival[k] = next;
+    }
+    if (worst_s < 2.5e-4) break;
+    out.motion = motor_->plan(request());
+  }
+  for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
+    const std::size_t c = gesture_chunks[k];
+    Pending& p = pending[static_cast<std::size_t>(final_chunks[c].gesture)];
     const GesturePhases& ph = *out.timing.chunks[c].gesture;
-    motor::GestureSpec spec = p.form.spec;
-    const double lead = tc.command_lead_s;
-    spec.timing.preparation_start_s = ph.preparation_start_s - lead;
-    spec.timing.stroke_start_s = ph.stroke_start_s - lead;
-    spec.timing.stroke_end_s = ph.stroke_end_s - lead;
-    spec.timing.hold_s = ph.hold_end_s - ph.stroke_end_s;
-    spec.timing.retract = ph.retracts;
-    spec.timing.retraction_end_s = ph.retracts ? ph.retraction_end_s - lead : motor::kUnset;
-    if (spec.keyframes)
-      for (auto& key : spec.keyframes->frames) key.time_s += spec.timing.stroke_start_s;
-    request.gestures.push_back(spec);
     PlannedGesture pg;
     pg.id = p.g->id;
     pg.chunk = static_cast<int>(c);
@@ -315,6 +391,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     pg.phases = ph;
     pg.command_lead_s = lead;
     pg.preparation_s = ph.stroke_start_s - ph.preparation_start_s;
+    pg.arrival_s = arrival[k];
     out.gestures.push_back(std::move(pg));
   }
   for (auto& ch : final_chunks)
@@ -322,7 +399,6 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   for (std::size_t k = 0; k < out.gestures.size(); ++k)
     final_chunks[static_cast<std::size_t>(out.gestures[k].chunk)].gesture = static_cast<int>(k);
   out.chunks = final_chunks;
-  out.motion = motor_->plan(request);
   out.warnings.insert(out.warnings.end(), out.motion.report().warnings.begin(),
                       out.motion.report().warnings.end());
   for (const auto& issue : out.motion.report().infeasible)
@@ -396,7 +472,7 @@ std::string UtterancePlanner::timelineJson(const PlannedUtterance& p) {
         << ", \"retraction_end_s\": " << ph.retraction_end_s
         << ", \"retracts\": " << (ph.retracts ? "true" : "false")
         << ", \"from_previous\": " << (ph.from_previous ? "true" : "false")
-        << ", \"command_lead_s\": " << g.command_lead_s
+        << ", \"command_lead_s\": " << g.command_lead_s << ", \"arrival_s\": " << g.arrival_s
         << ", \"preparation_s\": " << g.preparation_s << "}";
     }
     o << "}";

@@ -27,6 +27,11 @@ struct PlannerConfig {
   double stroke_lead_s = 0.0;  // stroke onset before the affiliate onset (≥ 0)
   bool use_forward_model = true;
   bool allow_early_start = true;
+  // The stroke onset is the time the wrist is within this radius (m) of its stroke start
+  // (perform::StrokeOnsetCriterion measures the executed onset the same way): the motor
+  // program's stroke begins when the hand arrives, PlannedGesture::arrival_s later. 0: the
+  // stroke onset is the arrival itself.
+  double onset_radius_m = 0.01;
   ForwardModelConfig forward;
   motor::SamplingOptions sampling;
 };
@@ -45,6 +50,10 @@ struct PlannedGesture {
   GesturePhases phases;         // executed plan times (s), after inserted pauses
   double command_lead_s = 0.0;  // the commands (frames) run this much earlier
   double preparation_s = 0.0;   // predicted preparation duration used
+  // From the stroke onset (the wrist within PlannerConfig::onset_radius_m of its stroke start)
+  // to the motor program's stroke start, where the preparation arrives (s, ≥ 0). The motor
+  // program's stroke begins at phases.stroke_start_s − command_lead_s + arrival_s.
+  double arrival_s = 0.0;
 };
 
 struct PlannedUtterance {

@@ -167,6 +167,41 @@ TEST(ForwardModel, MinimumJerkDurationRespectsBothLimits) {
   EXPECT_THROW(fm.movementDuration(a, std::vector<double>(3, 0.0)), std::invalid_argument);
 }
 
+// From the rest pose to the chest with the hand turned: the target's IK turns the shoulder
+// yaw fast early on (the arm is nearly straight), so the move needs longer on the IK's joint path
+// than the joint-space interpolation says, and longer than a small move without a turn.
+TEST(ForwardModel, TrackedDurationFollowsTheIksJointPath) {
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  const std::vector<double> rest = config::restPose(robot, hw);
+  ForwardModel fm(robot);
+  ArmMove m;
+  m.side = model::Side::kRight;
+  model::ArmJoints other;
+  for (int j = 0; j < model::kArmDof; ++j) {
+    m.q_from[j] = rest[static_cast<std::size_t>(robot.arm(model::Side::kRight).joint_index[j])];
+    other[j] = rest[static_cast<std::size_t>(robot.arm(model::Side::kLeft).joint_index[j])];
+  }
+  model::ArmData fk;
+  model::forwardKinematics(robot.arm(model::Side::kRight), m.q_from, fk);
+  m.p_from_W = fk.X_WT.translation();
+  m.R_from_W = Eigen::Quaterniond(fk.X_WT.linear()).normalized();
+  // A small straight move, orientation free: never shorter than the joint-space estimate.
+  m.p_to_W = m.p_from_W + Eigen::Vector3d(0.03, 0.0, 0.03);
+  m.R_to_W = m.R_from_W;
+  const double small = fm.trackedArmDuration(m, other, 0.5);
+  EXPECT_GE(small, 0.5);
+  // Up to the chest, the fist turned forward (the beat example's stroke start).
+  m.p_to_W = Eigen::Vector3d(0.26, -0.18, 0.30);
+  m.R_to_W = Eigen::Quaterniond(Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(-1.4, Eigen::Vector3d::UnitY()));
+  m.w_orientation_H = Eigen::Vector3d(1.0, 1.0, 0.1);
+  const double tracked = fm.trackedArmDuration(m, other, 0.5);
+  EXPECT_GT(tracked, small);
+  EXPECT_GT(tracked, 1.0);
+  EXPECT_LE(tracked, fm.config().max_preparation_s);
+}
+
 TEST(ForwardModel, EstimatesLagFromATrace) {
   std::vector<double> t, ref, act;
   for (int i = 0; i < 400; ++i) {

@@ -73,6 +73,38 @@ TEST(UtterancePlanner, StrokeOnAffiliateOnThePlannedTimeline) {
             "Done");
 }
 
+// The stroke onset is the time the planned wrist comes within the onset radius of its stroke
+// start (what the executed onset measures on the robot): on the affiliate to the ms, for a
+// posture (the preparation arrives at rest, arrival_s later) as for a moving stroke (entered at
+// speed: a few ms).
+TEST(UtterancePlanner, PlannedWristReachesTheStrokeStartAtTheOnset) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw);
+  for (const char* xml : {kBathroom, kFirstWord}) {
+    const murml::Utterance u = parseUtterance(xml);
+    const PlannedUtterance p =
+        planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+    ASSERT_EQ(p.gestures.size(), 1u);
+    const auto& g = p.gestures[0];
+    EXPECT_GT(g.arrival_s, 0.02);  // a posture: the last centimetre takes a while
+    const double onset_c = g.phases.stroke_start_s - g.command_lead_s;
+    motor::PlanSample at;
+    p.motion.evaluate(onset_c + g.arrival_s, at);
+    ASSERT_TRUE(at.arm[1].active);
+    double entry = -1.0;
+    for (double t = g.phases.preparation_start_s - g.command_lead_s; t <= onset_c + g.arrival_s;
+         t += 1e-4) {
+      motor::PlanSample s;
+      p.motion.evaluate(t, s);
+      if ((s.arm[1].p_WH - at.arm[1].p_WH).norm() <= planner.config().onset_radius_m) {
+        entry = t;
+        break;
+      }
+    }
+    EXPECT_NEAR(entry, onset_c, 1e-3);
+  }
+}
+
 TEST(UtterancePlanner, AffiliateOnFirstWordDelaysSpeech) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw);
