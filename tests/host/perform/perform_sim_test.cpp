@@ -15,6 +15,8 @@
 #include "host/perform/perform_engine.hpp"
 #include "host/perform/perform_plots.hpp"
 #include "host/perform/perform_report.hpp"
+#include "host/perform/trace_series.hpp"
+#include "host/scheduler/forward_model.hpp"
 #include "shared/util/json.hpp"
 
 namespace coverbal::perform {
@@ -194,27 +196,83 @@ TEST_P(PerformExample, PerformsCleanly) {
 
 INSTANTIATE_TEST_SUITE_P(Examples, PerformExample, ::testing::ValuesIn(kExamples));
 
-// The scheduler's sync bound on the plant (issue #9): every example's executed stroke onset
-// within +-20 ms of its affiliate. DISABLED: not met yet. Measured on main at 611582a (tracking
-// IK with orientation_task_scale 0.02; `coverbal perform examples/X.murml`), error = executed -
-// affiliate: bathroom MISSED (closest 110 mm: the reach across the body is blocked by the IK's
-// self-collision term), pointing_first_word -223 ms, iconic_path -91 ms, beat +181 ms,
-// two_handed MISSED (closest 27 mm), wave_keyframes MISSED (closest 277 mm, path lag -400 ms).
-// Besides the plant's tracking, the plans themselves cannot meet the bound under this onset
-// definition: a minimum-jerk preparation ending at rest creeps over its last centimetre (1 - s(τ)
-// ≈ 10 (1-τ)³), so the planned reference already enters the 1 cm radius 160-350 ms before it
-// reaches the stroke start (pointing_first_word 350 ms, iconic_path 171 ms, beat and two_handed
-// 162 ms), and a wrist that sags 1 cm under gravity (PD drives, no integral action) barely enters
-// it at all. Enable once preparations arrive at the stroke start in time (motor planner) and the
-// forward model predicts the target's IK-tracked joint path (issue #9).
-TEST(PerformSync, DISABLED_EveryExampleMeetsTheBound) {
-  for (const char* example : kExamples) expectWithinBound(run(example, true, "-sync"));
+// The scheduler's sync bound on the plant (issue #9): the executed stroke onset (the first time
+// the actual wrist is within 1 cm of the planned stroke start) within +-20 ms of the affiliate,
+// forward model on. Measured (`coverbal perform examples/X.murml`, error = executed - affiliate):
+// pointing_first_word +11 ms, iconic_path -3 ms, beat +17 ms, two_handed -15 ms (without the
+// forward model: +296 ms, MISSED (closest 36 mm), +478 ms, MISSED (48 mm)). What makes it:
+// the onset is defined alike for plan and robot (the plan's wrist enters the 1 cm radius on the
+// affiliate, the preparation arriving arrival_s later: into a moving stroke at its start
+// velocity, into a posture at rest); the PID drives leave no gravity sag; the forward model
+// times each preparation on the joint path the target's IK really takes (so it is not cut by
+// the velocity limits and lagging by 100+ ms) and the commands lead by the calibrated 25 ms.
+// The price: those joint paths ask for long preparations (3-4 s from rest, see
+// ForwardModel::trackedArmDuration), so the speech waits 3-3.7 s before its first chunk.
+TEST(PerformSync, ExamplesMeetTheBound) {
+  for (const char* example : {"pointing_first_word", "iconic_path", "beat", "two_handed"})
+    expectWithinBound(run(example, true, "-sync"));
+}
+
+// Not met yet, for what the plan asks of the arm, not for timing:
+//  - bathroom: +76 ms late (the right hand reaching across to LocCenterLeft LocStretched: the
+//    straight preparation runs the forearm into the torso capsule; the target's IK slides along
+//    its 2 cm clearance constraint and arrives late; path lag +210 ms). The host's feasibility
+//    check solves the end pose from seeds (reachable) and never asks whether the tracking IK can
+//    get there along the planned path from rest: a preparation path around the body (via
+//    points) or a collision-aware duration is missing.
+//  - wave_keyframes: MISSED (closest 282 mm): the keyframed wrist poses of the virtual human are
+//    not where the target's IK puts the robot's wrist (orientation traded against position on a
+//    5-DOF arm) and the 0.2 s preparation is timed by the joint-space estimate only (keyframe
+//    strokes bypass trackedArmDuration).
+TEST(PerformSync, DISABLED_BlockedReachesMeetTheBound) {
+  for (const char* example : {"bathroom", "wave_keyframes"})
+    expectWithinBound(run(example, true, "-sync"));
+}
+
+// The forward model's servo lag is what this plant shows: estimateServoLag over the
+// preparations of the examples that meet the bound (commands against the actual wrist).
+TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
+  double sum_s = 0.0;
+  int n = 0;
+  for (const char* example : {"pointing_first_word", "iconic_path", "beat", "two_handed"}) {
+    const PerformResult r = run(example, true, "-lag");
+    const TraceSeries ts = readTraceSeries(r.files.at("trace"));
+    for (const auto& g : r.gestures) {
+      for (const auto& a : g.arms) {
+        const auto s = static_cast<std::size_t>(a.side);
+        std::vector<double> t, ref, act;
+        for (std::size_t i = 0; i < ts.t_s.size(); ++i) {
+          const double tp = ts.t_s[i] - r.epoch_s;
+          if (tp < g.preparation_start_s - r.command_lead_s || tp > g.planned_stroke_onset_s)
+            continue;
+          if (!ts.p_ref_W[s][i].allFinite()) continue;
+          t.push_back(tp);
+          for (int k = 0; k < 3; ++k) {
+            ref.push_back(ts.p_ref_W[s][i][k]);
+            act.push_back(ts.p_act_W[s][i][k]);
+          }
+        }
+        ASSERT_GT(t.size(), 100u) << example;
+        const double lag = scheduler::estimateServoLag(t, ref, act, 3, 0.3);
+        std::printf("%s %s arm: servo lag %.0f ms\n", example, a.side == 0 ? "left" : "right",
+                    1000.0 * lag);
+        EXPECT_LT(lag, 0.06) << example;
+        sum_s += lag;
+        ++n;
+      }
+    }
+  }
+  ASSERT_GT(n, 0);
+  const PerformResult any = run("iconic_path", true, "-lag");
+  EXPECT_NEAR(sum_s / n, any.command_lead_s, 0.01);
 }
 
 // Issue #9's side-by-side, bathroom and the first-word example with and without the forward
-// model. With it the commands lead by the servo lag and the first word's speech waits for the
-// preparation; without it (ACE on a virtual body) nothing leads. Both runs are measured the same
-// way; the numbers are printed (the ±20 ms bound itself: PerformSync above).
+// model. With it the commands lead by the servo lag, the preparations are timed on the IK's
+// joint path and the first word's speech waits for the preparation; without it (ACE on a
+// virtual body) nothing leads and the preparations are the amplitude law's. Both runs are
+// measured the same way; with the forward model the onset error is clearly smaller (without it
+// pointing_first_word is ~300 ms late and bathroom misses its stroke start).
 TEST(PerformForwardModel, SideBySide) {
   for (const char* example : {"bathroom", "pointing_first_word"}) {
     const PerformResult with = run(example, true);
@@ -234,6 +292,12 @@ TEST(PerformForwardModel, SideBySide) {
     EXPECT_GT(with.command_lead_s, 0.0);
     EXPECT_EQ(without.command_lead_s, 0.0);
     EXPECT_GE(with.pause_s, without.pause_s);  // the forward model's preparations are longer
+    // Clearly better: reached, and at most half the error of the run without (a miss counts
+    // as no better than any error).
+    ASSERT_TRUE(g.errorS()) << example << ": " << g.note;
+    if (h.errorS()) {
+      EXPECT_LT(std::abs(*g.errorS()), 0.5 * std::abs(*h.errorS())) << example;
+    }
   }
 }
 
