@@ -12,6 +12,9 @@ if(COVERBAL_SANITIZE)
   string(REPLACE ";" "," _san "${COVERBAL_SANITIZE}")
   add_compile_options(-fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${_san})
+  # Lets tests scale long randomized loops down where instrumentation makes them 10-50x slower
+  # (e.g. Controller.HostileFramesNeverViolateLimits); release builds keep the full counts.
+  target_compile_definitions(coverbal_flags INTERFACE COVERBAL_SANITIZE=1)
 endif()
 
 # Adds every directory under `dir` that has a CMakeLists.txt, descending through folders that

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -265,10 +266,21 @@ TEST(Controller, DriveFaultStopsEverythingUntilAcknowledged) {
   EXPECT_EQ(rig.ctl.command().v_rad_s[3], 0.0);
 }
 
-// 10^5 random and hostile frames (NaN, Inf, 1e300, jumps, reversed time, wrong utterances,
-// duplicates) interleaved with commands: never a position, velocity or acceleration limit
-// violation, and every frame is either accepted or counted as rejected.
+// 10^5 frames (issue #13) in release; under the sanitizer presets (ASan + UBSan at -O0 took
+// > 11 min for 10^5; COVERBAL_SANITIZE comes from toolchain/cmake/CoverbalFlags.cmake) 10^4, the
+// same mix of cases.
+#if defined(COVERBAL_SANITIZE)
+constexpr int kHostileFrames = 10'000;
+#else
+constexpr int kHostileFrames = 100'000;
+#endif
+
+// kHostileFrames random and hostile frames (NaN, Inf, 1e300, jumps, reversed time, wrong
+// utterances, duplicates) interleaved with commands: never a position, velocity or acceleration
+// limit violation, and every frame is either accepted or counted as rejected.
 TEST(Controller, HostileFramesNeverViolateLimits) {
+  std::cout << "[ INFO     ] " << kHostileFrames << " hostile frames\n";
+  RecordProperty("hostile_frames", kHostileFrames);
   Rig rig;
   rig.tick(3);
   std::mt19937 rng(2024);
@@ -282,7 +294,7 @@ TEST(Controller, HostileFramesNeverViolateLimits) {
   rig.command(msgs::CommandKind::kStart, utterance, epoch);
   std::int64_t plan_next = 0;
   std::uint64_t pushed = 0;
-  for (int f = 0; f < 100000; ++f) {
+  for (int f = 0; f < kHostileFrames; ++f) {
     frames::TaskFrame fr = rig.frame(utterance, plan_next, 0.5 + 0.5 * u(rng));
     plan_next += 5 * kMs;
     switch (kind(rng)) {
@@ -349,12 +361,21 @@ TEST(Controller, HostileFramesNeverViolateLimits) {
   std::uint64_t rejected = 0;
   for (auto r : c.frames_rejected) rejected += r;
   EXPECT_EQ(c.frames_accepted + rejected, pushed);
-  EXPECT_GT(c.frames_accepted, 10000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kNonFinite)], 1000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kAbsurd)], 1000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kOutOfOrder)], 1000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kJump)], 100u);
-  EXPECT_GT(c.stream_timeouts, 10u);
+  // Every kind of case occurred often (bounds scale with the frame count: at 10^5 frames
+  // > 10 000 accepted, > 1 000 of each rejection kind, > 100 jumps, > 10 stream timeouts).
+  const std::uint64_t n = static_cast<std::uint64_t>(kHostileFrames);
+  EXPECT_GT(c.frames_accepted, n / 10);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kNonFinite)], n / 100);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kAbsurd)], n / 100);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kOutOfOrder)], n / 100);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kJump)], n / 1000);
+  EXPECT_GT(c.stream_timeouts, n / 10000);
+  std::cout << "[ INFO     ] accepted " << c.frames_accepted << ", non-finite "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kNonFinite)] << ", absurd "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kAbsurd)] << ", out of order "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kOutOfOrder)] << ", jump "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kJump)]
+            << ", stream timeouts " << c.stream_timeouts << "\n";
   EXPECT_EQ(c.ik_invalid, 0u);
 }
 
