@@ -267,10 +267,10 @@ TEST(Controller, DriveFaultStopsEverythingUntilAcknowledged) {
 }
 
 // 10^5 frames (issue #13) in release; under the sanitizer presets (ASan + UBSan at -O0 took
-// > 11 min for 10^5; COVERBAL_SANITIZE comes from toolchain/cmake/CoverbalFlags.cmake) 10^4, the
-// same mix of cases.
+// > 11 min for 10^5 and 200 s for 10^4 at load 8; COVERBAL_SANITIZE comes from CoverbalFlags.cmake)
+// 5 000, the same mix of cases.
 #if defined(COVERBAL_SANITIZE)
-constexpr int kHostileFrames = 10'000;
+constexpr int kHostileFrames = 5'000;
 #else
 constexpr int kHostileFrames = 100'000;
 #endif
