@@ -240,6 +240,9 @@ IkSolver::IkSolver(const model::RobotModel& model, IkConfig config)
     }
     require(pairs_[a].size() <= static_cast<std::size_t>(kMaxCollisionPairs),
             "more than " + std::to_string(kMaxCollisionPairs) + " self-collision pairs per arm");
+    for (std::size_t j = 0; j < pairs_[a].size(); ++j)
+      pair_reach_[a][j] = capsule_reach_[static_cast<std::size_t>(pairs_[a][j].self)] +
+                          capsule_reach_[static_cast<std::size_t>(pairs_[a][j].other)];
   }
 }
 
@@ -258,19 +261,38 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
   const model::ArmChain& ch = model_->arm(s);
   const model::ArmData& ad = d.robot.arm[a];
   const auto& caps = model_->capsules();
-  int n = 0;
-  double min_clear = std::numeric_limits<double>::infinity();
-  for (const Pair& p : pairs_[a]) {
+  const std::vector<Pair>& pairs = pairs_[a];
+  const int np = static_cast<int>(pairs.size());
+  // Cheap exact lower bound of each pair's clearance: |m1 - m2| - reach1 - reach2 (m: segment
+  // middle, reach: half length + radius). Only pairs whose bound is below the influence distance
+  // can constrain; they are computed in pair order (the projection below is order-dependent).
+  // The reported minimum clearance stays exact: of the remaining pairs, those are computed
+  // whose bound is below the smallest clearance found, starting with the lowest bound (branch
+  // and bound; in free space one or two segment-distance computations instead of one per pair).
+  std::array<double, kMaxCollisionPairs> lower{};
+  int j_lowest = -1;
+  for (int j = 0; j < np; ++j) {
+    const Pair& p = pairs[static_cast<std::size_t>(j)];
     const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
     const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
-    // Cheap exact skip: the clearance is at least |m1 - m2| - reach1 - reach2 (m: segment
-    // middle, reach: half length + radius). A pair whose bound is beyond both the influence
-    // distance and the smallest clearance so far can neither constrain nor lower the minimum
-    // (the first pair is always computed: min_clear starts at infinity).
-    const double bound = std::max(c.collision_influence_m, min_clear) +
-                         capsule_reach_[static_cast<std::size_t>(p.self)] +
-                         capsule_reach_[static_cast<std::size_t>(p.other)];
-    if ((0.5 * (c1.p_WA + c1.p_WB - c2.p_WA - c2.p_WB)).squaredNorm() >= bound * bound) continue;
+    const double dx = (c1.p_WA.x() + c1.p_WB.x()) - (c2.p_WA.x() + c2.p_WB.x());
+    const double dy = (c1.p_WA.y() + c1.p_WB.y()) - (c2.p_WA.y() + c2.p_WB.y());
+    const double dz = (c1.p_WA.z() + c1.p_WB.z()) - (c2.p_WA.z() + c2.p_WB.z());
+    lower[static_cast<std::size_t>(j)] =
+        0.5 * std::sqrt(dx * dx + dy * dy + dz * dz) - pair_reach_[a][static_cast<std::size_t>(j)];
+    if (j_lowest < 0 ||
+        lower[static_cast<std::size_t>(j)] < lower[static_cast<std::size_t>(j_lowest)])
+      j_lowest = j;
+  }
+  int n = 0;
+  double min_clear = std::numeric_limits<double>::infinity();
+  std::array<bool, kMaxCollisionPairs> done{};
+  for (int j = 0; j < np; ++j) {
+    if (!(lower[static_cast<std::size_t>(j)] < c.collision_influence_m)) continue;
+    done[static_cast<std::size_t>(j)] = true;
+    const Pair& p = pairs[static_cast<std::size_t>(j)];
+    const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
+    const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
     const model::SegmentClosest sc =
         model::closestPointsSegments(c1.p_WA, c1.p_WB, c2.p_WA, c2.p_WB);
     const double clearance = sc.distance_m - c1.radius_m - c2.radius_m;
@@ -303,8 +325,22 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
     k.capsule_other = p.other;
     ++n;
   }
-  d.arm[a].min_clearance_m =
-      pairs_[a].empty() ? std::numeric_limits<double>::infinity() : min_clear;
+  // The exact minimum over the pairs not computed yet: the one with the smallest bound first, so
+  // that one pass skips every pair whose bound is not below the clearance found.
+  const auto clearanceOf = [&](int j) {
+    done[static_cast<std::size_t>(j)] = true;
+    const Pair& p = pairs[static_cast<std::size_t>(j)];
+    const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
+    const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
+    return model::closestPointsSegments(c1.p_WA, c1.p_WB, c2.p_WA, c2.p_WB).distance_m -
+           c1.radius_m - c2.radius_m;
+  };
+  if (j_lowest >= 0 && !done[static_cast<std::size_t>(j_lowest)])
+    min_clear = std::min(min_clear, clearanceOf(j_lowest));
+  for (int j = 0; j < np; ++j)
+    if (!done[static_cast<std::size_t>(j)] && lower[static_cast<std::size_t>(j)] < min_clear)
+      min_clear = std::min(min_clear, clearanceOf(j));
+  d.arm[a].min_clearance_m = pairs.empty() ? std::numeric_limits<double>::infinity() : min_clear;
   return n;
 }
 

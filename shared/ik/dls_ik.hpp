@@ -244,6 +244,8 @@ class IkSolver {
   std::array<std::vector<Pair>, kNumArms> pairs_;
   std::array<std::vector<int>, kNumArms> arm_capsules_;  // capsules attached to each arm
   std::vector<double> capsule_reach_;  // per capsule: half segment length + radius (m)
+  // Per arm and pair (pairs_ order): the sum of the two capsules' reaches (m).
+  std::array<std::array<double, kMaxCollisionPairs>, kNumArms> pair_reach_{};
 };
 
 // Orientation error of R_cur toward R_des as a rotation vector in W (rad): R_des = exp(e) R_cur.

@@ -17,80 +17,114 @@ Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle_rad) {
 
 namespace {
 
-// R_X := R_X * axisRotation(axis, angle). For an axis along +-x, +-y or +-z (what URDF joints
-// almost always have) only two columns of R mix: 12 multiplications instead of forming the
-// rotation and a 27-multiplication product, with the same result (the skipped terms are exact
-// zeros and ones of the Rodrigues matrix).
-void rotateAboutJointAxis(Eigen::Isometry3d& X, const Eigen::Vector3d& axis, double angle_rad) {
-  auto R = X.linear();
-  const double x = axis.x(), y = axis.y(), z = axis.z();
-  int k = -1;
-  double sign = 1.0;
-  if (y == 0.0 && z == 0.0 && (x == 1.0 || x == -1.0)) {
-    k = 0;
-    sign = x;
-  } else if (x == 0.0 && z == 0.0 && (y == 1.0 || y == -1.0)) {
-    k = 1;
-    sign = y;
-  } else if (x == 0.0 && y == 0.0 && (z == 1.0 || z == -1.0)) {
-    k = 2;
-    sign = z;
-  }
+// Small helpers of the FK loop below: forced inline (GCC kept them out of line at -O3, and the
+// calls cost as much as their arithmetic).
+#define COVERBAL_FK_INLINE inline __attribute__((always_inline))
+
+// R := R * axisRotation(axis, angle). About e_k (k = axis_index >= 0; URDF joints almost always
+// have one of +-x, +-y, +-z) only the other two columns (i, j) of R mix, cyclically:
+// col_i' = c col_i + s col_j, col_j' = c col_j - s col_i (12 multiplications instead of forming
+// the rotation and a 27-multiplication product; the skipped terms are exact zeros and ones of the
+// Rodrigues matrix).
+COVERBAL_FK_INLINE void rotateAboutJointAxis(Eigen::Matrix3d& R, const Eigen::Vector3d& axis, int k,
+                                             double sign, double angle_rad) {
   if (k < 0) {
-    X.linear() = X.linear() * axisRotation(axis, angle_rad);
+    R = R * axisRotation(axis, angle_rad);
     return;
   }
   const double c = std::cos(angle_rad);
   const double s = sign * std::sin(angle_rad);
-  // Rotation about e_k mixes the other two columns (i, j) cyclically: col_i' = c col_i + s col_j,
-  // col_j' = c col_j - s col_i.
-  const int i = (k + 1) % 3, j = (k + 2) % 3;
-  const Eigen::Vector3d ci = R.col(i), cj = R.col(j);
-  R.col(i) = c * ci + s * cj;
-  R.col(j) = c * cj - s * ci;
+  static constexpr int kNext[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+  double* ci = R.data() + 3 * kNext[k][0];  // column-major: column i starts at 3 i
+  double* cj = R.data() + 3 * kNext[k][1];
+  for (int r = 0; r < 3; ++r) {
+    const double a = ci[r], b = cj[r];
+    ci[r] = c * a + s * b;
+    cj[r] = c * b - s * a;
+  }
 }
 
-// X_AB * X_BC. For an X_BC without rotation (URDF origin rpy 0 0 0, the usual case) X_AB's
+// (R, p) := (R, p) * X_BC. Without rotation in X_BC (URDF origin rpy 0 0 0, the usual case) the
 // rotation carries over: the same result as the general product, whose extra terms are exact
 // zeros, at a third of the cost.
-Eigen::Isometry3d compose(const Eigen::Isometry3d& X_AB, const Eigen::Isometry3d& X_BC) {
-  if (X_BC.linear() == Eigen::Matrix3d::Identity()) {
-    Eigen::Isometry3d X_AC = X_AB;
-    X_AC.translation() = X_AB.linear() * X_BC.translation() + X_AB.translation();
-    return X_AC;
-  }
-  return X_AB * X_BC;
+COVERBAL_FK_INLINE void compose(Eigen::Matrix3d& R, Eigen::Vector3d& p,
+                                const Eigen::Isometry3d& X_BC, bool rotation_free) {
+  p = R * X_BC.translation() + p;
+  if (!rotation_free) R = R * X_BC.linear();
 }
+
+COVERBAL_FK_INLINE void store(Eigen::Isometry3d& X, const Eigen::Matrix3d& R,
+                              const Eigen::Vector3d& p) {
+  X.linear() = R;
+  X.translation() = p;
+  X.makeAffine();
+}
+
+// FK on a rotation matrix and a position (no 4x4 temporaries); also writes each joint's axis in
+// W when z_W is given.
+template <int N>
+COVERBAL_FK_INLINE void chainKinematics(const KinematicChain<N>& chain, const JointVector<N>& q,
+                                        ChainData<N>& data, std::array<Eigen::Vector3d, N>* z_W) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < N; ++i) {
+    const std::size_t n = static_cast<std::size_t>(i);
+    const int k = chain.axis_index[n];
+    compose(R, p, chain.X_PJ[n], chain.X_PJ_rotation_free[n]);
+    rotateAboutJointAxis(R, chain.axis_J[n], k, chain.axis_sign[n], q[i]);
+    store(data.X_WJ[n], R, p);
+    if (z_W != nullptr)
+      (*z_W)[n] = k >= 0 ? Eigen::Vector3d(chain.axis_sign[n] * R.col(k))
+                         : Eigen::Vector3d(R * chain.axis_J[n]);
+  }
+  compose(R, p, chain.X_NT, chain.X_NT_rotation_free);
+  store(data.X_WT, R, p);
+}
+
+#undef COVERBAL_FK_INLINE
 
 }  // namespace
 
 template <int N>
+void classifyChain(KinematicChain<N>& chain) {
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
+    const Eigen::Vector3d& a = chain.axis_J[i];
+    chain.axis_index[i] = -1;
+    chain.axis_sign[i] = 1.0;
+    for (int k = 0; k < 3; ++k) {
+      const int u = (k + 1) % 3, v = (k + 2) % 3;
+      if (a[u] == 0.0 && a[v] == 0.0 && (a[k] == 1.0 || a[k] == -1.0)) {
+        chain.axis_index[i] = k;
+        chain.axis_sign[i] = a[k];
+      }
+    }
+    chain.X_PJ_rotation_free[i] = chain.X_PJ[i].linear() == Eigen::Matrix3d::Identity();
+  }
+  chain.X_NT_rotation_free = chain.X_NT.linear() == Eigen::Matrix3d::Identity();
+}
+
+template <int N>
 void forwardKinematics(const KinematicChain<N>& chain,
                        const std::type_identity_t<JointVector<N>>& q, ChainData<N>& data) {
-  Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < N; ++i) {
-    Eigen::Isometry3d X_WJ = compose(X_WP, chain.X_PJ[i]);
-    rotateAboutJointAxis(X_WJ, chain.axis_J[i], q[i]);
-    data.X_WJ[i] = X_WJ;
-    X_WP = X_WJ;
-  }
-  data.X_WT = compose(X_WP, chain.X_NT);
+  chainKinematics<N>(chain, q, data, nullptr);
 }
 
 template <int N>
 void forwardKinematicsAndJacobian(const KinematicChain<N>& chain,
                                   const std::type_identity_t<JointVector<N>>& q,
                                   ChainData<N>& data) {
-  forwardKinematics(chain, q, data);
+  std::array<Eigen::Vector3d, N> z_W;
+  chainKinematics<N>(chain, q, data, &z_W);
   const Eigen::Vector3d p_WT = data.X_WT.translation();
   for (int i = 0; i < N; ++i) {
-    const Eigen::Vector3d z_W = data.X_WJ[i].linear() * chain.axis_J[i];
-    const Eigen::Vector3d p_WJ = data.X_WJ[i].translation();
-    data.J_W.template block<3, 1>(0, i) = z_W.cross(p_WT - p_WJ);
-    data.J_W.template block<3, 1>(3, i) = z_W;
+    const std::size_t k = static_cast<std::size_t>(i);
+    data.J_W.template block<3, 1>(0, i) = z_W[k].cross(p_WT - data.X_WJ[k].translation());
+    data.J_W.template block<3, 1>(3, i) = z_W[k];
   }
 }
 
+template void classifyChain<kArmDof>(ArmChain&);
+template void classifyChain<kHeadDof>(HeadChain&);
 template void forwardKinematics<kArmDof>(const ArmChain&, const ArmJoints&, ArmData&);
 template void forwardKinematics<kHeadDof>(const HeadChain&, const HeadJoints&, HeadData&);
 template void forwardKinematicsAndJacobian<kArmDof>(const ArmChain&, const ArmJoints&, ArmData&);

@@ -28,6 +28,13 @@ struct ChainData {
 using ArmData = ChainData<kArmDof>;
 using HeadData = ChainData<kHeadDof>;
 
+// Sets the chain's derived fast-path fields (axis_index, axis_sign, X_PJ_rotation_free,
+// X_NT_rotation_free) from axis_J, X_PJ and X_NT. Call after changing those.
+template <int N>
+void classifyChain(KinematicChain<N>& chain);
+extern template void classifyChain<kArmDof>(ArmChain&);
+extern template void classifyChain<kHeadDof>(HeadChain&);
+
 // Fills X_WJ and X_WT for configuration q (rad).
 // q is non-deduced so Eigen expressions (ArmJoints::Zero()) bind directly.
 template <int N>

@@ -297,6 +297,7 @@ class ModelBuilder {
       ++i;
     }
     chain.X_NT = X_pending;
+    classifyChain(chain);
     (void)m;
   }
 

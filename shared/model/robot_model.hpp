@@ -52,6 +52,13 @@ struct Joint {
   JointLimits limits;
 };
 
+template <class T, int N>
+constexpr std::array<T, N> filledArray(T value) {
+  std::array<T, N> a{};
+  a.fill(value);
+  return a;
+}
+
 // A serial chain of N revolute joints from the base W to a tip frame T.
 // Joint i's frame J_i at q = 0 is X_PJ[i] relative to its predecessor P (W for i = 0, J_{i-1}
 // otherwise; fixed joints in between are folded in). The joint rotates about axis_J[i] (unit,
@@ -68,6 +75,13 @@ struct KinematicChain {
   Eigen::Isometry3d X_NT = Eigen::Isometry3d::Identity();
   std::array<JointLimits, N> limits;
   std::array<std::string, N> child_links;  // link moved by joint i (its frame is J_i)
+  // Derived from axis_J, X_PJ and X_NT by the loader (classifyChain, kinematics.hpp) for the FK's
+  // fast paths; the defaults select the general computation, so a chain built by hand is right
+  // without them. axis_index[i] = k when axis_J[i] = axis_sign[i] * e_k, else -1.
+  std::array<int, N> axis_index = filledArray<int, N>(-1);
+  std::array<double, N> axis_sign = filledArray<double, N>(1.0);
+  std::array<bool, N> X_PJ_rotation_free{};  // X_PJ[i].linear() is exactly the identity
+  bool X_NT_rotation_free = false;
 };
 
 using ArmChain = KinematicChain<kArmDof>;
