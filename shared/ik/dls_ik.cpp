@@ -47,14 +47,15 @@ double dampingSquared(const IkConfig& c, double sigma) {
   return l2;
 }
 
-// LDL^T of a symmetric 5x5 matrix G (lower triangle read): unit lower L (strictly lower part
-// written) and pivots D. Returns false at the first pivot that is not > 0, i.e. iff G is not
-// positive definite. No square roots; fixed bounds, fully unrolled.
-bool ldlt5(const Matrix5d& G, double (&L)[kArmDof][kArmDof], double (&D)[kArmDof],
-           double (&inv_d)[kArmDof]) {
+// LDL^T of G + shift I for a symmetric 5x5 matrix G (lower triangle read): unit lower L
+// (strictly lower part written) and pivots D. Returns false at the first pivot that is not > 0,
+// i.e. iff G + shift I is not positive definite. No square roots; fixed bounds, fully unrolled.
+inline __attribute__((always_inline)) bool ldlt5(const Matrix5d& G, double shift,
+                                                 double (&L)[kArmDof][kArmDof],
+                                                 double (&D)[kArmDof], double (&inv_d)[kArmDof]) {
 #pragma GCC unroll 5
   for (int j = 0; j < kArmDof; ++j) {
-    double d = G(j, j);
+    double d = G(j, j) + shift;
 #pragma GCC unroll 5
     for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k] * D[k];
     if (!(d > 0.0)) return false;
@@ -71,11 +72,6 @@ bool ldlt5(const Matrix5d& G, double (&L)[kArmDof][kArmDof], double (&D)[kArmDof
   return true;
 }
 
-bool positiveDefinite(const Matrix5d& G) {
-  double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
-  return ldlt5(G, L, D, inv_d);
-}
-
 // True when every singular value of A that is not a structural zero is >= sqrt(threshold2).
 // Structural zeros come from the zero rows of zero-weight task components (row_on false) and the
 // zeroed columns of fixed joints (col_on false); the rest is the compact R x C matrix A_rc, whose
@@ -86,19 +82,21 @@ bool positiveDefinite(const Matrix5d& G) {
 bool relevantSingularValuesAbove(const Matrix65d& A, const Matrix5d& AtA,
                                  const std::array<bool, 6>& row_on,
                                  const std::array<bool, kArmDof>& col_on, double threshold2) {
+  int nr = 0, nc = 0;
+  for (int i = 0; i < 6; ++i) nr += row_on[static_cast<std::size_t>(i)] ? 1 : 0;
+  for (int j = 0; j < kArmDof; ++j) nc += col_on[static_cast<std::size_t>(j)] ? 1 : 0;
+  if (nc == kArmDof && nr >= kArmDof) {
+    // The common case (no fixed joint, >= 5 weighted rows): the Gram matrix is AtA itself.
+    double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
+    return ldlt5(AtA, -threshold2, L, D, inv_d);
+  }
   std::array<int, 6> rows{};
   std::array<int, kArmDof> cols{};
-  int nr = 0, nc = 0;
+  nr = nc = 0;
   for (int i = 0; i < 6; ++i)
     if (row_on[static_cast<std::size_t>(i)]) rows[static_cast<std::size_t>(nr++)] = i;
   for (int j = 0; j < kArmDof; ++j)
     if (col_on[static_cast<std::size_t>(j)]) cols[static_cast<std::size_t>(nc++)] = j;
-  if (nc == kArmDof && nr >= kArmDof) {
-    // The common case (no fixed joint, >= 5 weighted rows): the Gram matrix is AtA itself.
-    Matrix5d G = AtA;
-    G.diagonal().array() -= threshold2;
-    return positiveDefinite(G);
-  }
   const bool by_rows = nr < nc;
   const int n = by_rows ? nr : nc;
   double L[kArmDof][kArmDof];
@@ -131,11 +129,13 @@ bool relevantSingularValuesAbove(const Matrix65d& A, const Matrix5d& AtA,
   return true;
 }
 
-// Solves M x = r for symmetric positive definite M (here A^T A + lambda^2 I, lambda > 0) by
-// LDL^T: fixed size, no square roots; much cheaper than a general LLT.
-ArmJoints spdSolve(const Matrix5d& M, const ArmJoints& r) {
+// Solves (M + shift I) x = r for symmetric M with M + shift I positive definite (here
+// A^T A + lambda^2 I, lambda > 0) by LDL^T: fixed size, no square roots; much cheaper than a
+// general LLT.
+ArmJoints spdSolve(const Matrix5d& M, double shift, const ArmJoints& r) {
   double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
-  ldlt5(M, L, D, inv_d);  // cannot fail: M >= lambda^2 I
+  // Cannot fail for M + shift I >= lambda^2 I; a NaN in M would: no motion then.
+  if (!ldlt5(M, shift, L, D, inv_d)) return ArmJoints::Zero();
   double y[kArmDof];
 #pragma GCC unroll 5
   for (int i = 0; i < kArmDof; ++i) {
@@ -153,6 +153,32 @@ ArmJoints spdSolve(const Matrix5d& M, const ArmJoints& r) {
     x[i] = v;
   }
   return x;
+}
+
+// The selectively damped solve by eigendecomposition of M = A_f^T A_f (the near-singular case):
+// with M = V diag(mu) V^T, dq = sum_i v_i (v_i^T r + lambda_i^2 v_i^T z) / (mu_i + lambda_i^2),
+// lambda_i from sigma_i = sqrt(mu_i). Reports sigma_min and damping in diag when given. Out of
+// line: it is the rare path and several times the size of the rest of the step.
+__attribute__((noinline)) ArmJoints selectivelyDampedSolve(const IkConfig& c, const Matrix5d& M,
+                                                           const ArmJoints& r, const ArmJoints& z,
+                                                           int k, ArmIkDiagnostics* diag) {
+  const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M, Eigen::ComputeEigenvectors);
+  const ArmJoints g = es.eigenvectors().transpose() * r;
+  const ArmJoints gz = es.eigenvectors().transpose() * z;
+  ArmJoints y;
+  for (int i = 0; i < kArmDof; ++i) {
+    const double mu = std::max(0.0, es.eigenvalues()[i]);
+    const double l2 = dampingSquared(c, std::sqrt(mu));
+    y[i] = (g[i] + l2 * gz[i]) / (mu + l2);
+  }
+  if (diag != nullptr) {
+    // Reported: the smallest singular value the task can have nonzero, the k-th largest,
+    // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
+    const double sigma = k > 0 ? std::sqrt(std::max(0.0, es.eigenvalues()[kArmDof - k])) : 0.0;
+    diag->sigma_min = sigma;
+    diag->damping = std::sqrt(dampingSquared(c, sigma));
+  }
+  return es.eigenvectors() * y;
 }
 
 void require(bool ok, const std::string& what) {
@@ -453,48 +479,54 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   std::array<bool, kArmDof> fixed{};
   ArmJoints dq_fixed = ArmJoints::Zero();
   ArmJoints dq = ArmJoints::Zero();
-  Matrix65d A_f = A;
+  // Gram matrix and A^T b once; a pass with fixed joints derives its own from them (the fixed
+  // columns of A zeroed, their motion moved to the right-hand side), which equals forming them
+  // from the reduced A up to rounding.
+  Matrix5d AtA;
+#pragma GCC unroll 5
+  for (int j = 0; j < kArmDof; ++j)
+#pragma GCC unroll 5
+    for (int i = j; i < kArmDof; ++i) {
+      const double g = A.col(i).dot(A.col(j));
+      AtA(i, j) = g;
+      AtA(j, i) = g;
+    }
+  const ArmJoints Atb = A.transpose() * b;
+  Matrix5d M = AtA;  // of the free joints (fixed rows/columns zero)
   const int k = std::min(active_rows, kArmDof);
+  int nfixed = 0;
   for (int pass = 0; pass <= kArmDof; ++pass) {
-    Vector6d b_f = b;
+    ArmJoints r = Atb;  // A_f^T b_f
     ArmJoints z_f = z;
     std::array<bool, kArmDof> col_on{};
-    for (int i = 0; i < kArmDof; ++i) {
-      col_on[static_cast<std::size_t>(i)] = !fixed[static_cast<std::size_t>(i)];
-      if (fixed[static_cast<std::size_t>(i)]) {
-        b_f -= A.col(i) * dq_fixed[i];
-        A_f.col(i).setZero();
+    col_on.fill(true);
+    if (nfixed > 0) {
+      M = AtA;
+      for (int i = 0; i < kArmDof; ++i) {
+        if (!fixed[static_cast<std::size_t>(i)]) continue;
+        col_on[static_cast<std::size_t>(i)] = false;
         z_f[i] = dq_fixed[i];
+        r -= AtA.col(i) * dq_fixed[i];
       }
+      for (int i = 0; i < kArmDof; ++i)
+        if (fixed[static_cast<std::size_t>(i)]) {
+          M.row(i).setZero();
+          M.col(i).setZero();
+          r[i] = 0.0;
+        }
     }
-    Matrix5d M = A_f.transpose() * A_f;
     // Polish (solveArm near its goal): uniform min_damping, no selective damping.
-    if (polish || relevantSingularValuesAbove(A_f, M, row_on, col_on, thr2)) {
-      M.diagonal().array() += l2_min;
-      dq = spdSolve(M, A_f.transpose() * b_f + l2_min * z_f);
+    if (polish || relevantSingularValuesAbove(A, M, row_on, col_on, thr2)) {
+      dq = spdSolve(M, l2_min, r + l2_min * z_f);
       if (pass == 0) {
         // Not computed on this path: every relevant singular value is >= the threshold.
         diag.sigma_min = k > 0 ? c.singular_threshold : 0.0;
         diag.damping = c.min_damping;
+        ++d.fast_solves[static_cast<std::size_t>(a)];
       }
     } else {
-      const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M, Eigen::ComputeEigenvectors);
-      const ArmJoints g = es.eigenvectors().transpose() * (A_f.transpose() * b_f);
-      const ArmJoints gz = es.eigenvectors().transpose() * z_f;
-      ArmJoints y;
-      for (int i = 0; i < kArmDof; ++i) {
-        const double mu = std::max(0.0, es.eigenvalues()[i]);
-        const double l2 = dampingSquared(c, std::sqrt(mu));
-        y[i] = (g[i] + l2 * gz[i]) / (mu + l2);
-      }
-      dq = es.eigenvectors() * y;
-      if (pass == 0) {
-        // Reported: the smallest singular value the task can have nonzero, the k-th largest,
-        // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
-        const double sigma = k > 0 ? std::sqrt(std::max(0.0, es.eigenvalues()[kArmDof - k])) : 0.0;
-        diag.sigma_min = sigma;
-        diag.damping = std::sqrt(dampingSquared(c, sigma));
-      }
+      dq = selectivelyDampedSolve(c, M, r, z_f, k, pass == 0 ? &diag : nullptr);
+      if (pass == 0) ++d.decomposition_solves[static_cast<std::size_t>(a)];
     }
     bool any = false;
     for (int i = 0; i < kArmDof; ++i) {
@@ -503,6 +535,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
         fixed[static_cast<std::size_t>(i)] = true;
         dq_fixed[i] = std::clamp(dq[i], lo_rate[i], hi_rate[i]);
         any = true;
+        ++nfixed;
       }
     }
     if (!any) break;
@@ -532,7 +565,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     std::array<ArmJoints, kMaxCollisionPairs> w, am;  // am: rows with fixed joints masked
     std::array<double, kMaxCollisionPairs> denom{};
     for (int round = 0; round < 3; ++round) {
-      Matrix5d Mp = A_f.transpose() * A_f;
+      Matrix5d Mp = AtA;
       for (int i = 0; i < kArmDof; ++i)
         if (fixed[static_cast<std::size_t>(i)]) {
           Mp.row(i).setZero();

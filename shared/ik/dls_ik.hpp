@@ -169,6 +169,11 @@ struct IkData {
   std::array<ArmIkDiagnostics, kNumArms> arm{};
   std::array<std::array<CollisionConstraint, kMaxCollisionPairs>, kNumArms> constraints{};
   double gaze_error_rad = 0.0;
+  // Per arm, since construction: steps whose first solve took the fast path (every relevant
+  // singular value >= the threshold: one LDL^T solve) or the eigendecomposition (selective
+  // damping near a singularity). polish steps of solveArm count as fast.
+  std::array<std::uint64_t, kNumArms> fast_solves{};
+  std::array<std::uint64_t, kNumArms> decomposition_solves{};
 };
 
 struct GazeTarget {
