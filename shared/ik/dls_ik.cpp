@@ -155,22 +155,21 @@ ArmJoints spdSolve(const Matrix5d& M, double shift, const ArmJoints& r) {
   return x;
 }
 
-// The selectively damped solve by eigendecomposition of M = A_f^T A_f (the near-singular case):
-// with M = V diag(mu) V^T, dq = sum_i v_i (v_i^T r + lambda_i^2 v_i^T z) / (mu_i + lambda_i^2),
-// lambda_i from sigma_i = sqrt(mu_i). Reports sigma_min and damping in diag when given. Out of
-// line: it is the rare path and several times the size of the rest of the step.
+// The selectively damped solve (the near-singular case), from the eigendecomposition
+// M1 = A1_f^T A1_f = V diag(mu) V^T and lambda_i from sigma_i = sqrt(mu_i):
+//   (M + V diag(lambda^2) V^T) dq = r + V diag(lambda^2) V^T z,   M = A_f^T A_f, r = A_f^T b_f;
+// when M = M1 (same) V diagonalises both and dq = sum_i v_i (v_i^T r + lambda_i^2 v_i^T z) /
+// (mu_i + lambda_i^2). Reports sigma_min and damping in diag when given. Out of line: it is the
+// rare path and several times the size of the rest of the step.
 __attribute__((noinline)) ArmJoints selectivelyDampedSolve(const IkConfig& c, const Matrix5d& M,
+                                                           const Matrix5d& M1, bool same,
                                                            const ArmJoints& r, const ArmJoints& z,
                                                            int k, ArmIkDiagnostics* diag) {
-  const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M, Eigen::ComputeEigenvectors);
-  const ArmJoints g = es.eigenvectors().transpose() * r;
-  const ArmJoints gz = es.eigenvectors().transpose() * z;
-  ArmJoints y;
-  for (int i = 0; i < kArmDof; ++i) {
-    const double mu = std::max(0.0, es.eigenvalues()[i]);
-    const double l2 = dampingSquared(c, std::sqrt(mu));
-    y[i] = (g[i] + l2 * gz[i]) / (mu + l2);
-  }
+  const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M1, Eigen::ComputeEigenvectors);
+  const Matrix5d& V = es.eigenvectors();
+  ArmJoints l2;
+  for (int i = 0; i < kArmDof; ++i)
+    l2[i] = dampingSquared(c, std::sqrt(std::max(0.0, es.eigenvalues()[i])));
   if (diag != nullptr) {
     // Reported: the smallest singular value the task can have nonzero, the k-th largest,
     // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
@@ -178,7 +177,19 @@ __attribute__((noinline)) ArmJoints selectivelyDampedSolve(const IkConfig& c, co
     diag->sigma_min = sigma;
     diag->damping = std::sqrt(dampingSquared(c, sigma));
   }
-  return es.eigenvectors() * y;
+  const ArmJoints gz = V.transpose() * z;
+  if (same) {
+    const ArmJoints g = V.transpose() * r;
+    ArmJoints y;
+    for (int i = 0; i < kArmDof; ++i) {
+      const double mu = std::max(0.0, es.eigenvalues()[i]);
+      y[i] = (g[i] + l2[i] * gz[i]) / (mu + l2[i]);
+    }
+    return V * y;
+  }
+  const Matrix5d D = V * l2.asDiagonal() * V.transpose();  // >= min_damping^2 I
+  const Matrix5d K = M + D;
+  return spdSolve(K, 0.0, r + V * l2.cwiseProduct(gz));
 }
 
 void require(bool ok, const std::string& what) {
@@ -194,7 +205,15 @@ Eigen::Vector3d orientationError(const Eigen::Quaterniond& R_des_W,
   const Eigen::Vector3d v = q.vec();
   const double n = v.norm();
   if (n < 1e-12) return 2.0 * v;
-  return v * (2.0 * std::atan2(n, q.w()) / n);
+  const double w = q.w();  // >= 0
+  if (n < 1e-3 * w) {
+    // Small angle (the tracking case): atan2(n, w) / n = atan(x) / (x w), x = n / w <= 1e-3, by
+    // its series; the first omitted term is x^8 / 9 < 1.2e-25 relative, far below rounding,
+    // so this equals the atan2 below to the last bit or two, at a fraction of the cost.
+    const double x2 = (n / w) * (n / w);
+    return v * (2.0 / w * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0)))));
+  }
+  return v * (2.0 * std::atan2(n, w) / n);
 }
 
 IkData::IkData(const model::RobotModel& model) : robot(model) {}
@@ -420,27 +439,30 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   const Eigen::Vector3d e_o = orientationError(R_des, Eigen::Quaterniond(ad.X_WT.linear()));
   diag.position_error_m = e_p.norm();
 
-  // Weighted task rows. Orientation rows are the error components on the desired hand axes.
+  // Weighted task rows. Orientation rows are the error components on the desired hand axes,
+  // weighted by the frame (sqrt w_orientation_H) and by sqrt(orientation_task_scale): A =
+  // [A_p; sqrt(rho) A1_o], b = [b_p; sqrt(rho) b1_o]. A1 = [A_p; A1_o] (the frame's weights
+  // alone) is what the singularity test and the selective damping look at (see below).
+  const double rho = c.orientation_task_scale;
   const double sw_p = std::sqrt(t.w_position);
   Eigen::Matrix3d S_o;
   int active_rows = t.w_position > 0.0 ? 3 : 0;
   double eo2 = 0.0;
   const Eigen::Vector3d e_oH = R_des_m.transpose() * e_o;
   for (int i = 0; i < 3; ++i) {
-    S_o.row(i) =
-        std::sqrt(c.orientation_task_scale * t.w_orientation_H[i]) * R_des_m.col(i).transpose();
+    S_o.row(i) = std::sqrt(t.w_orientation_H[i]) * R_des_m.col(i).transpose();
     if (t.w_orientation_H[i] > 0.0) {
       ++active_rows;
       eo2 += e_oH[i] * e_oH[i];
     }
   }
   diag.orientation_error_rad = std::sqrt(eo2);
-  Matrix65d A;
-  A.topRows<3>() = sw_p * ad.J_W.topRows<3>();
-  A.bottomRows<3>() = S_o * ad.J_W.bottomRows<3>();
-  Vector6d b;
-  b.head<3>() = sw_p * (t.v_WH + c.position_gain_1_s * clipNorm(e_p, c.max_position_error_m));
-  b.tail<3>() =
+  Matrix65d A1;
+  A1.topRows<3>() = sw_p * ad.J_W.topRows<3>();
+  A1.bottomRows<3>() = S_o * ad.J_W.bottomRows<3>();
+  Vector6d b1;
+  b1.head<3>() = sw_p * (t.v_WH + c.position_gain_1_s * clipNorm(e_p, c.max_position_error_m));
+  b1.tail<3>() =
       S_o * (t.w_WH + c.orientation_gain_1_s * clipNorm(e_o, c.max_orientation_error_rad));
 
   // Secondary joint velocity: joint-limit buffers and the posture pull.
@@ -458,17 +480,23 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     hi_rate[i] = std::max((hi - q[i]) * inv_dt, 0.0);
   }
 
-  // Selectively damped solve: with A^T A = V diag(mu) V^T,
-  //   dq = sum_i v_i (v_i^T A^T b + lambda_i^2 v_i^T z) / (mu_i + lambda_i^2),
+  // Selectively damped solve: with A1^T A1 = V diag(mu) V^T,
+  //   min ||A dq - b||^2 + sum_i lambda_i^2 (v_i . (dq - z))^2,
   // lambda_i from sigma_i = sqrt(mu_i): only directions near singular are damped, so the
-  // others converge at full rate, and z passes unchanged through the task's null space.
+  // others converge at full rate, and z passes unchanged through the task's null space. The
+  // singular values are those of A1, the task without orientation_task_scale: a scaled row block
+  // scales its right-hand side alike, so how close the step is to blowing up does not depend on
+  // the scale; the threshold thus stays relative to the task weights (the controller's tracking
+  // scale of 0.02 would otherwise put its orientation rows below the threshold at every posture).
+  // With rho = 1 (A1 = A) this is the classic selectively damped least squares,
+  //   dq = sum_i v_i (v_i^T A^T b + lambda_i^2 v_i^T z) / (mu_i + lambda_i^2).
   // Joints that would cross their bounds are fixed there (their column removed, z_i := the
   // fixed rate) and the rest is solved again.
-  // Fast path (the common, well-conditioned case): when every singular value that is not a
+  // Fast path (the common, well-conditioned case): when every singular value of A1 that is not a
   // structural zero (zero-weight rows, fixed joints) is >= singular_threshold, every lambda_i is
-  // min_damping except on the structural zeros, where g_i = 0 and y_i = gz_i whatever lambda_i
-  // is. The sum is then exactly dq = (A^T A + min_damping^2 I)^-1 (A^T b + min_damping^2 z): one
-  // 5x5 Cholesky instead of an eigendecomposition. Otherwise the eigendecomposition runs.
+  // min_damping except on the structural zeros (fixed joints: their step is dq_fixed whatever
+  // lambda_i is). The solution is then exactly dq = (A^T A + min_damping^2 I)^-1 (A^T b +
+  // min_damping^2 z): one 5x5 LDL^T solve instead of an eigendecomposition.
   std::array<bool, 6> row_on{};
   for (int i = 0; i < 3; ++i) {
     row_on[static_cast<std::size_t>(i)] = t.w_position > 0.0;
@@ -479,20 +507,26 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   std::array<bool, kArmDof> fixed{};
   ArmJoints dq_fixed = ArmJoints::Zero();
   ArmJoints dq = ArmJoints::Zero();
-  // Gram matrix and A^T b once; a pass with fixed joints derives its own from them (the fixed
-  // columns of A zeroed, their motion moved to the right-hand side), which equals forming them
-  // from the reduced A up to rounding.
-  Matrix5d AtA;
+  // Gram matrices and A^T b once, from the position and orientation blocks (A^T A = P + rho O,
+  // A1^T A1 = P + O); a pass with fixed joints derives its own from them (the fixed columns
+  // zeroed, their motion moved to the right-hand side), equal to forming them from the reduced A
+  // up to rounding.
+  Matrix5d AtA, G1;
+  const double* col = A1.data();  // column-major, 6 rows: column i at col + 6 i
 #pragma GCC unroll 5
   for (int j = 0; j < kArmDof; ++j)
 #pragma GCC unroll 5
     for (int i = j; i < kArmDof; ++i) {
-      const double g = A.col(i).dot(A.col(j));
-      AtA(i, j) = g;
-      AtA(j, i) = g;
+      const double* ci = col + 6 * i;
+      const double* cj = col + 6 * j;
+      const double gp = ci[0] * cj[0] + ci[1] * cj[1] + ci[2] * cj[2];
+      const double go = ci[3] * cj[3] + ci[4] * cj[4] + ci[5] * cj[5];
+      AtA(i, j) = AtA(j, i) = gp + rho * go;
+      G1(i, j) = G1(j, i) = gp + go;
     }
-  const ArmJoints Atb = A.transpose() * b;
-  Matrix5d M = AtA;  // of the free joints (fixed rows/columns zero)
+  const ArmJoints Atb = A1.topRows<3>().transpose() * b1.head<3>() +
+                        rho * (A1.bottomRows<3>().transpose() * b1.tail<3>());
+  Matrix5d M = AtA, M1 = G1;  // of the free joints (fixed rows/columns zero)
   const int k = std::min(active_rows, kArmDof);
   int nfixed = 0;
   for (int pass = 0; pass <= kArmDof; ++pass) {
@@ -502,6 +536,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     col_on.fill(true);
     if (nfixed > 0) {
       M = AtA;
+      M1 = G1;
       for (int i = 0; i < kArmDof; ++i) {
         if (!fixed[static_cast<std::size_t>(i)]) continue;
         col_on[static_cast<std::size_t>(i)] = false;
@@ -512,11 +547,13 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
         if (fixed[static_cast<std::size_t>(i)]) {
           M.row(i).setZero();
           M.col(i).setZero();
+          M1.row(i).setZero();
+          M1.col(i).setZero();
           r[i] = 0.0;
         }
     }
     // Polish (solveArm near its goal): uniform min_damping, no selective damping.
-    if (polish || relevantSingularValuesAbove(A, M, row_on, col_on, thr2)) {
+    if (polish || relevantSingularValuesAbove(A1, M1, row_on, col_on, thr2)) {
       dq = spdSolve(M, l2_min, r + l2_min * z_f);
       if (pass == 0) {
         // Not computed on this path: every relevant singular value is >= the threshold.
@@ -525,7 +562,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
         ++d.fast_solves[static_cast<std::size_t>(a)];
       }
     } else {
-      dq = selectivelyDampedSolve(c, M, r, z_f, k, pass == 0 ? &diag : nullptr);
+      dq = selectivelyDampedSolve(c, M, M1, rho == 1.0, r, z_f, k, pass == 0 ? &diag : nullptr);
       if (pass == 0) ++d.decomposition_solves[static_cast<std::size_t>(a)];
     }
     bool any = false;

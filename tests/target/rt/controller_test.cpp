@@ -379,6 +379,58 @@ TEST(Controller, HostileFramesNeverViolateLimits) {
   EXPECT_EQ(c.ik_invalid, 0u);
 }
 
+// The tracking configuration (trackingIkConfig: orientation rows scaled by 0.02) keeps the IK
+// on its fast path (one LDL^T solve) at ordinary postures: both arms on slow loops in front of
+// the body with the weights the motor planner sends (pointing: 1, 1, 0.1 on the hand axes; other
+// shapes 0.1, 1, 1). The decomposition path is for singular configurations only.
+TEST(Controller, TrackingConfigurationTakesTheFastIkPath) {
+  Rig rig;
+  rig.tick(3);
+  const std::int64_t epoch = rig.now + 100 * kMs;
+  rig.command(msgs::CommandKind::kStart, 1, epoch);
+  const auto streamFrame = [&](int k) {
+    frames::TaskFrame f = rig.frame(1, k * 50 * kMs, 0.0);
+    const double ph = k * 0.05;
+    for (int a = 0; a < 2; ++a) {
+      const double side = a == 0 ? 1.0 : -1.0;
+      frames::ArmGoal& g = f.arm[static_cast<std::size_t>(a)];
+      g.active = true;
+      g.hand = static_cast<frames::HandShape>((k / 20) % 3);
+      g.p_WH = Eigen::Vector3d(0.3 + 0.05 * std::sin(ph), side * (0.3 + 0.05 * std::cos(ph)),
+                               0.15 + 0.05 * std::sin(2 * ph));
+      g.R_WH = Eigen::Quaterniond(Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitY()));
+      g.w_orientation_H = g.hand == frames::HandShape::kPointing ? Eigen::Vector3d(1.0, 1.0, 0.1)
+                                                                 : Eigen::Vector3d(0.1, 1.0, 1.0);
+    }
+    return f;
+  };
+  const ik::IkData& ikd = rig.ctl.ikData();
+  std::array<std::uint64_t, 2> fast0{}, decomposition0{};
+  int next = 0;
+  constexpr int kApproachTicks = 1000;  // from the rest pose (arms down) onto the loops
+  constexpr int kTrackTicks = 3000;
+  for (int t = 0; t < kApproachTicks + kTrackTicks; ++t) {
+    const std::int64_t plan = rig.now - epoch;
+    while (next * 50 * kMs < plan + 200 * kMs) ASSERT_TRUE(rig.ctl.pushFrame(streamFrame(next++)));
+    if (t == kApproachTicks) {
+      fast0 = ikd.fast_solves;
+      decomposition0 = ikd.decomposition_solves;
+    }
+    rig.tick();
+  }
+  ASSERT_EQ(rig.ctl.state(), SupervisorState::kTracking);
+  EXPECT_EQ(rig.ctl.status().counters.stream_timeouts, 0u);
+  for (std::size_t a = 0; a < 2; ++a) {
+    const std::uint64_t fast = ikd.fast_solves[a] - fast0[a];
+    const std::uint64_t decomposition = ikd.decomposition_solves[a] - decomposition0[a];
+    std::cout << "[ INFO     ] arm " << a << ": " << fast << " fast / " << decomposition
+              << " decomposition solves in " << kTrackTicks
+              << " tracking ticks (approach: " << fast0[a] << " / " << decomposition0[a] << ")\n";
+    EXPECT_EQ(fast + decomposition, static_cast<std::uint64_t>(kTrackTicks)) << a;
+    EXPECT_EQ(decomposition, 0u) << a;
+  }
+}
+
 // Same inputs, same outputs, bit for bit.
 TEST(Controller, DeterministicRuns) {
   auto run = [](std::vector<double>& trace) {
