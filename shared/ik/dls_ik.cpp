@@ -285,9 +285,23 @@ IkSolver::IkSolver(const model::RobotModel& model, IkConfig config)
     }
     require(pairs_[a].size() <= static_cast<std::size_t>(kMaxCollisionPairs),
             "more than " + std::to_string(kMaxCollisionPairs) + " self-collision pairs per arm");
-    for (std::size_t j = 0; j < pairs_[a].size(); ++j)
+    for (std::size_t j = 0; j < pairs_[a].size(); ++j) {
       pair_reach_[a][j] = capsule_reach_[static_cast<std::size_t>(pairs_[a][j].self)] +
                           capsule_reach_[static_cast<std::size_t>(pairs_[a][j].other)];
+      for (int e = 0; e < 2; ++e) {
+        const int ci = e == 0 ? pairs_[a][j].self : pairs_[a][j].other;
+        auto it = std::find(pair_capsules_[a].begin(), pair_capsules_[a].end(), ci);
+        if (it == pair_capsules_[a].end()) {
+          require(pair_capsules_[a].size() < static_cast<std::size_t>(kMaxPairCapsules),
+                  "more than " + std::to_string(kMaxPairCapsules) +
+                      " capsules in self-collision pairs per arm");
+          pair_capsules_[a].push_back(ci);
+          it = pair_capsules_[a].end() - 1;
+        }
+        pair_slots_[a][j][static_cast<std::size_t>(e)] =
+            static_cast<std::uint8_t>(it - pair_capsules_[a].begin());
+      }
+    }
   }
 }
 
@@ -311,30 +325,29 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
   // Cheap exact lower bound of each pair's clearance: |m1 - m2| - reach1 - reach2 (m: segment
   // middle, reach: half length + radius). Only pairs whose bound is below the influence distance
   // can constrain; they are computed in pair order (the projection below is order-dependent).
-  // The reported minimum clearance stays exact: of the remaining pairs, those are computed
-  // whose bound is below the smallest clearance found, starting with the lowest bound (branch
-  // and bound; in free space one or two segment-distance computations instead of one per pair).
-  std::array<double, kMaxCollisionPairs> lower{};
-  int j_lowest = -1;
+  // In free space no segment distance is computed at all.
+  // Twice each involved capsule's middle, once per capsule rather than per pair.
+  std::array<Eigen::Vector3d, kMaxPairCapsules> m2;
+  const std::vector<int>& involved = pair_capsules_[a];
+  for (std::size_t u = 0; u < involved.size(); ++u) {
+    const model::CapsuleW& cw = d.robot.capsules_W[static_cast<std::size_t>(involved[u])];
+    m2[u] = cw.p_WA + cw.p_WB;
+  }
+  std::array<double, kMaxCollisionPairs> lower;
   for (int j = 0; j < np; ++j) {
-    const Pair& p = pairs[static_cast<std::size_t>(j)];
-    const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
-    const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
-    const double dx = (c1.p_WA.x() + c1.p_WB.x()) - (c2.p_WA.x() + c2.p_WB.x());
-    const double dy = (c1.p_WA.y() + c1.p_WB.y()) - (c2.p_WA.y() + c2.p_WB.y());
-    const double dz = (c1.p_WA.z() + c1.p_WB.z()) - (c2.p_WA.z() + c2.p_WB.z());
-    lower[static_cast<std::size_t>(j)] =
-        0.5 * std::sqrt(dx * dx + dy * dy + dz * dz) - pair_reach_[a][static_cast<std::size_t>(j)];
-    if (j_lowest < 0 ||
-        lower[static_cast<std::size_t>(j)] < lower[static_cast<std::size_t>(j_lowest)])
-      j_lowest = j;
+    const std::size_t js = static_cast<std::size_t>(j);
+    const std::array<std::uint8_t, 2>& slot = pair_slots_[a][js];
+    lower[js] = 0.5 * (m2[slot[0]] - m2[slot[1]]).norm() - pair_reach_[a][js];
   }
   int n = 0;
   double min_clear = std::numeric_limits<double>::infinity();
-  std::array<bool, kMaxCollisionPairs> done{};
   for (int j = 0; j < np; ++j) {
-    if (!(lower[static_cast<std::size_t>(j)] < c.collision_influence_m)) continue;
-    done[static_cast<std::size_t>(j)] = true;
+    if (!(lower[static_cast<std::size_t>(j)] < c.collision_influence_m)) {
+      // Cannot constrain. The reported minimum is thus exact below the influence distance and a
+      // lower bound (>= collision_influence_m) above it (minClearance() is exact).
+      min_clear = std::min(min_clear, lower[static_cast<std::size_t>(j)]);
+      continue;
+    }
     const Pair& p = pairs[static_cast<std::size_t>(j)];
     const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
     const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
@@ -370,21 +383,6 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
     k.capsule_other = p.other;
     ++n;
   }
-  // The exact minimum over the pairs not computed yet: the one with the smallest bound first, so
-  // that one pass skips every pair whose bound is not below the clearance found.
-  const auto clearanceOf = [&](int j) {
-    done[static_cast<std::size_t>(j)] = true;
-    const Pair& p = pairs[static_cast<std::size_t>(j)];
-    const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
-    const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
-    return model::closestPointsSegments(c1.p_WA, c1.p_WB, c2.p_WA, c2.p_WB).distance_m -
-           c1.radius_m - c2.radius_m;
-  };
-  if (j_lowest >= 0 && !done[static_cast<std::size_t>(j_lowest)])
-    min_clear = std::min(min_clear, clearanceOf(j_lowest));
-  for (int j = 0; j < np; ++j)
-    if (!done[static_cast<std::size_t>(j)] && lower[static_cast<std::size_t>(j)] < min_clear)
-      min_clear = std::min(min_clear, clearanceOf(j));
   d.arm[a].min_clearance_m = pairs.empty() ? std::numeric_limits<double>::infinity() : min_clear;
   return n;
 }

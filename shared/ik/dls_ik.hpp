@@ -141,8 +141,11 @@ struct ArmIkDiagnostics {
   // (the damped case); when all are above, the solver skips the decomposition and reports
   // singular_threshold.
   double sigma_min = 0.0;
-  double damping = 0.0;          // lambda used
-  double min_clearance_m = 0.0;  // smallest checked capsule clearance, before the step
+  double damping = 0.0;  // lambda used
+  // Smallest checked capsule clearance before the step: exact when below
+  // IkConfig::collision_influence_m; above it a lower bound (>= the influence distance, from the
+  // capsules' bounding spheres; IkSolver::minClearance is exact).
+  double min_clearance_m = 0.0;
   int active_collision_constraints = 0;
   int fixed_joints = 0;
   double velocity_scale = 1.0;  // uniform scale applied (1: none)
@@ -251,6 +254,11 @@ class IkSolver {
   std::vector<double> capsule_reach_;  // per capsule: half segment length + radius (m)
   // Per arm and pair (pairs_ order): the sum of the two capsules' reaches (m).
   std::array<std::array<double, kMaxCollisionPairs>, kNumArms> pair_reach_{};
+  // Per arm: the capsules that occur in its pairs, and per pair the slots of its two capsules
+  // in that list (so each capsule's middle is computed once per step).
+  static constexpr int kMaxPairCapsules = 2 * kMaxCollisionPairs;
+  std::array<std::vector<int>, kNumArms> pair_capsules_;
+  std::array<std::array<std::array<std::uint8_t, 2>, kMaxCollisionPairs>, kNumArms> pair_slots_{};
 };
 
 // Orientation error of R_cur toward R_des as a rotation vector in W (rad): R_des = exp(e) R_cur.
