@@ -34,13 +34,22 @@ COVERBAL_FK_INLINE void rotateAboutJointAxis(Eigen::Matrix3d& R, const Eigen::Ve
   }
   const double c = std::cos(angle_rad);
   const double s = sign * std::sin(angle_rad);
-  static constexpr int kNext[3][2] = {{1, 2}, {2, 0}, {0, 1}};
-  double* ci = R.data() + 3 * kNext[k][0];  // column-major: column i starts at 3 i
-  double* cj = R.data() + 3 * kNext[k][1];
-  for (int r = 0; r < 3; ++r) {
-    const double a = ci[r], b = cj[r];
-    ci[r] = c * a + s * b;
-    cj[r] = c * b - s * a;
+  // One case per axis so the column indices are constants (vectorised column operations).
+  const auto mix = [&](int i, int j) __attribute__((always_inline)) {
+    const Eigen::Vector3d ci = R.col(i), cj = R.col(j);
+    R.col(i) = c * ci + s * cj;
+    R.col(j) = c * cj - s * ci;
+  };
+  switch (k) {
+    case 0:
+      mix(1, 2);
+      break;
+    case 1:
+      mix(2, 0);
+      break;
+    default:
+      mix(0, 1);
+      break;
   }
 }
 
