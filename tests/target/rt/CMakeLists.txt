@@ -3,7 +3,7 @@ coverbal_add_test(NAME joint_limiter_test SOURCES joint_limiter_test.cpp
 coverbal_add_test(NAME frame_buffer_test SOURCES frame_buffer_test.cpp
                   LIBS coverbal_target_rt coverbal_config LABELS unit)
 # HostileFramesNeverViolateLimits runs 10^5 frames in release (~3 s) and 5 000 under the sanitizer
-# presets (COVERBAL_SANITIZE; 10^5 took > 11 min there at -O0, 5 000 took 143 s at load average 7
+# presets (COVERBAL_SANITIZE; 10^5 took > 11 min there at -O0, 5 000 take 39-143 s, load 3-7
 # on 2 cores): twice the default timeout there, for the loaded machine.
 if(COVERBAL_SANITIZE)
   set(_controller_test_timeout 600)
