@@ -47,14 +47,15 @@ double dampingSquared(const IkConfig& c, double sigma) {
   return l2;
 }
 
-// LDL^T of a symmetric 5x5 matrix G (lower triangle read): unit lower L (strictly lower part
-// written) and pivots D. Returns false at the first pivot that is not > 0, i.e. iff G is not
-// positive definite. No square roots; fixed bounds, fully unrolled.
-bool ldlt5(const Matrix5d& G, double (&L)[kArmDof][kArmDof], double (&D)[kArmDof],
-           double (&inv_d)[kArmDof]) {
+// LDL^T of G + shift I for a symmetric 5x5 matrix G (lower triangle read): unit lower L
+// (strictly lower part written) and pivots D. Returns false at the first pivot that is not > 0,
+// i.e. iff G + shift I is not positive definite. No square roots; fixed bounds, fully unrolled.
+inline __attribute__((always_inline)) bool ldlt5(const Matrix5d& G, double shift,
+                                                 double (&L)[kArmDof][kArmDof],
+                                                 double (&D)[kArmDof], double (&inv_d)[kArmDof]) {
 #pragma GCC unroll 5
   for (int j = 0; j < kArmDof; ++j) {
-    double d = G(j, j);
+    double d = G(j, j) + shift;
 #pragma GCC unroll 5
     for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k] * D[k];
     if (!(d > 0.0)) return false;
@@ -71,11 +72,6 @@ bool ldlt5(const Matrix5d& G, double (&L)[kArmDof][kArmDof], double (&D)[kArmDof
   return true;
 }
 
-bool positiveDefinite(const Matrix5d& G) {
-  double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
-  return ldlt5(G, L, D, inv_d);
-}
-
 // True when every singular value of A that is not a structural zero is >= sqrt(threshold2).
 // Structural zeros come from the zero rows of zero-weight task components (row_on false) and the
 // zeroed columns of fixed joints (col_on false); the rest is the compact R x C matrix A_rc, whose
@@ -86,19 +82,21 @@ bool positiveDefinite(const Matrix5d& G) {
 bool relevantSingularValuesAbove(const Matrix65d& A, const Matrix5d& AtA,
                                  const std::array<bool, 6>& row_on,
                                  const std::array<bool, kArmDof>& col_on, double threshold2) {
+  int nr = 0, nc = 0;
+  for (int i = 0; i < 6; ++i) nr += row_on[static_cast<std::size_t>(i)] ? 1 : 0;
+  for (int j = 0; j < kArmDof; ++j) nc += col_on[static_cast<std::size_t>(j)] ? 1 : 0;
+  if (nc == kArmDof && nr >= kArmDof) {
+    // The common case (no fixed joint, >= 5 weighted rows): the Gram matrix is AtA itself.
+    double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
+    return ldlt5(AtA, -threshold2, L, D, inv_d);
+  }
   std::array<int, 6> rows{};
   std::array<int, kArmDof> cols{};
-  int nr = 0, nc = 0;
+  nr = nc = 0;
   for (int i = 0; i < 6; ++i)
     if (row_on[static_cast<std::size_t>(i)]) rows[static_cast<std::size_t>(nr++)] = i;
   for (int j = 0; j < kArmDof; ++j)
     if (col_on[static_cast<std::size_t>(j)]) cols[static_cast<std::size_t>(nc++)] = j;
-  if (nc == kArmDof && nr >= kArmDof) {
-    // The common case (no fixed joint, >= 5 weighted rows): the Gram matrix is AtA itself.
-    Matrix5d G = AtA;
-    G.diagonal().array() -= threshold2;
-    return positiveDefinite(G);
-  }
   const bool by_rows = nr < nc;
   const int n = by_rows ? nr : nc;
   double L[kArmDof][kArmDof];
@@ -131,11 +129,13 @@ bool relevantSingularValuesAbove(const Matrix65d& A, const Matrix5d& AtA,
   return true;
 }
 
-// Solves M x = r for symmetric positive definite M (here A^T A + lambda^2 I, lambda > 0) by
-// LDL^T: fixed size, no square roots; much cheaper than a general LLT.
-ArmJoints spdSolve(const Matrix5d& M, const ArmJoints& r) {
+// Solves (M + shift I) x = r for symmetric M with M + shift I positive definite (here
+// A^T A + lambda^2 I, lambda > 0) by LDL^T: fixed size, no square roots; much cheaper than a
+// general LLT.
+ArmJoints spdSolve(const Matrix5d& M, double shift, const ArmJoints& r) {
   double L[kArmDof][kArmDof], D[kArmDof], inv_d[kArmDof];
-  ldlt5(M, L, D, inv_d);  // cannot fail: M >= lambda^2 I
+  // Cannot fail for M + shift I >= lambda^2 I; a NaN in M would: no motion then.
+  if (!ldlt5(M, shift, L, D, inv_d)) return ArmJoints::Zero();
   double y[kArmDof];
 #pragma GCC unroll 5
   for (int i = 0; i < kArmDof; ++i) {
@@ -155,6 +155,43 @@ ArmJoints spdSolve(const Matrix5d& M, const ArmJoints& r) {
   return x;
 }
 
+// The selectively damped solve (the near-singular case), from the eigendecomposition
+// M1 = A1_f^T A1_f = V diag(mu) V^T and lambda_i from sigma_i = sqrt(mu_i):
+//   (M + V diag(lambda^2) V^T) dq = r + V diag(lambda^2) V^T z,   M = A_f^T A_f, r = A_f^T b_f;
+// when M = M1 (same) V diagonalises both and dq = sum_i v_i (v_i^T r + lambda_i^2 v_i^T z) /
+// (mu_i + lambda_i^2). Reports sigma_min and damping in diag when given. Out of line: it is the
+// rare path and several times the size of the rest of the step.
+__attribute__((noinline)) ArmJoints selectivelyDampedSolve(const IkConfig& c, const Matrix5d& M,
+                                                           const Matrix5d& M1, bool same,
+                                                           const ArmJoints& r, const ArmJoints& z,
+                                                           int k, ArmIkDiagnostics* diag) {
+  const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M1, Eigen::ComputeEigenvectors);
+  const Matrix5d& V = es.eigenvectors();
+  ArmJoints l2;
+  for (int i = 0; i < kArmDof; ++i)
+    l2[i] = dampingSquared(c, std::sqrt(std::max(0.0, es.eigenvalues()[i])));
+  if (diag != nullptr) {
+    // Reported: the smallest singular value the task can have nonzero, the k-th largest,
+    // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
+    const double sigma = k > 0 ? std::sqrt(std::max(0.0, es.eigenvalues()[kArmDof - k])) : 0.0;
+    diag->sigma_min = sigma;
+    diag->damping = std::sqrt(dampingSquared(c, sigma));
+  }
+  const ArmJoints gz = V.transpose() * z;
+  if (same) {
+    const ArmJoints g = V.transpose() * r;
+    ArmJoints y;
+    for (int i = 0; i < kArmDof; ++i) {
+      const double mu = std::max(0.0, es.eigenvalues()[i]);
+      y[i] = (g[i] + l2[i] * gz[i]) / (mu + l2[i]);
+    }
+    return V * y;
+  }
+  const Matrix5d D = V * l2.asDiagonal() * V.transpose();  // >= min_damping^2 I
+  const Matrix5d K = M + D;
+  return spdSolve(K, 0.0, r + V * l2.cwiseProduct(gz));
+}
+
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("IkConfig: " + what);
 }
@@ -168,7 +205,15 @@ Eigen::Vector3d orientationError(const Eigen::Quaterniond& R_des_W,
   const Eigen::Vector3d v = q.vec();
   const double n = v.norm();
   if (n < 1e-12) return 2.0 * v;
-  return v * (2.0 * std::atan2(n, q.w()) / n);
+  const double w = q.w();  // >= 0
+  if (n < 1e-3 * w) {
+    // Small angle (the tracking case): atan2(n, w) / n = atan(x) / (x w), x = n / w <= 1e-3, by
+    // its series; the first omitted term is x^8 / 9 < 1.2e-25 relative, far below rounding,
+    // so this equals the atan2 below to the last bit or two, at a fraction of the cost.
+    const double x2 = (n / w) * (n / w);
+    return v * (2.0 / w * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0)))));
+  }
+  return v * (2.0 * std::atan2(n, w) / n);
 }
 
 IkData::IkData(const model::RobotModel& model) : robot(model) {}
@@ -240,6 +285,23 @@ IkSolver::IkSolver(const model::RobotModel& model, IkConfig config)
     }
     require(pairs_[a].size() <= static_cast<std::size_t>(kMaxCollisionPairs),
             "more than " + std::to_string(kMaxCollisionPairs) + " self-collision pairs per arm");
+    for (std::size_t j = 0; j < pairs_[a].size(); ++j) {
+      pair_reach_[a][j] = capsule_reach_[static_cast<std::size_t>(pairs_[a][j].self)] +
+                          capsule_reach_[static_cast<std::size_t>(pairs_[a][j].other)];
+      for (int e = 0; e < 2; ++e) {
+        const int ci = e == 0 ? pairs_[a][j].self : pairs_[a][j].other;
+        auto it = std::find(pair_capsules_[a].begin(), pair_capsules_[a].end(), ci);
+        if (it == pair_capsules_[a].end()) {
+          require(pair_capsules_[a].size() < static_cast<std::size_t>(kMaxPairCapsules),
+                  "more than " + std::to_string(kMaxPairCapsules) +
+                      " capsules in self-collision pairs per arm");
+          pair_capsules_[a].push_back(ci);
+          it = pair_capsules_[a].end() - 1;
+        }
+        pair_slots_[a][j][static_cast<std::size_t>(e)] =
+            static_cast<std::uint8_t>(it - pair_capsules_[a].begin());
+      }
+    }
   }
 }
 
@@ -258,19 +320,37 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
   const model::ArmChain& ch = model_->arm(s);
   const model::ArmData& ad = d.robot.arm[a];
   const auto& caps = model_->capsules();
+  const std::vector<Pair>& pairs = pairs_[a];
+  const int np = static_cast<int>(pairs.size());
+  // Cheap exact lower bound of each pair's clearance: |m1 - m2| - reach1 - reach2 (m: segment
+  // middle, reach: half length + radius). Only pairs whose bound is below the influence distance
+  // can constrain; they are computed in pair order (the projection below is order-dependent).
+  // In free space no segment distance is computed at all.
+  // Twice each involved capsule's middle, once per capsule rather than per pair.
+  std::array<Eigen::Vector3d, kMaxPairCapsules> m2;
+  const std::vector<int>& involved = pair_capsules_[a];
+  for (std::size_t u = 0; u < involved.size(); ++u) {
+    const model::CapsuleW& cw = d.robot.capsules_W[static_cast<std::size_t>(involved[u])];
+    m2[u] = cw.p_WA + cw.p_WB;
+  }
+  std::array<double, kMaxCollisionPairs> lower;
+  for (int j = 0; j < np; ++j) {
+    const std::size_t js = static_cast<std::size_t>(j);
+    const std::array<std::uint8_t, 2>& slot = pair_slots_[a][js];
+    lower[js] = 0.5 * (m2[slot[0]] - m2[slot[1]]).norm() - pair_reach_[a][js];
+  }
   int n = 0;
   double min_clear = std::numeric_limits<double>::infinity();
-  for (const Pair& p : pairs_[a]) {
+  for (int j = 0; j < np; ++j) {
+    if (!(lower[static_cast<std::size_t>(j)] < c.collision_influence_m)) {
+      // Cannot constrain. The reported minimum is thus exact below the influence distance and a
+      // lower bound (>= collision_influence_m) above it (minClearance() is exact).
+      min_clear = std::min(min_clear, lower[static_cast<std::size_t>(j)]);
+      continue;
+    }
+    const Pair& p = pairs[static_cast<std::size_t>(j)];
     const model::CapsuleW& c1 = d.robot.capsules_W[static_cast<std::size_t>(p.self)];
     const model::CapsuleW& c2 = d.robot.capsules_W[static_cast<std::size_t>(p.other)];
-    // Cheap exact skip: the clearance is at least |m1 - m2| - reach1 - reach2 (m: segment
-    // middle, reach: half length + radius). A pair whose bound is beyond both the influence
-    // distance and the smallest clearance so far can neither constrain nor lower the minimum
-    // (the first pair is always computed: min_clear starts at infinity).
-    const double bound = std::max(c.collision_influence_m, min_clear) +
-                         capsule_reach_[static_cast<std::size_t>(p.self)] +
-                         capsule_reach_[static_cast<std::size_t>(p.other)];
-    if ((0.5 * (c1.p_WA + c1.p_WB - c2.p_WA - c2.p_WB)).squaredNorm() >= bound * bound) continue;
     const model::SegmentClosest sc =
         model::closestPointsSegments(c1.p_WA, c1.p_WB, c2.p_WA, c2.p_WB);
     const double clearance = sc.distance_m - c1.radius_m - c2.radius_m;
@@ -303,8 +383,7 @@ int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
     k.capsule_other = p.other;
     ++n;
   }
-  d.arm[a].min_clearance_m =
-      pairs_[a].empty() ? std::numeric_limits<double>::infinity() : min_clear;
+  d.arm[a].min_clearance_m = pairs.empty() ? std::numeric_limits<double>::infinity() : min_clear;
   return n;
 }
 
@@ -358,27 +437,30 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   const Eigen::Vector3d e_o = orientationError(R_des, Eigen::Quaterniond(ad.X_WT.linear()));
   diag.position_error_m = e_p.norm();
 
-  // Weighted task rows. Orientation rows are the error components on the desired hand axes.
+  // Weighted task rows. Orientation rows are the error components on the desired hand axes,
+  // weighted by the frame (sqrt w_orientation_H) and by sqrt(orientation_task_scale): A =
+  // [A_p; sqrt(rho) A1_o], b = [b_p; sqrt(rho) b1_o]. A1 = [A_p; A1_o] (the frame's weights
+  // alone) is what the singularity test and the selective damping look at (see below).
+  const double rho = c.orientation_task_scale;
   const double sw_p = std::sqrt(t.w_position);
   Eigen::Matrix3d S_o;
   int active_rows = t.w_position > 0.0 ? 3 : 0;
   double eo2 = 0.0;
   const Eigen::Vector3d e_oH = R_des_m.transpose() * e_o;
   for (int i = 0; i < 3; ++i) {
-    S_o.row(i) =
-        std::sqrt(c.orientation_task_scale * t.w_orientation_H[i]) * R_des_m.col(i).transpose();
+    S_o.row(i) = std::sqrt(t.w_orientation_H[i]) * R_des_m.col(i).transpose();
     if (t.w_orientation_H[i] > 0.0) {
       ++active_rows;
       eo2 += e_oH[i] * e_oH[i];
     }
   }
   diag.orientation_error_rad = std::sqrt(eo2);
-  Matrix65d A;
-  A.topRows<3>() = sw_p * ad.J_W.topRows<3>();
-  A.bottomRows<3>() = S_o * ad.J_W.bottomRows<3>();
-  Vector6d b;
-  b.head<3>() = sw_p * (t.v_WH + c.position_gain_1_s * clipNorm(e_p, c.max_position_error_m));
-  b.tail<3>() =
+  Matrix65d A1;
+  A1.topRows<3>() = sw_p * ad.J_W.topRows<3>();
+  A1.bottomRows<3>() = S_o * ad.J_W.bottomRows<3>();
+  Vector6d b1;
+  b1.head<3>() = sw_p * (t.v_WH + c.position_gain_1_s * clipNorm(e_p, c.max_position_error_m));
+  b1.tail<3>() =
       S_o * (t.w_WH + c.orientation_gain_1_s * clipNorm(e_o, c.max_orientation_error_rad));
 
   // Secondary joint velocity: joint-limit buffers and the posture pull.
@@ -396,17 +478,23 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     hi_rate[i] = std::max((hi - q[i]) * inv_dt, 0.0);
   }
 
-  // Selectively damped solve: with A^T A = V diag(mu) V^T,
-  //   dq = sum_i v_i (v_i^T A^T b + lambda_i^2 v_i^T z) / (mu_i + lambda_i^2),
+  // Selectively damped solve: with A1^T A1 = V diag(mu) V^T,
+  //   min ||A dq - b||^2 + sum_i lambda_i^2 (v_i . (dq - z))^2,
   // lambda_i from sigma_i = sqrt(mu_i): only directions near singular are damped, so the
-  // others converge at full rate, and z passes unchanged through the task's null space.
+  // others converge at full rate, and z passes unchanged through the task's null space. The
+  // singular values are those of A1, the task without orientation_task_scale: a scaled row block
+  // scales its right-hand side alike, so how close the step is to blowing up does not depend on
+  // the scale; the threshold thus stays relative to the task weights (the controller's tracking
+  // scale of 0.02 would otherwise put its orientation rows below the threshold at every posture).
+  // With rho = 1 (A1 = A) this is the classic selectively damped least squares,
+  //   dq = sum_i v_i (v_i^T A^T b + lambda_i^2 v_i^T z) / (mu_i + lambda_i^2).
   // Joints that would cross their bounds are fixed there (their column removed, z_i := the
   // fixed rate) and the rest is solved again.
-  // Fast path (the common, well-conditioned case): when every singular value that is not a
+  // Fast path (the common, well-conditioned case): when every singular value of A1 that is not a
   // structural zero (zero-weight rows, fixed joints) is >= singular_threshold, every lambda_i is
-  // min_damping except on the structural zeros, where g_i = 0 and y_i = gz_i whatever lambda_i
-  // is. The sum is then exactly dq = (A^T A + min_damping^2 I)^-1 (A^T b + min_damping^2 z): one
-  // 5x5 Cholesky instead of an eigendecomposition. Otherwise the eigendecomposition runs.
+  // min_damping except on the structural zeros (fixed joints: their step is dq_fixed whatever
+  // lambda_i is). The solution is then exactly dq = (A^T A + min_damping^2 I)^-1 (A^T b +
+  // min_damping^2 z): one 5x5 LDL^T solve instead of an eigendecomposition.
   std::array<bool, 6> row_on{};
   for (int i = 0; i < 3; ++i) {
     row_on[static_cast<std::size_t>(i)] = t.w_position > 0.0;
@@ -417,48 +505,63 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
   std::array<bool, kArmDof> fixed{};
   ArmJoints dq_fixed = ArmJoints::Zero();
   ArmJoints dq = ArmJoints::Zero();
-  Matrix65d A_f = A;
+  // Gram matrices and A^T b once, from the position and orientation blocks (A^T A = P + rho O,
+  // A1^T A1 = P + O); a pass with fixed joints derives its own from them (the fixed columns
+  // zeroed, their motion moved to the right-hand side), equal to forming them from the reduced A
+  // up to rounding.
+  Matrix5d AtA, G1;
+  const double* col = A1.data();  // column-major, 6 rows: column i at col + 6 i
+#pragma GCC unroll 5
+  for (int j = 0; j < kArmDof; ++j)
+#pragma GCC unroll 5
+    for (int i = j; i < kArmDof; ++i) {
+      const double* ci = col + 6 * i;
+      const double* cj = col + 6 * j;
+      const double gp = ci[0] * cj[0] + ci[1] * cj[1] + ci[2] * cj[2];
+      const double go = ci[3] * cj[3] + ci[4] * cj[4] + ci[5] * cj[5];
+      AtA(i, j) = AtA(j, i) = gp + rho * go;
+      G1(i, j) = G1(j, i) = gp + go;
+    }
+  const ArmJoints Atb = A1.topRows<3>().transpose() * b1.head<3>() +
+                        rho * (A1.bottomRows<3>().transpose() * b1.tail<3>());
+  Matrix5d M = AtA, M1 = G1;  // of the free joints (fixed rows/columns zero)
   const int k = std::min(active_rows, kArmDof);
+  int nfixed = 0;
   for (int pass = 0; pass <= kArmDof; ++pass) {
-    Vector6d b_f = b;
+    ArmJoints r = Atb;  // A_f^T b_f
     ArmJoints z_f = z;
     std::array<bool, kArmDof> col_on{};
-    for (int i = 0; i < kArmDof; ++i) {
-      col_on[static_cast<std::size_t>(i)] = !fixed[static_cast<std::size_t>(i)];
-      if (fixed[static_cast<std::size_t>(i)]) {
-        b_f -= A.col(i) * dq_fixed[i];
-        A_f.col(i).setZero();
+    col_on.fill(true);
+    if (nfixed > 0) {
+      M = AtA;
+      M1 = G1;
+      for (int i = 0; i < kArmDof; ++i) {
+        if (!fixed[static_cast<std::size_t>(i)]) continue;
+        col_on[static_cast<std::size_t>(i)] = false;
         z_f[i] = dq_fixed[i];
+        r -= AtA.col(i) * dq_fixed[i];
       }
+      for (int i = 0; i < kArmDof; ++i)
+        if (fixed[static_cast<std::size_t>(i)]) {
+          M.row(i).setZero();
+          M.col(i).setZero();
+          M1.row(i).setZero();
+          M1.col(i).setZero();
+          r[i] = 0.0;
+        }
     }
-    Matrix5d M = A_f.transpose() * A_f;
     // Polish (solveArm near its goal): uniform min_damping, no selective damping.
-    if (polish || relevantSingularValuesAbove(A_f, M, row_on, col_on, thr2)) {
-      M.diagonal().array() += l2_min;
-      dq = spdSolve(M, A_f.transpose() * b_f + l2_min * z_f);
+    if (polish || relevantSingularValuesAbove(A1, M1, row_on, col_on, thr2)) {
+      dq = spdSolve(M, l2_min, r + l2_min * z_f);
       if (pass == 0) {
         // Not computed on this path: every relevant singular value is >= the threshold.
         diag.sigma_min = k > 0 ? c.singular_threshold : 0.0;
         diag.damping = c.min_damping;
+        ++d.fast_solves[static_cast<std::size_t>(a)];
       }
     } else {
-      const Eigen::SelfAdjointEigenSolver<Matrix5d> es(M, Eigen::ComputeEigenvectors);
-      const ArmJoints g = es.eigenvectors().transpose() * (A_f.transpose() * b_f);
-      const ArmJoints gz = es.eigenvectors().transpose() * z_f;
-      ArmJoints y;
-      for (int i = 0; i < kArmDof; ++i) {
-        const double mu = std::max(0.0, es.eigenvalues()[i]);
-        const double l2 = dampingSquared(c, std::sqrt(mu));
-        y[i] = (g[i] + l2 * gz[i]) / (mu + l2);
-      }
-      dq = es.eigenvectors() * y;
-      if (pass == 0) {
-        // Reported: the smallest singular value the task can have nonzero, the k-th largest,
-        // k = min(active rows, dof) (zero-weight rows contribute structural zeros).
-        const double sigma = k > 0 ? std::sqrt(std::max(0.0, es.eigenvalues()[kArmDof - k])) : 0.0;
-        diag.sigma_min = sigma;
-        diag.damping = std::sqrt(dampingSquared(c, sigma));
-      }
+      dq = selectivelyDampedSolve(c, M, M1, rho == 1.0, r, z_f, k, pass == 0 ? &diag : nullptr);
+      if (pass == 0) ++d.decomposition_solves[static_cast<std::size_t>(a)];
     }
     bool any = false;
     for (int i = 0; i < kArmDof; ++i) {
@@ -467,6 +570,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
         fixed[static_cast<std::size_t>(i)] = true;
         dq_fixed[i] = std::clamp(dq[i], lo_rate[i], hi_rate[i]);
         any = true;
+        ++nfixed;
       }
     }
     if (!any) break;
@@ -496,7 +600,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     std::array<ArmJoints, kMaxCollisionPairs> w, am;  // am: rows with fixed joints masked
     std::array<double, kMaxCollisionPairs> denom{};
     for (int round = 0; round < 3; ++round) {
-      Matrix5d Mp = A_f.transpose() * A_f;
+      Matrix5d Mp = AtA;
       for (int i = 0; i < kArmDof; ++i)
         if (fixed[static_cast<std::size_t>(i)]) {
           Mp.row(i).setZero();

@@ -141,8 +141,11 @@ struct ArmIkDiagnostics {
   // (the damped case); when all are above, the solver skips the decomposition and reports
   // singular_threshold.
   double sigma_min = 0.0;
-  double damping = 0.0;          // lambda used
-  double min_clearance_m = 0.0;  // smallest checked capsule clearance, before the step
+  double damping = 0.0;  // lambda used
+  // Smallest checked capsule clearance before the step: exact when below
+  // IkConfig::collision_influence_m; above it a lower bound (>= the influence distance, from the
+  // capsules' bounding spheres; IkSolver::minClearance is exact).
+  double min_clearance_m = 0.0;
   int active_collision_constraints = 0;
   int fixed_joints = 0;
   double velocity_scale = 1.0;  // uniform scale applied (1: none)
@@ -169,6 +172,11 @@ struct IkData {
   std::array<ArmIkDiagnostics, kNumArms> arm{};
   std::array<std::array<CollisionConstraint, kMaxCollisionPairs>, kNumArms> constraints{};
   double gaze_error_rad = 0.0;
+  // Per arm, since construction: steps whose first solve took the fast path (every relevant
+  // singular value >= the threshold: one LDL^T solve) or the eigendecomposition (selective
+  // damping near a singularity). polish steps of solveArm count as fast.
+  std::array<std::uint64_t, kNumArms> fast_solves{};
+  std::array<std::uint64_t, kNumArms> decomposition_solves{};
 };
 
 struct GazeTarget {
@@ -244,6 +252,13 @@ class IkSolver {
   std::array<std::vector<Pair>, kNumArms> pairs_;
   std::array<std::vector<int>, kNumArms> arm_capsules_;  // capsules attached to each arm
   std::vector<double> capsule_reach_;  // per capsule: half segment length + radius (m)
+  // Per arm and pair (pairs_ order): the sum of the two capsules' reaches (m).
+  std::array<std::array<double, kMaxCollisionPairs>, kNumArms> pair_reach_{};
+  // Per arm: the capsules that occur in its pairs, and per pair the slots of its two capsules
+  // in that list (so each capsule's middle is computed once per step).
+  static constexpr int kMaxPairCapsules = 2 * kMaxCollisionPairs;
+  std::array<std::vector<int>, kNumArms> pair_capsules_;
+  std::array<std::array<std::array<std::uint8_t, 2>, kMaxCollisionPairs>, kNumArms> pair_slots_{};
 };
 
 // Orientation error of R_cur toward R_des as a rotation vector in W (rad): R_des = exp(e) R_cur.

@@ -2,10 +2,11 @@ coverbal_add_test(NAME joint_limiter_test SOURCES joint_limiter_test.cpp
                   LIBS coverbal_target_rt coverbal_config LABELS unit)
 coverbal_add_test(NAME frame_buffer_test SOURCES frame_buffer_test.cpp
                   LIBS coverbal_target_rt coverbal_config LABELS unit)
-# 10^5 hostile frames take seconds in release and ~6 min under ASan+UBSan at -O0: a longer
-# timeout there, so the sanitizer preset judges behaviour, not speed.
+# HostileFramesNeverViolateLimits runs 10^5 frames in release (~3 s) and 5 000 under the sanitizer
+# presets (COVERBAL_SANITIZE; 10^5 took > 11 min there at -O0, 5 000 take 39-143 s, load 3-7
+# on 2 cores): twice the default timeout there, for the loaded machine.
 if(COVERBAL_SANITIZE)
-  set(_controller_test_timeout 1200)
+  set(_controller_test_timeout 600)
 else()
   set(_controller_test_timeout 300)
 endif()

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -265,10 +266,21 @@ TEST(Controller, DriveFaultStopsEverythingUntilAcknowledged) {
   EXPECT_EQ(rig.ctl.command().v_rad_s[3], 0.0);
 }
 
-// 10^5 random and hostile frames (NaN, Inf, 1e300, jumps, reversed time, wrong utterances,
-// duplicates) interleaved with commands: never a position, velocity or acceleration limit
-// violation, and every frame is either accepted or counted as rejected.
+// 10^5 frames (issue #13) in release; under the sanitizer presets (ASan + UBSan at -O0 took
+// > 11 min for 10^5 and 200 s for 10^4 at load 8; COVERBAL_SANITIZE comes from CoverbalFlags.cmake)
+// 5 000, the same mix of cases.
+#if defined(COVERBAL_SANITIZE)
+constexpr int kHostileFrames = 5'000;
+#else
+constexpr int kHostileFrames = 100'000;
+#endif
+
+// kHostileFrames random and hostile frames (NaN, Inf, 1e300, jumps, reversed time, wrong
+// utterances, duplicates) interleaved with commands: never a position, velocity or acceleration
+// limit violation, and every frame is either accepted or counted as rejected.
 TEST(Controller, HostileFramesNeverViolateLimits) {
+  std::cout << "[ INFO     ] " << kHostileFrames << " hostile frames\n";
+  RecordProperty("hostile_frames", kHostileFrames);
   Rig rig;
   rig.tick(3);
   std::mt19937 rng(2024);
@@ -282,7 +294,7 @@ TEST(Controller, HostileFramesNeverViolateLimits) {
   rig.command(msgs::CommandKind::kStart, utterance, epoch);
   std::int64_t plan_next = 0;
   std::uint64_t pushed = 0;
-  for (int f = 0; f < 100000; ++f) {
+  for (int f = 0; f < kHostileFrames; ++f) {
     frames::TaskFrame fr = rig.frame(utterance, plan_next, 0.5 + 0.5 * u(rng));
     plan_next += 5 * kMs;
     switch (kind(rng)) {
@@ -349,13 +361,74 @@ TEST(Controller, HostileFramesNeverViolateLimits) {
   std::uint64_t rejected = 0;
   for (auto r : c.frames_rejected) rejected += r;
   EXPECT_EQ(c.frames_accepted + rejected, pushed);
-  EXPECT_GT(c.frames_accepted, 10000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kNonFinite)], 1000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kAbsurd)], 1000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kOutOfOrder)], 1000u);
-  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kJump)], 100u);
-  EXPECT_GT(c.stream_timeouts, 10u);
+  // Every kind of case occurred often (bounds scale with the frame count: at 10^5 frames
+  // > 10 000 accepted, > 1 000 of each rejection kind, > 100 jumps, > 10 stream timeouts).
+  const std::uint64_t n = static_cast<std::uint64_t>(kHostileFrames);
+  EXPECT_GT(c.frames_accepted, n / 10);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kNonFinite)], n / 100);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kAbsurd)], n / 100);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kOutOfOrder)], n / 100);
+  EXPECT_GT(c.frames_rejected[static_cast<std::size_t>(FrameCheck::kJump)], n / 1000);
+  EXPECT_GT(c.stream_timeouts, n / 10000);
+  std::cout << "[ INFO     ] accepted " << c.frames_accepted << ", non-finite "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kNonFinite)] << ", absurd "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kAbsurd)] << ", out of order "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kOutOfOrder)] << ", jump "
+            << c.frames_rejected[static_cast<std::size_t>(FrameCheck::kJump)]
+            << ", stream timeouts " << c.stream_timeouts << "\n";
   EXPECT_EQ(c.ik_invalid, 0u);
+}
+
+// The tracking configuration (trackingIkConfig: orientation rows scaled by 0.02) keeps the IK
+// on its fast path (one LDL^T solve) at ordinary postures: both arms on slow loops in front of
+// the body with the weights the motor planner sends (pointing: 1, 1, 0.1 on the hand axes; other
+// shapes 0.1, 1, 1). The decomposition path is for singular configurations only.
+TEST(Controller, TrackingConfigurationTakesTheFastIkPath) {
+  Rig rig;
+  rig.tick(3);
+  const std::int64_t epoch = rig.now + 100 * kMs;
+  rig.command(msgs::CommandKind::kStart, 1, epoch);
+  const auto streamFrame = [&](int k) {
+    frames::TaskFrame f = rig.frame(1, k * 50 * kMs, 0.0);
+    const double ph = k * 0.05;
+    for (int a = 0; a < 2; ++a) {
+      const double side = a == 0 ? 1.0 : -1.0;
+      frames::ArmGoal& g = f.arm[static_cast<std::size_t>(a)];
+      g.active = true;
+      g.hand = static_cast<frames::HandShape>((k / 20) % 3);
+      g.p_WH = Eigen::Vector3d(0.3 + 0.05 * std::sin(ph), side * (0.3 + 0.05 * std::cos(ph)),
+                               0.15 + 0.05 * std::sin(2 * ph));
+      g.R_WH = Eigen::Quaterniond(Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitY()));
+      g.w_orientation_H = g.hand == frames::HandShape::kPointing ? Eigen::Vector3d(1.0, 1.0, 0.1)
+                                                                 : Eigen::Vector3d(0.1, 1.0, 1.0);
+    }
+    return f;
+  };
+  const ik::IkData& ikd = rig.ctl.ikData();
+  std::array<std::uint64_t, 2> fast0{}, decomposition0{};
+  int next = 0;
+  constexpr int kApproachTicks = 1000;  // from the rest pose (arms down) onto the loops
+  constexpr int kTrackTicks = 3000;
+  for (int t = 0; t < kApproachTicks + kTrackTicks; ++t) {
+    const std::int64_t plan = rig.now - epoch;
+    while (next * 50 * kMs < plan + 200 * kMs) ASSERT_TRUE(rig.ctl.pushFrame(streamFrame(next++)));
+    if (t == kApproachTicks) {
+      fast0 = ikd.fast_solves;
+      decomposition0 = ikd.decomposition_solves;
+    }
+    rig.tick();
+  }
+  ASSERT_EQ(rig.ctl.state(), SupervisorState::kTracking);
+  EXPECT_EQ(rig.ctl.status().counters.stream_timeouts, 0u);
+  for (std::size_t a = 0; a < 2; ++a) {
+    const std::uint64_t fast = ikd.fast_solves[a] - fast0[a];
+    const std::uint64_t decomposition = ikd.decomposition_solves[a] - decomposition0[a];
+    std::cout << "[ INFO     ] arm " << a << ": " << fast << " fast / " << decomposition
+              << " decomposition solves in " << kTrackTicks
+              << " tracking ticks (approach: " << fast0[a] << " / " << decomposition0[a] << ")\n";
+    EXPECT_EQ(fast + decomposition, static_cast<std::uint64_t>(kTrackTicks)) << a;
+    EXPECT_EQ(decomposition, 0u) << a;
+  }
 }
 
 // Same inputs, same outputs, bit for bit.
