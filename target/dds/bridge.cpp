@@ -269,6 +269,9 @@ void Bridge::publishState(const RtState& s) {
   st.rt_overruns = s.rt_overruns;
   st.fault_kind = s.fault_kind;
   st.fault_joint = s.fault_joint;
+  st.first_frame_utterance_id = s.first_frame_utterance_id;
+  st.first_frame_realtime_ns = s.first_frame_realtime_ns;
+  st.first_frame_monotonic_ns = s.first_frame_monotonic_ns;
   dds_write(status_writer_, &st);
 
   const int n =

@@ -30,6 +30,10 @@ struct RtState {
   std::uint64_t rt_overruns = 0;
   std::uint8_t fault_kind = 0;  // hal::FaultKind
   std::int32_t fault_joint = -1;
+  // The first frame the RT loop accepted for the newest START's utterance (0: none yet).
+  std::uint64_t first_frame_utterance_id = 0;
+  std::int64_t first_frame_realtime_ns = 0;   // tick time (stamp clock)
+  std::int64_t first_frame_monotonic_ns = 0;  // CLOCK_MONOTONIC (ControllerConfig's clock)
   std::int32_t num_joints = 0;
   std::array<double, kMaxStateJoints> q_rad{};
   std::array<double, kMaxStateJoints> qd_rad_s{};

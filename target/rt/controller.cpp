@@ -76,7 +76,9 @@ Controller::Controller(const model::RobotModel& model, const config::HardwareCon
       limiter_(model, config_.position_margin_rad, config_.velocity_scale),
       ik_(model, withRestPosture(config_.ik, model, config::restPose(model, hw))),
       ikd_(model),
-      n_(model.numJoints()) {
+      n_(model.numJoints()),
+      monotonic_clock_(config_.monotonic_clock ? config_.monotonic_clock
+                                               : &default_monotonic_clock_) {
   if (!(config_.rate_hz > 0.0 && config_.rate_hz <= 20000.0))
     throw std::invalid_argument("ControllerConfig: rate_hz must be in (0, 20000]");
   if (config_.stream_timeout_ns <= 0 || config_.rest_delay_ns < 0)
@@ -131,6 +133,9 @@ bool Controller::pollState(RtState* out) {
   out->rt_overruns = s.counters.rt_overruns;
   out->fault_kind = static_cast<std::uint8_t>(s.fault.kind);
   out->fault_joint = s.fault.joint;
+  out->first_frame_utterance_id = s.first_frame_utterance_id;
+  out->first_frame_realtime_ns = s.first_frame_ns;
+  out->first_frame_monotonic_ns = s.first_frame_monotonic_ns;
   out->num_joints = std::min(s.num_joints, kMaxStateJoints);
   for (int i = 0; i < out->num_joints; ++i) {
     out->q_rad[static_cast<std::size_t>(i)] = s.q_actual_rad[static_cast<std::size_t>(i)];
@@ -162,6 +167,10 @@ void Controller::handleCommand(const msgs::UtteranceCommand& c, std::int64_t now
       frames_.begin(c.utterance_id);
       epoch_ns_ = c.epoch_realtime_ns;
       ended_ = false;
+      first_frame_utterance_ = c.utterance_id;
+      first_frame_pending_ = true;
+      first_frame_ns_ = 0;
+      first_frame_monotonic_ns_ = 0;
       return;
     case msgs::CommandKind::kCancel:
       if (!frames_.running() || c.utterance_id != frames_.utterance()) {
@@ -214,9 +223,14 @@ void Controller::tick(std::int64_t now_ns, const TickTiming& timing) {
   frames::TaskFrame f;
   while (frame_q_.tryPop(f)) {
     const FrameCheck r = frames_.insert(f, plan_ns_, config_.frame_limits);
-    if (r == FrameCheck::kOk)
+    if (r == FrameCheck::kOk) {
       ++counters_.frames_accepted;
-    else
+      if (first_frame_pending_ && f.utterance_id == first_frame_utterance_) {
+        first_frame_pending_ = false;
+        first_frame_ns_ = now_ns;
+        first_frame_monotonic_ns_ = monotonic_clock_->nowNs();
+      }
+    } else
       ++counters_.frames_rejected[static_cast<std::size_t>(r)];
   }
   counters_.frames_dropped_queue_full = frames_dropped_.load(std::memory_order_relaxed);
@@ -358,6 +372,9 @@ void Controller::publish(std::int64_t now_ns) {
   s.plan_time_ns = plan_ns_;
   s.fault = fault_;
   s.counters = counters_;
+  s.first_frame_utterance_id = first_frame_utterance_;
+  s.first_frame_ns = first_frame_ns_;
+  s.first_frame_monotonic_ns = first_frame_monotonic_ns_;
   s.num_joints = n_;
   for (int i = 0; i < n_; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);

@@ -75,6 +75,10 @@ struct ControllerConfig {
   double velocity_scale = 1.0;                 // fraction of the URDF velocity limits
   FrameLimits frame_limits;
   ik::IkConfig ik = trackingIkConfig();  // preferred posture defaults to the rest pose
+  // Stamps the first accepted frame of each utterance (ControllerStatus::first_frame_*), read
+  // once per utterance on the RT thread; nullptr: CLOCK_MONOTONIC. Not owned; must outlive the
+  // controller. Only the status sees it: control never depends on it.
+  const Clock* monotonic_clock = nullptr;
 };
 
 // Counters since start (monotonic).
@@ -103,6 +107,13 @@ struct ControllerStatus {
   std::int64_t plan_time_ns = 0;
   hal::DriveFault fault{};
   ControllerCounters counters{};
+  // The newest START's utterance and the tick that accepted its first frame: tick time (the
+  // stamp clock's time base) and ControllerConfig::monotonic_clock's. Both 0 until that frame;
+  // a START resets them. The host compares the monotonic stamp with its own request time to
+  // measure request -> first frame (same machine, or clocks synchronised: use the tick time).
+  std::uint64_t first_frame_utterance_id = 0;
+  std::int64_t first_frame_ns = 0;
+  std::int64_t first_frame_monotonic_ns = 0;
   std::int32_t num_joints = 0;
   std::array<double, kMaxJoints> q_command_rad{};
   std::array<double, kMaxJoints> v_command_rad_s{};
@@ -178,7 +189,13 @@ class Controller final : public RtPort, public Tickable {
   std::int64_t epoch_ns_ = 0;
   std::int64_t plan_ns_ = 0;
   std::int64_t hold_since_ns_ = 0;
+  std::uint64_t first_frame_utterance_ = 0;
+  bool first_frame_pending_ = false;  // START taken, its first frame not yet accepted
+  std::int64_t first_frame_ns_ = 0;
+  std::int64_t first_frame_monotonic_ns_ = 0;
   ControllerCounters counters_{};
+  PosixClock default_monotonic_clock_{CLOCK_MONOTONIC};
+  const Clock* monotonic_clock_;
 
   // Handoffs.
   rt::SpscRing<frames::TaskFrame, kFrameQueue> frame_q_;

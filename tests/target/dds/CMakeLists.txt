@@ -20,6 +20,11 @@ coverbal_add_dds_test(NAME dds_security_test SOURCES security_test.cpp
 coverbal_add_dds_test(NAME dds_controller_bridge_test SOURCES controller_bridge_test.cpp
                       LIBS coverbal_target_dds coverbal_target_rt coverbal_ideal_drives coverbal_config
                       LABELS integration no-sanitizer TIMEOUT 300)
+# The first-frame stamp of the status topic (request -> first frame latency), in one process.
+coverbal_add_dds_test(NAME dds_first_frame_status_test SOURCES first_frame_status_test.cpp
+                      LIBS coverbal_target_dds coverbal_target_rt coverbal_ideal_drives
+                           coverbal_host_dds coverbal_config
+                      LABELS integration no-sanitizer TIMEOUT 300)
 foreach(t dds_two_process_test dds_security_test dds_controller_bridge_test)
   target_compile_definitions(${t} PRIVATE COVERBAL_DDS_PEER="$<TARGET_FILE:dds_peer>")
   add_dependencies(${t} dds_peer)

@@ -17,3 +17,5 @@ coverbal_add_test(NAME rt_thread_test SOURCES rt_thread_test.cpp
 # Counts heap allocations with an interposed operator new / malloc: not under sanitizers.
 coverbal_add_test(NAME controller_alloc_test SOURCES controller_alloc_test.cpp
                   LIBS coverbal_target_rt coverbal_ideal_drives coverbal_config LABELS "unit;no-sanitizer")
+coverbal_add_test(NAME controller_first_frame_test SOURCES controller_first_frame_test.cpp
+                  LIBS coverbal_target_rt coverbal_ideal_drives coverbal_config LABELS unit)
