@@ -108,6 +108,7 @@ void Bridge::readerLoop() {
     // Commands first: START reaches the target acknowledged before its first frame is sent
     // (HostLink::startUtterance), so taking commands first keeps START ahead of its frames.
     takeCommands();
+    stream_began_ = false;
     takeFrames(now);
     checkStream(now);
   }
@@ -187,6 +188,7 @@ void Bridge::takeFrames(std::int64_t now_ns) {
         continue;
       }
       bump(counters_.frames_accepted);
+      if (!have_sequence_) stream_began_ = true;
       have_sequence_ = true;
       stream_writer_ = info[i].publication_handle;
       last_sequence_ = frame.sequence;
@@ -209,11 +211,13 @@ void Bridge::checkStream(std::int64_t now_ns) {
   // A missed deadline or a lost writer ends the running utterance only once its stream has
   // begun, and a lost writer only if it is the one streaming it: after a host crash, the old
   // writer's deadline and lease expire seconds later, possibly after a restarted host's START,
-  // whose stream they must not end. (START with no frame at all: the watchdog below.)
+  // whose stream they must not end. (START with no frame at all: the watchdog below.) A miss
+  // read in the pass that took the stream's first frame happened before that frame (the
+  // previous stream's silence, or the wait after START): it must not end the new stream.
   if (dds_get_requested_deadline_missed_status(frame_reader_, &dl) == DDS_RETCODE_OK &&
       dl.total_count_change > 0) {
     bump(counters_.deadline_missed, dl.total_count_change);
-    if (have_sequence_) timeout = true;
+    if (have_sequence_ && !stream_began_) timeout = true;
   }
   dds_liveliness_changed_status_t lv;
   if (dds_get_liveliness_changed_status(frame_reader_, &lv) == DDS_RETCODE_OK) {

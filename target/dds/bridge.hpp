@@ -97,6 +97,7 @@ class Bridge {
   std::uint64_t running_utterance_ = 0;  // 0: none; frames of this utterance are accepted
   bool stream_expected_ = false;         // silence on the stream is a timeout (START..END)
   bool have_sequence_ = false;
+  bool stream_began_ = false;  // this pass took the running stream's first frame
   std::uint32_t last_sequence_ = 0;
   std::int64_t last_frame_ns_ = 0;           // monotonic time of the last accepted frame (or START)
   dds_instance_handle_t stream_writer_ = 0;  // writer of the running stream's frames, 0: none yet

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include "shared/msgs/idl/coverbal.h"
@@ -25,6 +26,8 @@ class FakeRtLoop : public target::RtPort {
     return true;
   }
   bool pushCommand(const msgs::UtteranceCommand& command) override {
+    // A slow handoff on START (set by a test): the bridge's reader thread is held up here.
+    if (command.kind == msgs::CommandKind::kStart) std::this_thread::sleep_for(start_delay());
     std::lock_guard lock(mutex_);
     commands_.push_back(command);
     switch (command.kind) {
@@ -74,6 +77,11 @@ class FakeRtLoop : public target::RtPort {
     for (const auto& c : commands_) n += c.kind == kind;
     return n;
   }
+  // Every later START blocks the bridge's reader for this long before it is handed over.
+  void delayStarts(std::chrono::milliseconds d) {
+    std::lock_guard lock(mutex_);
+    start_delay_ = d;
+  }
   void refuseFrames(bool refuse) {
     std::lock_guard lock(mutex_);
     refuse_frames_ = refuse;
@@ -82,7 +90,12 @@ class FakeRtLoop : public target::RtPort {
  private:
   mutable std::mutex mutex_;
   int num_joints_;
+  std::chrono::milliseconds start_delay() const {
+    std::lock_guard lock(mutex_);
+    return start_delay_;
+  }
   bool refuse_frames_ = false;
+  std::chrono::milliseconds start_delay_{0};
   std::vector<frames::TaskFrame> frames_;
   std::vector<msgs::UtteranceCommand> commands_;
   std::uint8_t supervisor_ = coverbal_msgs_SUPERVISOR_IDLE;

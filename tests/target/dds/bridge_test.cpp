@@ -255,5 +255,38 @@ TEST_F(BridgeTest, HostGoneMidUtteranceStopsAndANewHostIsAccepted) {
   EXPECT_EQ(get(counters().stream_timeouts), 1u);
 }
 
+// The previous stream's silence makes the frame reader miss its deadline; a miss that the
+// reader reads in the same pass as the next utterance's first frame happened before that frame
+// and must not end the new utterance. The fake RT loop holds the reader up on START, so that the
+// miss and the first frame are both pending when it comes back (this lost ~1 in 20 requests of
+// tests/bench/dds/first_frame_bench before the fix).
+TEST_F(BridgeTest, DeadlineMissBeforeTheFirstFrameDoesNotEndTheNewUtterance) {
+  settings_.timing.frame_deadline_ns = 300'000'000;
+  startBridge();
+  ASSERT_TRUE(host_->startUtterance(1, realtimeNs()));
+  for (std::uint32_t s = 1; s <= 3; ++s) send(frame(1, s));
+  ASSERT_TRUE(waitUntil([&] { return loop_.frames().size() == 3; }));
+  // Utterance 2 right away; its START holds the reader up 700 ms, during which the deadline of
+  // utterance 1's last frame passes (300 ms) and utterance 2's stream begins (450 ms on: frames
+  // 40 ms apart, so at most 7 wait in the reader's 8-deep history when it comes back, and the
+  // new stream itself never misses its deadline).
+  loop_.delayStarts(std::chrono::milliseconds(700));
+  const auto t_start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(host_->startUtterance(2, realtimeNs()));
+  std::this_thread::sleep_until(t_start + std::chrono::milliseconds(450));
+  for (std::uint32_t s = 1; s <= 15; ++s) {
+    ASSERT_TRUE(host_->publishFrame(frame(2, s)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  }
+  ASSERT_TRUE(host_->endUtterance(2));
+  ASSERT_TRUE(waitUntil([&] { return loop_.countCommands(CommandKind::kEnd) == 1; }));
+  EXPECT_GE(get(counters().deadline_missed), 1u) << "the old stream's deadline was missed";
+  EXPECT_EQ(loop_.countCommands(CommandKind::kStreamTimeout), 0);
+  EXPECT_EQ(get(counters().stream_timeouts), 0u);
+  ASSERT_FALSE(loop_.frames().empty());
+  EXPECT_EQ(loop_.frames().back().utterance_id, 2u);
+  EXPECT_EQ(loop_.frames().back().sequence, 15u);
+}
+
 }  // namespace
 }  // namespace coverbal::target
