@@ -139,10 +139,26 @@ std::string conditionedMurml(const PerformOptions& o) {
 }
 
 PreparedUtterance prepareUtterance(const PerformOptions& o, const ProgressFn& progress) {
+  return prepareUtterance(o, PreparedUtterance{}, progress);
+}
+
+PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance reuse,
+                                   const ProgressFn& progress) {
   auto report = [&](const char* stage) {
     if (progress) progress({stage, 0.0, 0.0});
   };
   PreparedUtterance out;
+  const std::string urdf_path = o.urdf_path.empty() ? config::referenceUrdfPath() : o.urdf_path;
+  const std::string hardware_path =
+      o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path;
+  if (reuse.robot && reuse.planner && reuse.urdf_path == urdf_path &&
+      reuse.hardware_path == hardware_path) {
+    out.urdf_path = std::move(reuse.urdf_path);
+    out.hardware_path = std::move(reuse.hardware_path);
+    out.hw = std::move(reuse.hw);
+    out.robot = std::move(reuse.robot);
+    out.planner = std::move(reuse.planner);
+  }
   // 1. MURML, after the condition's transform; placeholders bound.
   murml::ParseResult parsed = murml::parse(conditionedMurml(o), o.murml_path);
   std::string diagnostics;
@@ -154,13 +170,15 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, const ProgressFn& pr
   }
   if (!parsed.ok()) throw PerformError(diagnostics);
   murml::Document doc = std::move(*parsed.document);
-  out.urdf_path = o.urdf_path.empty() ? config::referenceUrdfPath() : o.urdf_path;
-  out.hardware_path = o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path;
-  out.hw = config::loadHardwareConfig(out.hardware_path);
-  out.robot = std::make_unique<model::RobotModel>(config::loadRobot(out.urdf_path, out.hw));
   scheduler::PlannerConfig pc = o.planner;
   pc.sampling.utterance_id = 1;
-  out.planner = std::make_unique<scheduler::UtterancePlanner>(*out.robot, out.hw, pc);
+  if (!out.planner) {
+    out.urdf_path = urdf_path;
+    out.hardware_path = hardware_path;
+    out.hw = config::loadHardwareConfig(out.hardware_path);
+    out.robot = std::make_unique<model::RobotModel>(config::loadRobot(out.urdf_path, out.hw));
+    out.planner = std::make_unique<scheduler::UtterancePlanner>(*out.robot, out.hw, pc);
+  }
   {
     std::map<std::string, std::string> bindings = o.bindings;
     std::string utterance_id;

@@ -137,6 +137,13 @@ struct PreparedUtterance {
   double command_lead_s = 0.0;        // frames run this much ahead of the executed motion
 };
 PreparedUtterance prepareUtterance(const PerformOptions& options, const ProgressFn& progress = {});
+// The same for a host that performs utterance after utterance: `reuse` is an earlier result for
+// the same robot (options' URDF and hardware paths, planner settings); its robot model and
+// planner, configure-time work of tens of ms (the planner's workspace and IK feasibility
+// tables), are kept instead of built again. Anything else in it is dropped. A `reuse` for
+// other paths (or empty) is ignored.
+PreparedUtterance prepareUtterance(const PerformOptions& options, PreparedUtterance reuse,
+                                   const ProgressFn& progress = {});
 std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p);
 
 // Fills r.gestures (stroke onsets) and r.tracking from the actual wrist positions p_act_W

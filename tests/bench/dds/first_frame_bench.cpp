@@ -5,9 +5,12 @@
 //
 // One repetition, what `coverbal perform --target` does up to its first frame:
 //   t_request     the host is asked to perform (examples/kitchen/instruction2.murml, 3 chunks)
-//   prepare       perform::prepareUtterance: parse, bind, load the robot, espeak-ng synthesis
-//                 (its "speech" stage, timed separately through the progress callback), plan and
-//                 sample the frames
+//   prepare       perform::prepareUtterance: parse and bind the MURML, espeak-ng synthesis (its
+//                 "speech" stage, timed separately through the progress callback), plan and
+//                 sample the frames. A running host keeps its robot model and planner between
+//                 requests (BM_RequestToFirstFrame/x/0, the figure of record); /x/1 builds them
+//                 per request as each `coverbal perform --target` process does (URDF, hardware
+//                 file, the planner's workspace and IK feasibility tables: tens of ms)
 //   START         HostLink::startUtterance, epoch = now + the product's lead (1 s), waits until
 //                 the target's reader has acknowledged it (reliable control topic)
 //   first frame   HostLink::publishFrame of the plan's first frame, straight after the ack
@@ -50,6 +53,7 @@ namespace {
 using namespace coverbal;
 
 int g_reps = 50;
+int g_pause_ms = 50;  // between repetitions: the target settles
 std::string g_murml = "examples/kitchen/instruction2.murml";
 
 std::int64_t monoNs() {
@@ -85,7 +89,9 @@ class Session {
   host::HostLink& link() { return link_; }
 
   // One request; nullopt (with *why) when the target did not take it.
-  std::optional<Sample> request(const perform::PerformOptions& o, std::string* why) {
+  // warm: the robot model and planner of the previous request are kept (a running host, e.g.
+  // the study console); cold: built again, as each `coverbal perform --target` run does.
+  std::optional<Sample> request(const perform::PerformOptions& o, bool warm, std::string* why) {
     Sample s;
     std::int64_t t_speech = 0, t_plan = 0;
     const perform::ProgressFn progress = [&](const perform::PerformProgress& p) {
@@ -93,7 +99,9 @@ class Session {
       if (p.stage == "plan") t_plan = monoNs();
     };
     const std::int64_t t_request = monoNs();
-    const perform::PreparedUtterance prepared = perform::prepareUtterance(o, progress);
+    last_ = perform::prepareUtterance(o, warm ? std::move(last_) : perform::PreparedUtterance{},
+                                      progress);
+    const perform::PreparedUtterance& prepared = last_;
     const std::int64_t t_prepared = monoNs();
     if (prepared.plan.frames.empty()) {
       *why = o.murml_path + ": the plan has no frames";
@@ -119,13 +127,21 @@ class Session {
          accepted == 0 && monoNs() < give_up;) {
       link_.waitForJointState(100'000'000);
       link_.takeJointState();
-      while (auto st = link_.takeStatus())
+      while (auto st = link_.takeStatus()) {
+        last_status_ = *st;
         if (st->first_frame_utterance_id == id && st->first_frame_monotonic_ns != 0)
           accepted = st->first_frame_monotonic_ns;
+      }
     }
     link_.cancelUtterance(id);
     if (accepted == 0) {
-      *why = "no status with the first frame of utterance " + std::to_string(id) + " within 5 s";
+      const coverbal_msgs_ControllerStatus& st = last_status_;
+      *why = "no status with the first frame of utterance " + std::to_string(id) +
+             " within 5 s (target: utterance " + std::to_string(st.first_frame_utterance_id) +
+             ", supervisor state " + std::to_string(st.supervisor_state) + ", " +
+             std::to_string(st.frames_accepted) + " frames accepted by its bridge, " +
+             std::to_string(st.frames_rejected) + " rejected, " +
+             std::to_string(st.deadline_missed) + " frame deadlines missed)";
       return std::nullopt;
     }
     const auto ms = [](std::int64_t a, std::int64_t b) {
@@ -143,15 +159,21 @@ class Session {
  private:
   host::HostLink link_;
   std::uint64_t next_id_;
+  perform::PreparedUtterance last_;
+  coverbal_msgs_ControllerStatus last_status_{};
 };
 
-// Arg 0: coverbal-target --sim (the RT loop on the Simbody plant, paced to the wall clock by the
-// sim harness). Arg 1: --virtual-can (target::RtThread at 1 kHz, SCHED_FIFO where permitted,
-// emulated CiA 402 drives: the robot PC's loop without hardware).
+// First argument 0: coverbal-target --sim (the RT loop on the Simbody plant, paced to the wall
+// clock by the sim harness); 1: --virtual-can (target::RtThread at 1 kHz, SCHED_FIFO where
+// permitted, emulated CiA 402 drives: the robot PC's loop without hardware). Second argument 0:
+// a running host (robot model and planner configured once, kept between requests); 1: every
+// request configures them again, as a `coverbal perform --target` process does.
 void BM_RequestToFirstFrame(benchmark::State& state) {
   const bool sim = state.range(0) == 0;
+  const bool warm = state.range(1) == 0;
   msgs::DdsSettings s;
-  s.domain_id = 1 + static_cast<std::uint32_t>((getpid() + (sim ? 3 : 4)) % 200);
+  s.domain_id =
+      1 + static_cast<std::uint32_t>((getpid() + 3 + state.range(0) * 2 + state.range(1)) % 200);
   s.partition = "bench-first-frame";
   s.config_uri = msgs::profileUri("loopback");
   const std::map<std::string, std::string> env = {
@@ -175,7 +197,7 @@ void BM_RequestToFirstFrame(benchmark::State& state) {
   perform::PerformOptions o;
   o.murml_path = g_murml;
   std::string why;
-  const std::optional<Sample> cold = session.request(o, &why);  // warm-up
+  const std::optional<Sample> cold = session.request(o, warm, &why);  // warm-up
   if (!cold) {
     state.SkipWithError(("warm-up: " + why).c_str());
     return;
@@ -183,8 +205,8 @@ void BM_RequestToFirstFrame(benchmark::State& state) {
   std::vector<Sample> samples;
   int lost = 0;
   for (auto _ : state) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the target settles
-    const std::optional<Sample> x = session.request(o, &why);
+    std::this_thread::sleep_for(std::chrono::milliseconds(g_pause_ms));
+    const std::optional<Sample> x = session.request(o, warm, &why);
     if (!x) {
       ++lost;
       state.SetIterationTime(5.0);
@@ -214,7 +236,7 @@ void BM_RequestToFirstFrame(benchmark::State& state) {
   state.counters["reps"] = static_cast<double>(samples.size());
   state.counters["lost"] = lost;
   state.SetLabel(std::string(sim ? "coverbal-target --sim" : "coverbal-target --virtual-can") +
-                 ", " + g_murml);
+                 (warm ? ", running host" : ", configured per request") + ", " + g_murml);
   if (lost > 0) state.SkipWithError(("a request was lost: " + why).c_str());
   target.signal(SIGTERM);
   target.wait(std::chrono::seconds(60));
@@ -227,6 +249,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--first_frame_reps=", 19) == 0)
       g_reps = std::max(1, std::atoi(argv[i] + 19));
+    else if (std::strncmp(argv[i], "--first_frame_pause_ms=", 23) == 0)
+      g_pause_ms = std::max(0, std::atoi(argv[i] + 23));
     else if (std::strncmp(argv[i], "--murml=", 8) == 0)
       g_murml = argv[i] + 8;
     else
@@ -234,12 +258,13 @@ int main(int argc, char** argv) {
   }
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
-  for (int mode : {0, 1})
-    benchmark::RegisterBenchmark("BM_RequestToFirstFrame", BM_RequestToFirstFrame)
-        ->Arg(mode)
-        ->Iterations(g_reps)
-        ->UseManualTime()
-        ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_RequestToFirstFrame", BM_RequestToFirstFrame)
+      ->Args({0, 0})
+      ->Args({0, 1})
+      ->Args({1, 0})
+      ->Iterations(g_reps)
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
