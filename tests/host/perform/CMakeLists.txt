@@ -50,3 +50,5 @@ target_compile_definitions(dds_perform_target_test PRIVATE
                            COVERBAL_BIN="$<TARGET_FILE:coverbal>"
                            COVERBAL_PERFORM_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 add_dependencies(dds_perform_target_test coverbal-target coverbal)
+coverbal_add_test(NAME prepare_reuse_test SOURCES prepare_reuse_test.cpp
+                  LIBS coverbal_perform LABELS unit)
