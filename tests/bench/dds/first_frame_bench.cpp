@@ -8,7 +8,7 @@
 //   prepare       perform::prepareUtterance: parse and bind the MURML, espeak-ng synthesis (its
 //                 "speech" stage, timed separately through the progress callback), plan and
 //                 sample the frames. A running host keeps its robot model and planner between
-//                 requests (BM_RequestToFirstFrame/x/0, the figure of record); /x/1 builds them
+//                 requests (BM_RequestToFirstFrame/0/0/500, the figure of record); /x/1 builds them
 //                 per request as each `coverbal perform --target` process does (URDF, hardware
 //                 file, the planner's workspace and IK feasibility tables: tens of ms)
 //   START         HostLink::startUtterance, epoch = now + the product's lead (1 s), waits until
@@ -53,7 +53,6 @@ namespace {
 using namespace coverbal;
 
 int g_reps = 50;
-int g_pause_ms = 50;  // between repetitions: the target settles
 std::string g_murml = "examples/kitchen/instruction2.murml";
 
 std::int64_t monoNs() {
@@ -167,13 +166,19 @@ class Session {
 // clock by the sim harness); 1: --virtual-can (target::RtThread at 1 kHz, SCHED_FIFO where
 // permitted, emulated CiA 402 drives: the robot PC's loop without hardware). Second argument 0:
 // a running host (robot model and planner configured once, kept between requests); 1: every
-// request configures them again, as a `coverbal perform --target` process does.
+// request configures them again, as a `coverbal perform --target` process does. Third argument:
+// ms between a request's CANCEL (sent once its first frame was seen) and the next request; 500:
+// the previous command long acknowledged, as when utterances follow each other; 50: back to back
+// (the START is then written within ~100 ms of the previous command, and its acknowledgement
+// was seen to wait up to ~200 ms).
 void BM_RequestToFirstFrame(benchmark::State& state) {
   const bool sim = state.range(0) == 0;
   const bool warm = state.range(1) == 0;
+  const int gap_ms = static_cast<int>(state.range(2));
   msgs::DdsSettings s;
   s.domain_id =
-      1 + static_cast<std::uint32_t>((getpid() + 3 + state.range(0) * 2 + state.range(1)) % 200);
+      1 + static_cast<std::uint32_t>(
+              (getpid() + 3 + state.range(0) * 4 + state.range(1) * 2 + (gap_ms < 500)) % 200);
   s.partition = "bench-first-frame";
   s.config_uri = msgs::profileUri("loopback");
   const std::map<std::string, std::string> env = {
@@ -205,7 +210,7 @@ void BM_RequestToFirstFrame(benchmark::State& state) {
   std::vector<Sample> samples;
   int lost = 0;
   for (auto _ : state) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(g_pause_ms));
+    std::this_thread::sleep_for(std::chrono::milliseconds(gap_ms));
     const std::optional<Sample> x = session.request(o, warm, &why);
     if (!x) {
       ++lost;
@@ -236,7 +241,8 @@ void BM_RequestToFirstFrame(benchmark::State& state) {
   state.counters["reps"] = static_cast<double>(samples.size());
   state.counters["lost"] = lost;
   state.SetLabel(std::string(sim ? "coverbal-target --sim" : "coverbal-target --virtual-can") +
-                 (warm ? ", running host" : ", configured per request") + ", " + g_murml);
+                 (warm ? ", running host" : ", configured per request") + ", " +
+                 std::to_string(gap_ms) + " ms after the previous request, " + g_murml);
   if (lost > 0) state.SkipWithError(("a request was lost: " + why).c_str());
   target.signal(SIGTERM);
   target.wait(std::chrono::seconds(60));
@@ -249,8 +255,6 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--first_frame_reps=", 19) == 0)
       g_reps = std::max(1, std::atoi(argv[i] + 19));
-    else if (std::strncmp(argv[i], "--first_frame_pause_ms=", 23) == 0)
-      g_pause_ms = std::max(0, std::atoi(argv[i] + 23));
     else if (std::strncmp(argv[i], "--murml=", 8) == 0)
       g_murml = argv[i] + 8;
     else
@@ -259,9 +263,10 @@ int main(int argc, char** argv) {
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   benchmark::RegisterBenchmark("BM_RequestToFirstFrame", BM_RequestToFirstFrame)
-      ->Args({0, 0})
-      ->Args({0, 1})
-      ->Args({1, 0})
+      ->Args({0, 0, 500})
+      ->Args({0, 0, 50})
+      ->Args({0, 1, 500})
+      ->Args({1, 0, 500})
       ->Iterations(g_reps)
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond);

@@ -409,7 +409,7 @@ int main(int argc, char** argv) {
   row("request → first frame accepted by the target's RT loop, over DDS (running host, "
       "`coverbal-target --sim`)",
       "≤ 30 ms", [&] {
-        const Bench b = r.bench("first_frame_bench", "BM_RequestToFirstFrame/0/0");
+        const Bench b = r.bench("first_frame_bench", "BM_RequestToFirstFrame/0/0/500");
         const double med = b.number("total_median_ms"), p99 = b.number("total_p99_ms");
         const double nt_med = b.number("no_tts_median_ms"), nt_p99 = b.number("no_tts_p99_ms");
         notes.push_back(
@@ -424,7 +424,7 @@ int main(int argc, char** argv) {
             fmt("first request after start-up (speech zygote, caches) %.0f.",
                 b.number("cold_total_ms")));
         try {
-          const Bench c = r.bench("first_frame_bench", "BM_RequestToFirstFrame/0/1");
+          const Bench c = r.bench("first_frame_bench", "BM_RequestToFirstFrame/0/1/500");
           notes.push_back(
               fmt("Request → first frame with the robot model and planner configured per request "
                   "(as each `coverbal perform --target` process does, before its DDS discovery): "
@@ -432,7 +432,15 @@ int main(int argc, char** argv) {
                   c.number("total_median_ms")) +
               fmt(", p99 %.1f ms", c.number("total_p99_ms")) +
               fmt(" (configuring: %.1f ms).", c.number("parse_load_median_ms")));
-          const Bench v = r.bench("first_frame_bench", "BM_RequestToFirstFrame/1/0");
+          const Bench k = r.bench("first_frame_bench", "BM_RequestToFirstFrame/0/0/50");
+          notes.push_back(
+              fmt("Request → first frame back to back (50 ms after the previous request's "
+                  "CANCEL): median %.1f ms",
+                  k.number("total_median_ms")) +
+              fmt(", p99 %.1f ms; of which START acknowledged", k.number("total_p99_ms")) +
+              fmt(" median %.2f ms", k.number("start_ack_median_ms")) +
+              fmt(", p99 %.1f ms.", k.number("start_ack_p99_ms")));
+          const Bench v = r.bench("first_frame_bench", "BM_RequestToFirstFrame/1/0/500");
           notes.push_back(
               fmt("Request → first frame against `coverbal-target --virtual-can` (RtThread at "
                   "1 kHz, emulated CiA 402 drives): median %.1f ms",
