@@ -37,9 +37,12 @@ struct Worst {
   double min_abs_dot = 1.0;
 };
 
-// Adds the deviation of `interp` from `plan` at t; returns the largest tolerance ratio.
+// Adds the deviation of `interp` from `plan` at t; returns the largest tolerance ratio, or — where
+// the gaze's cannot exceed max(floor, the arms') — the arms' (the caller keeps the largest ratio
+// seen, floor, and compares with it: the same decisions and values as with the gaze's).
 double accumulate(const frames::TaskFrame& interp, const frames::TaskFrame& plan, double t_s,
-                  const Tolerance* tol, const Eigen::Vector3d& p_W_eye, Worst& w) {
+                  const Tolerance* tol, const Eigen::Vector3d& p_W_eye, Worst& w,
+                  double floor = 0.0) {
   Deviation& d = w.dev;
   double ratio = 0.0;
   for (int i = 0; i < 2; ++i) {
@@ -63,9 +66,17 @@ double accumulate(const frames::TaskFrame& interp, const frames::TaskFrame& plan
   if (plan.gaze_active) {
     d.gaze_m = std::max(d.gaze_m, (interp.p_WG - plan.p_WG).norm());
     const Eigen::Vector3d a = interp.p_WG - p_W_eye, b = plan.p_WG - p_W_eye;
-    const double ga = std::atan2(a.cross(b).norm(), a.dot(b));
-    d.gaze_rad = std::max(d.gaze_rad, ga);
-    if (tol != nullptr) ratio = std::max(ratio, ga * tol->inv_angle);
+    const double sin_part = a.cross(b).norm(), cos_part = a.dot(b);
+    // atan2(s, c) ≤ s / c for c > 0 (kept above the computed angle's rounding by the factor): the
+    // angle is computed only where it may raise the worst gaze angle or the worst ratio.
+    const double bound = cos_part > 0.0 ? sin_part / cos_part * (1.0 + 1e-9)
+                                        : std::numeric_limits<double>::infinity();
+    if (!(bound <= d.gaze_rad &&
+          (tol == nullptr || bound * tol->inv_angle <= std::max(ratio, floor)))) {
+      const double ga = std::atan2(sin_part, cos_part);
+      d.gaze_rad = std::max(d.gaze_rad, ga);
+      if (tol != nullptr) ratio = std::max(ratio, ga * tol->inv_angle);
+    }
   }
   return ratio;
 }
@@ -136,9 +147,6 @@ class Core {
     // The plan's end must be a frame even when it fell within 1 ms of a grid point.
     cand_.back().hard = true;
     cand_.front().hard = true;
-    for (Candidate& c : cand_) c.frame = FrameSampler::frameAt(plan, toNs(c.t_s));
-    for (std::size_t i = 0; i < cand_.size(); ++i)
-      cand_[i].frame.sequence = static_cast<std::uint32_t>(i);
     // Check grid.
     const double dt = 1.0 / o.check_rate_hz;
     const std::size_t n_dense = static_cast<std::size_t>(std::ceil((t1 - t0) / dt)) + 2;
@@ -147,6 +155,17 @@ class Core {
     for (double t = t0; t < t1; t += dt) {
       dense_ns_.push_back(toNs(t));
       dense_.push_back(FrameSampler::frameAt(plan, dense_ns_.back()));
+    }
+    // Candidate frames; most grid points are check points too (the same plan time in ns: the
+    // same frame).
+    for (std::size_t i = 0; i < cand_.size(); ++i) {
+      Candidate& c = cand_[i];
+      const std::int64_t t_ns = toNs(c.t_s);
+      const auto it = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), t_ns);
+      c.frame = it != dense_ns_.end() && *it == t_ns
+                    ? dense_[static_cast<std::size_t>(it - dense_ns_.begin())]
+                    : FrameSampler::frameAt(plan, t_ns);
+      c.frame.sequence = static_cast<std::uint32_t>(i);
     }
   }
 
@@ -164,13 +183,14 @@ class Core {
     const frames::TaskFrame* N = n >= 0 ? &cand_[static_cast<std::size_t>(n)].frame : nullptr;
     auto lo = std::upper_bound(dense_ns_.begin(), dense_ns_.end(), A.plan_time_ns);
     auto hi = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), B.plan_time_ns);
+    const frames::FrameSpan span(P, A, B, N);
     frames::TaskFrame out;
     Worst w;
     for (auto it = lo; it < hi; ++it) {
       const std::size_t j = static_cast<std::size_t>(it - dense_ns_.begin());
-      frames::interpolateFrames(P, A, B, N, *it, out);
+      span.at(*it, out);
       const double t_s = static_cast<double>(*it) * 1e-9;
-      const double ratio = accumulate(out, dense_[j], t_s, &tol_, plan_.gazeOrigin_W(), w);
+      const double ratio = accumulate(out, dense_[j], t_s, &tol_, plan_.gazeOrigin_W(), w, r.ratio);
       if (ratio > r.ratio) {
         r.ratio = ratio;
         r.worst_t_s = t_s;
@@ -181,15 +201,14 @@ class Core {
     return r;
   }
 
-  IntervalResult evalInterval(const std::vector<long>& sel, std::size_t k) const {
-    return evalWindow(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
-                      k + 2 < sel.size() ? sel[k + 2] : -1);
-  }
-
-  // Worst deviation of a whole selection.
+  // Worst deviation of a whole selection. Windows already scanned in full (strategy 3's cache)
+  // are not scanned again.
   IntervalResult evalAll(const std::vector<long>& sel) const {
     IntervalResult total;
-    for (std::size_t k = 0; k + 1 < sel.size(); ++k) merge(total, evalInterval(sel, k));
+    for (std::size_t k = 0; k + 1 < sel.size(); ++k) {
+      merge(total, cached(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
+                          k + 2 < sel.size() ? sel[k + 2] : -1));
+    }
     return total;
   }
 
@@ -218,9 +237,10 @@ class Core {
     for (;;) {
       std::vector<long> add;
       for (std::size_t k = 0; k + 1 < sel.size(); ++k) {
+        if (sel[k + 1] - sel[k] < 2) continue;  // no candidate between: nothing to refine
         const IntervalResult& r = cached(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
                                          k + 2 < sel.size() ? sel[k + 2] : -1);
-        if (r.ratio <= limit || sel[k + 1] - sel[k] < 2) continue;
+        if (r.ratio <= limit) continue;
         long best = sel[k] + 1;
         double best_d = std::numeric_limits<double>::infinity();
         for (long c = sel[k] + 1; c < sel[k + 1]; ++c) {
@@ -254,7 +274,8 @@ class Core {
       };
       const long li = static_cast<long>(i);
       // Windows after removing sel[i]: (i-2, i-1 | i+1), (i-1 | i+1), (i-1 | i+1, i+2).
-      bool ok = fits(at(li - 2), at(li - 1), at(li + 1), at(li + 2), limit);
+      bool ok = fits(at(li - 2), at(li - 1), at(li + 1), at(li + 2), limit,
+                     cand_[static_cast<std::size_t>(sel[i])].frame.plan_time_ns);
       if (ok && li - 2 >= 0) ok = fits(at(li - 3), at(li - 2), at(li - 1), at(li + 1), limit);
       if (ok && li + 2 < static_cast<long>(sel.size())) {
         ok = fits(at(li - 1), at(li + 1), at(li + 2), at(li + 3), limit);
@@ -294,10 +315,29 @@ class Core {
 
   // Whether a window stays within limit; a window that does not is not scanned to its end (and
   // not cached), one that does is cached in full.
-  bool fits(long p, long a, long b, long n, double limit) const {
+  // probe_ns: a time where the window most likely exceeds the limit (the dropped sample's),
+  // checked first: a window beyond the limit there is beyond it, whatever the scan in time order
+  // would find first.
+  bool fits(long p, long a, long b, long n, double limit, std::int64_t probe_ns = -1) const {
     const std::array<long, 4> k{p, a, b, n};
     const auto it = cache_.find(k);
     if (it != cache_.end()) return it->second.ratio <= limit;
+    if (probe_ns >= 0) {
+      const auto& A = cand_[static_cast<std::size_t>(a)].frame;
+      const auto& B = cand_[static_cast<std::size_t>(b)].frame;
+      const auto j = std::lower_bound(dense_ns_.begin(), dense_ns_.end(), probe_ns);
+      if (j != dense_ns_.end() && *j > A.plan_time_ns && *j < B.plan_time_ns) {
+        const frames::TaskFrame* P = p >= 0 ? &cand_[static_cast<std::size_t>(p)].frame : nullptr;
+        const frames::TaskFrame* N = n >= 0 ? &cand_[static_cast<std::size_t>(n)].frame : nullptr;
+        frames::TaskFrame out;
+        frames::FrameSpan(P, A, B, N).at(*j, out);
+        Worst w;
+        const std::size_t jj = static_cast<std::size_t>(j - dense_ns_.begin());
+        if (accumulate(out, dense_[jj], static_cast<double>(*j) * 1e-9, &tol_, plan_.gazeOrigin_W(),
+                       w) > limit)
+          return false;
+      }
+    }
     const IntervalResult r = evalWindow(p, a, b, n, limit);
     if (r.ratio > limit) return false;
     cache_.emplace(k, r);
@@ -318,7 +358,7 @@ class Core {
 frames::TaskFrame FrameSampler::frameAt(const MotorPlan& plan, std::int64_t t_ns,
                                         double w_position) {
   PlanSample s;
-  plan.evaluate(static_cast<double>(t_ns) * 1e-9, s);
+  plan.evaluate(static_cast<double>(t_ns) * 1e-9, s, false);
   frames::TaskFrame f;
   f.plan_time_ns = t_ns;
   for (int i = 0; i < 2; ++i) {

@@ -43,6 +43,15 @@ ik::IkConfig warmConfig(const IkFeasibilityOptions& o) {
   return c;
 }
 
+// Held-orientation solves from a warm start: its two seeds are the position's solution and the best
+// table seed (solve()); the solver's own restarts from fixed joint offsets add nothing to them
+// but iterations (a held orientation beyond the arm ran all of them, most of checkPath's time).
+ik::IkConfig heldConfig(const IkFeasibilityOptions& o) {
+  ik::IkConfig c = warmConfig(o);
+  c.solve_restarts = 0;
+  return c;
+}
+
 double cost(const FeasibilityResult& r) {
   return r.position_error_m + kSeedMetrePerRad * r.orientation_error_rad;
 }
@@ -54,6 +63,7 @@ IkFeasibility::IkFeasibility(const model::RobotModel& model, const IkFeasibility
       options_(options),
       solver_(model_, options.ik),
       solver_warm_(model_, warmConfig(options)),
+      solver_held_(model_, heldConfig(options)),
       workspace_(model_, options.workspace) {
   const IkFeasibilityOptions& o = options_;
   if (!(o.position_tolerance_m > 0.0) || !(o.orientation_tolerance_rad > 0.0) ||
@@ -224,6 +234,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
                           ik::IkData& data, FeasibilityResult& r, int& iterations) const {
   const int s = model::index(side);
   const ik::IkSolver& solver = warm ? solver_warm_ : solver_;
+  const ik::IkSolver& held_solver = warm ? solver_held_ : solver_;
   // 1. The position, within the joint limits and out of collision. Its solution is the warm
   //    start of the next pose (continuity along the movement).
   ik::ArmTarget pos = q.target;
@@ -264,7 +275,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
       if (bestSeeds(side, q, 1, seeds) < 1) break;
       data.q_arm[s] = seeds_[s][static_cast<std::size_t>(seeds[0])].q;
     }
-    const ik::SolveResult so = solver.solveArm(side, held, data);
+    const ik::SolveResult so = held_solver.solveArm(side, held, data);
     iterations += so.iterations;
     const Eigen::Isometry3d& Xo = data.robot.arm[s].X_WT;
     const double oe =
@@ -326,9 +337,37 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   std::vector<model::ArmJoints> q_sol(n, model::ArmJoints::Zero());
   std::vector<char> solved(n, 0);
 
-  // Solves pose i, warm-started from `warm` (nullptr: from the table); falls back to the table
-  // seeds when the warm start does not reach it.
-  auto solveAt = [&](std::size_t i, const model::ArmJoints* warm, bool table_fallback) {
+  // Solves pose i, warm-started from the solution of pose `from` (kNone: from the table); falls
+  // back to the table seeds when the warm start does not reach it.
+  // A pose that repeats `from` exactly (a hold: its start and end, and the scan poses between),
+  // where `from`'s position was reached, is not solved again: its position is reached by `from`'s
+  // solution (joints within the limits, out of collision), and a key pose takes the full check of
+  // the key pose the repetition began with (key_of), which solving it again would repeat.
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> key_of(n, kNone);  // the full key check that applies to pose i
+  auto samePose = [&](std::size_t i, std::size_t j) {
+    const PoseQuery &a = poses[i], &b = poses[j];
+    return a.p_WH == b.p_WH && a.R_WH.coeffs() == b.R_WH.coeffs() &&
+           a.w_orientation_H == b.w_orientation_H;
+  };
+  auto solveAt = [&](std::size_t i, std::size_t from, bool table_fallback) {
+    const model::ArmJoints* warm = from != kNone ? &q_sol[from] : nullptr;
+    if (from != kNone && (out[from].feasible || out[from].position_reachable) &&
+        samePose(i, from) && (!poses[i].key || key_of[from] != kNone)) {
+      if (poses[i].key) {
+        out[i] = out[key_of[from]];
+      } else {
+        out[i] = FeasibilityResult{};
+        out[i].p_WH = poses[i].p_WH;
+        out[i].R_WH = poses[i].R_WH;
+        out[i].position_error_m = out[from].position_error_m;
+      }
+      q_sol[i] = q_sol[from];
+      key_of[i] = key_of[from];
+      solved[i] = 1;
+      return;
+    }
+    key_of[i] = poses[i].key ? i : kNone;
     const PoseQuery& pq = poses[i];
     if (!pq.p_WH.allFinite() || !pq.R_WH.coeffs().allFinite()) {
       out[i] = check(side, pq.p_WH, pq.R_WH, pq.w_orientation_H);
@@ -377,13 +416,11 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   const std::size_t stride = static_cast<std::size_t>(options_.path_stride);
   // The table is tried where a warm start fails on entering an unreachable stretch (another
   // branch of the IK may reach it), not again inside it.
-  const model::ArmJoints* warm = nullptr;
-  const FeasibilityResult* last = nullptr;
+  std::size_t last = kNone;
   for (std::size_t i = 0; i < n; ++i) {
     if (!(i % stride == 0 || i + 1 == n || poses[i].key || !pre_ok[i])) continue;
-    solveAt(i, warm, last == nullptr || last->feasible || last->position_reachable);
-    warm = &q_sol[i];
-    last = &out[i];
+    solveAt(i, last, last == kNone || out[last].feasible || out[last].position_reachable);
+    last = i;
   }
   // Pass 2: the gaps between a reachable and an unreachable check are solved pose by pose (the
   // stretch's exact ends); inside an unreachable stretch the correction (reachable − asked) is
@@ -395,7 +432,7 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
     while (b < n && !solved[b]) ++b;
     if (b >= n) break;
     if (b > a + 1 && reachable(a) != reachable(b)) {
-      for (std::size_t i = a + 1; i < b; ++i) solveAt(i, &q_sol[i - 1], reachable(i - 1));
+      for (std::size_t i = a + 1; i < b; ++i) solveAt(i, i - 1, reachable(i - 1));
     } else if (b > a + 1 && !reachable(a)) {
       const Eigen::Vector3d dpa = out[a].p_WH - poses[a].p_WH, dpb = out[b].p_WH - poses[b].p_WH;
       const Eigen::Quaterniond dRa = out[a].R_WH * poses[a].R_WH.conjugate();

@@ -75,7 +75,7 @@ LocalMotorProgram LocalMotorProgram::slerp(double t0, double t1, const Eigen::Qu
   l.channel_ = Channel::kOrientation;
   l.t0_ = t0;
   l.t1_ = l.t1_planned_ = t1;
-  l.motion_ = Slerp{q0.normalized(), q1.normalized(), law};
+  l.motion_ = Slerp{frames::SlerpArc(q0.normalized(), q1.normalized()), law};
   l.w_orientation_H_ = w_orientation_H;
   return l;
 }
@@ -117,11 +117,12 @@ LocalMotorProgram LocalMotorProgram::hand(double t0, double t1, frames::HandShap
   return l;
 }
 
-PointState LocalMotorProgram::point(double t) const {
+PointState LocalMotorProgram::point(double t, Derivatives d) const {
   PointState s;
   t = std::clamp(t, t0_, t1_);
+  const bool velocity = d != Derivatives::kNone, acceleration = d == Derivatives::kAcceleration;
   if (const auto* m = std::get_if<QuinticMove>(&motion_)) {
-    m->evaluate(t - t0_, s.p, &s.v, &s.a);
+    m->evaluate(t - t0_, s.p, velocity ? &s.v : nullptr, acceleration ? &s.a : nullptr);
   } else if (const auto* pm = std::get_if<Path>(&motion_)) {
     const double T = t1_planned_ - t0_;
     if (!(T > 0.0)) {
@@ -131,11 +132,13 @@ PointState LocalMotorProgram::point(double t) const {
     }
     const double tau = (t - t0_) / T;
     const double sg = pm->law.sigma(tau);
-    const double ds = pm->law.dsigma(tau) / T;
-    const double dds = pm->law.ddsigma(tau) / (T * T);
     Eigen::Vector3d dp;
     pm->path.evaluate(sg, s.p, dp);
+    if (!velocity) return s;
+    const double ds = pm->law.dsigma(tau) / T;
     s.v = dp * ds;
+    if (!acceleration) return s;
+    const double dds = pm->law.ddsigma(tau) / (T * T);
     // d²g/ds² by a central difference in s (paths are C¹ with smooth pieces; only handovers read
     // the acceleration).
     constexpr double h = 1e-5;
@@ -160,8 +163,10 @@ PointState LocalMotorProgram::point(double t) const {
     const Eigen::Vector3d &a = k->p[i], &b = k->p[i + 1], &va = k->v[i], &vb = k->v[i + 1];
     s.p = (2 * u3 - 3 * u2 + 1) * a + ((u3 - 2 * u2 + u) * h) * va + (-2 * u3 + 3 * u2) * b +
           ((u3 - u2) * h) * vb;
+    if (!velocity) return s;
     s.v = ((6 * u2 - 6 * u) / h) * a + (3 * u2 - 4 * u + 1) * va + ((-6 * u2 + 6 * u) / h) * b +
           (3 * u2 - 2 * u) * vb;
+    if (!acceleration) return s;
     s.a = ((12 * u - 6) / (h * h)) * a + ((6 * u - 4) / h) * va + ((-12 * u + 6) / (h * h)) * b +
           ((6 * u - 2) / h) * vb;
   }
@@ -173,7 +178,7 @@ Eigen::Quaterniond LocalMotorProgram::orientation(double t) const {
   const double T = t1_planned_ - t0_;
   const double tau = T > 0.0 ? (t - t0_) / T : 1.0;
   if (const auto* s = std::get_if<Slerp>(&motion_)) {
-    return frames::slerpOrientation(s->q0, s->q1, s->law.sigma(tau));
+    return s->arc.at(s->law.sigma(tau));
   }
   if (const auto* a = std::get_if<ArcTurn>(&motion_)) {
     return (a->arc.rotationAt(a->law.sigma(tau)) * a->q0).normalized();
@@ -238,14 +243,14 @@ const LocalMotorProgram* MotorControlProgram::find(Channel c, double t) const {
   return &*(it - 1);
 }
 
-PointState MotorControlProgram::point(double t, Channel c) const {
+PointState MotorControlProgram::point(double t, Channel c, Derivatives d) const {
   const LocalMotorProgram* l = find(c, t);
   if (l == nullptr) {
     PointState s;
     s.p = rest_.p;
     return s;
   }
-  PointState s = l->point(t);
+  PointState s = l->point(t, d);
   if (t > l->end()) s.v = s.a = Eigen::Vector3d::Zero();  // holding the end
   return s;
 }
