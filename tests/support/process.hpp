@@ -133,13 +133,20 @@ class ChildProcess {
   // Reads output until it contains text (true) or timeout passes / the child closes it (false).
   bool waitForOutput(const std::string& text,
                      std::chrono::milliseconds timeout = std::chrono::milliseconds(30000)) {
+    return waitUntil([&](const std::string& out) { return out.find(text) != std::string::npos; },
+                     timeout);
+  }
+  // Reads output until done(output so far) holds (true) or timeout passes / the child closes
+  // it (false).
+  template <typename Pred>
+  bool waitUntil(Pred done, std::chrono::milliseconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
-    while (out_.find(text) == std::string::npos) {
+    while (!done(out_)) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
           end - std::chrono::steady_clock::now());
       if (left.count() <= 0 || !readSome(static_cast<int>(left.count()))) break;
     }
-    return out_.find(text) != std::string::npos;
+    return done(out_);
   }
   void signal(int sig) {
     if (pid_ > 0 && !reaped_) kill(pid_, sig);

@@ -144,6 +144,14 @@ TEST(WizardConsoleDds, TriggerRepeatAndAbortOnCoverbalTargetSim) {
   EXPECT_TRUE(hasEvent(*aborted, "TRACKING -> STOPPING") || hasEvent(*aborted, "TRACKING -> IDLE"));
   // The target's own account (its state lines on stdout): after the last tracking, of the
   // aborted utterance, it braked and held; SIGTERM then stops it with the arms held.
+  // Its state poll prints every 50 ms from a normal-priority thread, so under load its holding
+  // line can come after the console's (DDS) report: read until it is there before SIGTERM.
+  target.waitUntil(
+      [](const std::string& out) {
+        const std::size_t t = out.rfind("state tracking");
+        return t != std::string::npos && out.find("state holding", t) != std::string::npos;
+      },
+      std::chrono::seconds(60));
   target.signal(SIGTERM);
   const auto end = target.wait(std::chrono::seconds(60));
   EXPECT_EQ(end.exit_code, 0) << end.out;
