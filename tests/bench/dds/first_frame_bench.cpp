@@ -46,6 +46,7 @@
 #include "host/dds/host_link.hpp"
 #include "host/perform/perform_engine.hpp"
 #include "host/perform/target_performer.hpp"
+#include "tests/bench/percentile.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
@@ -66,13 +67,7 @@ std::int64_t realtimeNs() {
   return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i =
-      std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
-  return v[i];
-}
+using bench::percentile;
 
 // One repetition's intervals, ms.
 struct Sample {

@@ -32,6 +32,7 @@
 
 #include "host/dds/host_link.hpp"
 #include "target/dds/bridge.hpp"
+#include "tests/bench/percentile.hpp"
 #include "tests/support/process.hpp"
 
 extern char** environ;
@@ -158,13 +159,7 @@ std::unique_ptr<Child> spawnTarget(std::int64_t base_ns,
   return child;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i =
-      std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
-  return v[i];
-}
+using bench::percentile;
 
 std::string g_security_dir;
 

@@ -13,6 +13,7 @@
 #include "hal/cia402/emulated_robot.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "target/rt/controller.hpp"
+#include "tests/support/gesture_loop.hpp"
 
 namespace coverbal::bench {
 
@@ -25,20 +26,8 @@ inline frames::TaskFrame streamFrame(std::uint32_t k) {
   f.utterance_id = 1;
   f.sequence = k + 1;
   f.plan_time_ns = static_cast<std::int64_t>(k) * 50 * kMsNs;
+  testing::setGestureLoopArms(f, k);
   const double ph = k * 0.05;
-  for (int a = 0; a < 2; ++a) {
-    const double side = a == 0 ? 1.0 : -1.0;
-    frames::ArmGoal& g = f.arm[static_cast<std::size_t>(a)];
-    g.active = true;
-    g.hand = static_cast<frames::HandShape>((k / 20) % 3);
-    g.p_WH = Eigen::Vector3d(0.3 + 0.05 * std::sin(ph), side * (0.3 + 0.05 * std::cos(ph)),
-                             0.15 + 0.05 * std::sin(2 * ph));
-    g.R_WH = Eigen::Quaterniond(Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitY()));
-    // The weights the motor planner sends (orientationWeights, secondary 0.1): finger axis
-    // first for a pointing hand, palm first otherwise.
-    g.w_orientation_H = g.hand == frames::HandShape::kPointing ? Eigen::Vector3d(1.0, 1.0, 0.1)
-                                                               : Eigen::Vector3d(0.1, 1.0, 1.0);
-  }
   f.gaze_active = true;
   f.p_WG = Eigen::Vector3d(1.0, 0.4 * std::sin(ph), 0.6);
   return f;

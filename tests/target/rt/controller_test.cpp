@@ -11,6 +11,7 @@
 
 #include "hal/drives/ideal_drives.hpp"
 #include "shared/config/hardware_config.hpp"
+#include "tests/support/gesture_loop.hpp"
 
 namespace coverbal::target {
 namespace {
@@ -390,18 +391,7 @@ TEST(Controller, TrackingConfigurationTakesTheFastIkPath) {
   rig.command(msgs::CommandKind::kStart, 1, epoch);
   const auto streamFrame = [&](int k) {
     frames::TaskFrame f = rig.frame(1, k * 50 * kMs, 0.0);
-    const double ph = k * 0.05;
-    for (int a = 0; a < 2; ++a) {
-      const double side = a == 0 ? 1.0 : -1.0;
-      frames::ArmGoal& g = f.arm[static_cast<std::size_t>(a)];
-      g.active = true;
-      g.hand = static_cast<frames::HandShape>((k / 20) % 3);
-      g.p_WH = Eigen::Vector3d(0.3 + 0.05 * std::sin(ph), side * (0.3 + 0.05 * std::cos(ph)),
-                               0.15 + 0.05 * std::sin(2 * ph));
-      g.R_WH = Eigen::Quaterniond(Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitY()));
-      g.w_orientation_H = g.hand == frames::HandShape::kPointing ? Eigen::Vector3d(1.0, 1.0, 0.1)
-                                                                 : Eigen::Vector3d(0.1, 1.0, 1.0);
-    }
+    testing::setGestureLoopArms(f, k);
     return f;
   };
   const ik::IkData& ikd = rig.ctl.ikData();
