@@ -10,6 +10,7 @@
 #include "host/motor/ik_feasibility.hpp"
 #include "host/motor/motor_error.hpp"
 #include "host/motor/symmetry.hpp"
+#include "shared/ik/tracking_config.hpp"
 #include "shared/model/kinematics.hpp"
 
 namespace coverbal::motor {
@@ -62,6 +63,20 @@ OrientationPriority priorityOf(const ArmMovement& a) {
 }
 }  // namespace
 
+struct MotorPlanner::TrackingIk {
+  explicit TrackingIk(const model::RobotModel& m, const std::vector<double>& rest_q)
+      : model(m), solver(model, config()), rest(rest_q) {}
+  static ik::IkConfig config() {
+    ik::IkConfig c = ik::trackingIkConfig();
+    c.solve_restarts = 0;  // stay on the seed's branch, as the target's continuation does
+    c.solve_orientation_tolerance_rad = 3.2;  // position first; settling does the rest
+    return c;
+  }
+  model::RobotModel model;
+  ik::IkSolver solver;
+  std::vector<double> rest;
+};
+
 struct MotorPlanner::Segment {
   StrokePath path;
   double duration_s = 0.0;  // natural (from spec or amplitude law), later the planned one
@@ -99,6 +114,7 @@ MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<dou
     }
     checker_ = std::make_shared<IkFeasibility>(model_, o);
   }
+  tracking_ik_ = std::make_shared<const TrackingIk>(model_, rest_q);
   for (int s = 0; s < 2; ++s) {
     const model::Side side = static_cast<model::Side>(s);
     const model::ArmChain& chain = model_.arm(side);
@@ -110,6 +126,7 @@ MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<dou
     model::forwardKinematics(chain, q, data);
     rest_[s].p = data.X_WT.translation();
     rest_[s].R = Eigen::Quaterniond(data.X_WT.linear()).normalized();
+    rest_q_arm_[s] = q;
     const int hj = model_.handJoint(side);
     rest_[s].hand = hj >= 0 ? nearestPreset(rest_q[static_cast<std::size_t>(hj)], presets)
                             : frames::HandShape::kOpen;
@@ -239,23 +256,89 @@ double MotorPlanner::preparationStart(const GestureSpec& g, const MotorControlPr
   return t;
 }
 
-double MotorPlanner::addPreparation(const GestureSpec& g, MotorControlProgram& mcp,
-                                    const Timing& tm, const Eigen::Vector3d& p_start,
+model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJoints& seed,
+                                             const Eigen::Vector3d& p_WH,
+                                             const Eigen::Quaterniond& R_WH,
+                                             const Eigen::Vector3d& w_orientation_H) const {
+  const TrackingIk& tk = *tracking_ik_;
+  const int s = model::index(side);
+  ik::IkData data(tk.model);
+  for (int a = 0; a < 2; ++a) data.q_arm[a] = rest_q_arm_[a];
+  data.q_arm[s] = seed;
+  ik::ArmTarget t;
+  t.p_WH = p_WH;
+  t.R_WH = R_WH.normalized();
+  t.w_orientation_H = w_orientation_H;
+  tk.solver.updateKinematics(data);
+  tk.solver.solveArm(side, t, data);
+  // The tracking steps to their fixed point (the target holds a static frame this way).
+  constexpr double kDt_s = 0.01;
+  for (int i = 0; i < 300; ++i) {
+    tk.solver.stepArm(side, t, kDt_s, data);
+    if (data.dq_arm[s].cwiseAbs().maxCoeff() * kDt_s < 1e-7) break;
+  }
+  return data.q_arm[s];
+}
+
+std::pair<double, Eigen::Vector3d> MotorPlanner::strokeEntry(
+    const std::vector<Segment>& segs) const {
+  if (segs.empty() || !(options_.stroke_entry_speed > 0.0)) return {0.0, Eigen::Vector3d::Zero()};
+  Eigen::Vector3d p, d_in;
+  segs[0].path.evaluate(0.0, p, d_in);
+  if (!(d_in.norm() > 1e-9)) return {0.0, Eigen::Vector3d::Zero()};
+  const double a = std::min(options_.stroke_entry_speed, TimeLaw::kMaxBoundarySpeed);
+  return {a, d_in * (a / segs[0].duration_s)};
+}
+
+Eigen::Vector3d MotorPlanner::strokeEntryVelocity(const GestureSpec& g,
+                                                  const ArmMovement& arm) const {
+  return strokeEntry(buildSegments(g, arm)).second;
+}
+
+double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
+                                    MotorControlProgram& mcp, const Timing& tm,
+                                    const Eigen::Vector3d& p_start,
                                     const Eigen::Quaterniond& q_start, frames::HandShape hand,
                                     const Eigen::Vector3d& weights,
-                                    const Eigen::Vector3d& v_end_W) const {
+                                    const Eigen::Vector3d& v_end_W, bool settle_position,
+                                    model::ArmJoints& q_arrive, Eigen::Vector3d& p_arrive) const {
   // The MCP hands the arm over from whatever it does at t_prep (position, velocity and
   // acceleration continue into the quintic move).
   const double t_prep = preparationStart(g, mcp, p_start, tm.stroke_start_s);
   const PointState from = mcp.point(t_prep);
   const Eigen::Quaterniond q_from = mcp.orientation(t_prep);
+  const int s = model::index(side);
+  const RestState& rest = rest_[s];
+  q_arrive = rest_q_arm_[s];
+  p_arrive = p_start;
+  const bool at_rest = (from.p - rest.p).norm() < 1e-6 && from.v.norm() < 1e-6 &&
+                       from.a.norm() < 1e-3 && q_from.angularDistance(rest.R) < 1e-6;
   mcp.handOver(t_prep);
-  QuinticMove move = continuing(from, p_start);
-  move.v1 = v_end_W;
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, move), g,
-                 Phase::kPreparation));
-  mcp.add(tagged(LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights),
-                 g, Phase::kPreparation));
+  const double T = tm.stroke_start_s - t_prep;
+  if (options_.joint_space_rest_moves && at_rest && T > 1e-6) {
+    const model::ArmChain& chain = model_.arm(side);
+    q_arrive = settledJoints(side, rest_q_arm_[s], p_start, q_start, weights);
+    const model::ArmJoints qdot_end = jointVelocityFor(chain, q_arrive, v_end_W);
+    if (settle_position) {
+      model::ArmData d;
+      model::forwardKinematics(chain, q_arrive, d);
+      p_arrive = d.X_WT.translation();
+    }
+    auto jm = std::make_shared<const JointMove>(makeJointMove(
+        chain, T, rest_q_arm_[s], q_arrive, qdot_end, rest.p, rest.R, p_arrive, q_start));
+    mcp.add(tagged(LocalMotorProgram::joint(Channel::kPosition, t_prep, jm), g,
+                   Phase::kPreparation));
+    mcp.add(tagged(LocalMotorProgram::joint(Channel::kOrientation, t_prep, jm, weights), g,
+                   Phase::kPreparation));
+  } else {
+    QuinticMove move = continuing(from, p_start);
+    move.v1 = v_end_W;
+    mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, move),
+                   g, Phase::kPreparation));
+    mcp.add(tagged(
+        LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights), g,
+        Phase::kPreparation));
+  }
   mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, hand), g, Phase::kPreparation));
   return t_prep;
 }
@@ -265,7 +348,8 @@ double MotorPlanner::addHoldAndRetraction(const GestureSpec& g, MotorControlProg
                                           const Eigen::Vector3d& p_end,
                                           const Eigen::Quaterniond& q_end,
                                           frames::HandShape hand_end,
-                                          const Eigen::Vector3d& weights) const {
+                                          const Eigen::Vector3d& weights,
+                                          const model::ArmJoints& q_seed) const {
   const RestState& rest = rest_[model::index(side)];
   if (tm.hold_end_s > tm.stroke_end_s) {
     QuinticMove hold;
@@ -287,13 +371,25 @@ double MotorPlanner::addHoldAndRetraction(const GestureSpec& g, MotorControlProg
   } else if (t_end < tm.hold_end_s) {
     fail(g, "retraction ends before the hold does");
   }
-  QuinticMove back;
-  back.p0 = p_end;
-  back.p1 = rest.p;
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, tm.hold_end_s, t_end, back), g,
-                 Phase::kRetraction));
-  mcp.add(tagged(LocalMotorProgram::slerp(tm.hold_end_s, t_end, q_end, rest.R, {}, weights), g,
-                 Phase::kRetraction));
+  if (options_.joint_space_rest_moves && t_end > tm.hold_end_s + 1e-6) {
+    const model::ArmJoints q_hold = settledJoints(side, q_seed, p_end, q_end, weights);
+    const model::ArmJoints& q_rest = rest_q_arm_[model::index(side)];
+    auto jm = std::make_shared<const JointMove>(
+        makeJointMove(model_.arm(side), t_end - tm.hold_end_s, q_hold, q_rest,
+                      model::ArmJoints::Zero(), p_end, q_end, rest.p, rest.R));
+    mcp.add(tagged(LocalMotorProgram::joint(Channel::kPosition, tm.hold_end_s, jm), g,
+                   Phase::kRetraction));
+    mcp.add(tagged(LocalMotorProgram::joint(Channel::kOrientation, tm.hold_end_s, jm, weights), g,
+                   Phase::kRetraction));
+  } else {
+    QuinticMove back;
+    back.p0 = p_end;
+    back.p1 = rest.p;
+    mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, tm.hold_end_s, t_end, back), g,
+                   Phase::kRetraction));
+    mcp.add(tagged(LocalMotorProgram::slerp(tm.hold_end_s, t_end, q_end, rest.R, {}, weights), g,
+                   Phase::kRetraction));
+  }
   mcp.add(tagged(LocalMotorProgram::hand(tm.hold_end_s, t_end, rest.hand), g, Phase::kRetraction));
   return t_end;
 }
@@ -332,15 +428,8 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
   // segment entered at speed (the preparation flows into it).
   const std::size_t n = segs.size();
   std::vector<TimeLaw> laws(n);
-  Eigen::Vector3d v_entry = Eigen::Vector3d::Zero();  // the stroke's start velocity (m/s)
-  if (n > 0 && options_.stroke_entry_speed > 0.0) {
-    Eigen::Vector3d p, d_in;
-    segs[0].path.evaluate(0.0, p, d_in);
-    if (d_in.norm() > 1e-9) {
-      laws[0].a = std::min(options_.stroke_entry_speed, TimeLaw::kMaxBoundarySpeed);
-      v_entry = d_in * (laws[0].a / segs[0].duration_s);
-    }
-  }
+  const auto [entry_a, v_entry] = strokeEntry(segs);  // the stroke's start velocity (m/s)
+  if (n > 0) laws[0].a = entry_a;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     Eigen::Vector3d p, d_out, d_in;
     segs[i].path.evaluate(1.0, p, d_out);
@@ -357,13 +446,17 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
     laws[i + 1].a = speed * Tn / n_in;
   }
 
-  const double t_prep =
-      addPreparation(g, mcp, tm, arm.p_WH_start, q_start, arm.hand_shape, weights, v_entry);
+  // A static posture is held where the target's IK holds the wrist for it (the commanded
+  // orientation traded as the target trades it), not centimetres away from where the arm stops.
+  model::ArmJoints q_arrive;
+  Eigen::Vector3d p_arrive;
+  const double t_prep = addPreparation(g, arm.side, mcp, tm, arm.p_WH_start, q_start,
+                                       arm.hand_shape, weights, v_entry, n == 0, q_arrive, p_arrive);
 
   double t = tm.stroke_start_s;
   Eigen::Quaterniond q = q_start;
   frames::HandShape hand = arm.hand_shape;
-  Eigen::Vector3d p_end = arm.p_WH_start;
+  Eigen::Vector3d p_end = p_arrive;
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = segs[i];
     const double t1 = (i + 1 == n) ? tm.stroke_end_s : t + s.duration_s;
@@ -402,40 +495,51 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
     mcp.add(tagged(LocalMotorProgram::hand(tm.stroke_start_s, tm.stroke_end_s, hand), g,
                    Phase::kStroke));
   }
-  const double t_end = addHoldAndRetraction(g, mcp, arm.side, tm, p_end, q, hand, weights);
+  const double t_end =
+      addHoldAndRetraction(g, mcp, arm.side, tm, p_end, q, hand, weights, q_arrive);
   mcp.addActivity(t_prep, t_end);
   return {t_prep, t_end};
 }
 
-std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::Side side,
-                                                  const Timing& tm, MotorPlan& plan) const {
-  const KeyframeAnimation& kf = *g.keyframes;
-  MotorControlProgram& mcp = plan.arms_[model::index(side)];
+std::vector<model::Side> MotorPlanner::keyframeSides(const GestureSpec& g) const {
+  std::vector<model::Side> sides;
+  if (!g.keyframes) return sides;
+  for (int s = 0; s < 2; ++s) {
+    const VirtualHuman::Arm& va = skeleton_.arm(static_cast<model::Side>(s));
+    bool used = false;
+    for (const auto& f : g.keyframes->frames) {
+      for (const auto& jp : f.posture) {
+        const int j = skeleton_.jointIndex(jp.joint);
+        used = used || j == va.shoulder || j == va.elbow || j == va.wrist;
+      }
+    }
+    if (used) sides.push_back(static_cast<model::Side>(s));
+  }
+  return sides;
+}
+
+std::vector<MotorPlanner::KeyPose> MotorPlanner::keyframeWristPoses(
+    const GestureSpec& g, model::Side side, std::vector<std::string>* warnings) const {
+  std::vector<KeyPose> out;
+  if (!g.keyframes) return out;
   VirtualHuman::Posture q = skeleton_.zeroPosture();
-  std::vector<double> times;
-  std::vector<Eigen::Vector3d> points;
-  std::vector<Eigen::Quaterniond> orients;
   std::set<std::string> warned;
-  const double t0 = kf.frames.front().time_s;
-  const double span = kf.frames.back().time_s - t0;
-  const double stroke = tm.stroke_end_s - tm.stroke_start_s;
-  // Keys keep their relative spacing; a fixed stroke end stretches them to fill the stroke.
-  const double scale = span > 0.0 ? stroke / span : 1.0;
-  for (const Keyframe& f : kf.frames) {
+  auto warn = [&](const std::string& key, const std::string& what) {
+    if (warnings && warned.insert(key).second)
+      warnings->push_back("gesture '" + gestureName(g) + "': " + what);
+  };
+  for (const Keyframe& f : g.keyframes->frames) {
     for (const JointPosture& jp : f.posture) {
       const int j = skeleton_.jointIndex(jp.joint);
       if (j < 0) {
-        if (!skeleton_.isIgnored(jp.joint) && warned.insert(jp.joint).second) {
-          plan.report_.warnings.push_back("gesture '" + gestureName(g) + "': keyframe joint '" +
-                                          jp.joint + "' is not in the virtual human; ignored");
-        }
+        if (!skeleton_.isIgnored(jp.joint))
+          warn(jp.joint, "keyframe joint '" + jp.joint + "' is not in the virtual human; ignored");
         continue;
       }
       const int dof = skeleton_.joints()[static_cast<std::size_t>(j)].dof;
-      if (static_cast<int>(jp.angles_deg.size()) > dof && warned.insert(jp.joint + "#dof").second) {
-        plan.report_.warnings.push_back("gesture '" + gestureName(g) + "': keyframe joint '" +
-                                        jp.joint + "' has more values than its " +
-                                        std::to_string(dof) + " DOF; extra values ignored");
+      if (static_cast<int>(jp.angles_deg.size()) > dof) {
+        warn(jp.joint + "#dof", "keyframe joint '" + jp.joint + "' has more values than its " +
+                                    std::to_string(dof) + " DOF; extra values ignored");
       }
       Eigen::Vector3d a = Eigen::Vector3d::Zero();
       for (int k = 0; k < std::min<int>(dof, static_cast<int>(jp.angles_deg.size())); ++k) {
@@ -446,19 +550,42 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
       }
       q[static_cast<std::size_t>(j)] = a;
     }
-    const double tk = tm.stroke_start_s + (f.time_s - t0) * scale;
-    if (!times.empty() && !(tk > times.back() + 1e-6)) fail(g, "keyframe times must increase");
-    Eigen::Vector3d p;
+    KeyPose k;
     HandOrientation o;
-    skeleton_.robotWrist(model_, side, q, p, o);
+    skeleton_.robotWrist(model_, side, q, k.p_WH, o);
+    k.R_WH = handRotation(o, OrientationPriority::kPalm);
+    out.push_back(k);
+  }
+  return out;
+}
+
+std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::Side side,
+                                                  const Timing& tm, MotorPlan& plan) const {
+  const KeyframeAnimation& kf = *g.keyframes;
+  MotorControlProgram& mcp = plan.arms_[model::index(side)];
+  const std::vector<KeyPose> keys = keyframeWristPoses(g, side, &plan.report_.warnings);
+  std::vector<double> times;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Quaterniond> orients;
+  const double t0 = kf.frames.front().time_s;
+  const double span = kf.frames.back().time_s - t0;
+  const double stroke = tm.stroke_end_s - tm.stroke_start_s;
+  // Keys keep their relative spacing; a fixed stroke end stretches them to fill the stroke.
+  const double scale = span > 0.0 ? stroke / span : 1.0;
+  for (std::size_t i = 0; i < kf.frames.size(); ++i) {
+    const double tk = tm.stroke_start_s + (kf.frames[i].time_s - t0) * scale;
+    if (!times.empty() && !(tk > times.back() + 1e-6)) fail(g, "keyframe times must increase");
     times.push_back(tk);
-    points.push_back(p);
-    orients.push_back(handRotation(o, OrientationPriority::kPalm));
+    points.push_back(keys[i].p_WH);
+    orients.push_back(keys[i].R_WH);
   }
   const Eigen::Vector3d weights =
       orientationWeights(OrientationPriority::kPalm, options_.secondary_orientation_weight);
+  model::ArmJoints q_arrive;
+  Eigen::Vector3d p_arrive;
   const double t_prep =
-      addPreparation(g, mcp, tm, points.front(), orients.front(), kf.hand_shape, weights);
+      addPreparation(g, side, mcp, tm, points.front(), orients.front(), kf.hand_shape, weights,
+                     Eigen::Vector3d::Zero(), false, q_arrive, p_arrive);
   const Eigen::Vector3d p_end = points.back();
   const Eigen::Quaterniond q_end = orients.back();
   if (times.size() > 1) {
@@ -467,7 +594,8 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
     mcp.add(tagged(LocalMotorProgram::hand(times.front(), times.back(), kf.hand_shape), g,
                    Phase::kStroke));
   }
-  const double t_end = addHoldAndRetraction(g, mcp, side, tm, p_end, q_end, kf.hand_shape, weights);
+  const double t_end =
+      addHoldAndRetraction(g, mcp, side, tm, p_end, q_end, kf.hand_shape, weights, q_arrive);
   mcp.addActivity(t_prep, t_end);
   return {t_prep, t_end};
 }
@@ -545,17 +673,7 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request) const {
     std::vector<model::Side> kf_sides;
     if (g.keyframes) {
       if (g.keyframes->frames.empty()) fail(g, "keyframe animation without frames");
-      for (int s = 0; s < 2; ++s) {
-        const VirtualHuman::Arm& va = skeleton_.arm(static_cast<model::Side>(s));
-        bool used = false;
-        for (const auto& f : g.keyframes->frames) {
-          for (const auto& jp : f.posture) {
-            const int j = skeleton_.jointIndex(jp.joint);
-            used = used || j == va.shoulder || j == va.elbow || j == va.wrist;
-          }
-        }
-        if (used) kf_sides.push_back(static_cast<model::Side>(s));
-      }
+      kf_sides = keyframeSides(g);
       if (kf_sides.empty()) {
         plan.report_.warnings.push_back(
             "gesture '" + gestureName(g) +

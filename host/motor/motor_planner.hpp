@@ -21,6 +21,8 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "host/motor/feasibility.hpp"
@@ -45,6 +47,12 @@ struct PlannerOptions {
   // stroke start in a few ms instead of creeping in at rest. 0: rest-to-rest (a static stroke,
   // a posture, always starts at rest).
   double stroke_entry_speed = 1.0;
+  // Preparations that start with the arm at rest and retractions to rest interpolate the arm's
+  // joints (joint_move.hpp) into and out of the configuration where the target's tracking IK
+  // settles on the stroke's start (end) pose; false: straight quintic wrist lines with slerped
+  // orientation, which the tracking IK follows with a spinning shoulder from the hanging arm.
+  // Preparations from another gesture's motion stay task-space quintics either way.
+  bool joint_space_rest_moves = true;
   double feasibility_check_rate_hz = 100.0;  // poses scanned per second of activity (plus all
                                              // program boundaries); the IK checker solves a
                                              // subset of them (IkFeasibilityOptions::path_stride)
@@ -68,6 +76,31 @@ class MotorPlanner {
   const model::RobotModel& model() const { return model_; }
   const VirtualHuman& skeleton() const { return skeleton_; }
   const FeasibilityChecker& checker() const { return *checker_; }
+  const PlannerOptions& options() const { return options_; }
+
+  // A keyframe animation as the robot's wrist plays it: the arms whose virtual-human joints the
+  // keys move, and per key (in order) the scaled wrist pose in W (palm-priority hand rotation).
+  // The scheduler times preparations into the first key with these. Unknown joints are skipped
+  // (with a warning into `warnings` when given); throws MotorError for a non-finite angle.
+  // The arm's joints (rad, chain order) at the rest pose, and where the target's tracking IK
+  // (ik::trackingIkConfig) settles on a static wrist pose (W; orientation task weights in the
+  // hand frame), reached from `seed`: the position solved first, then the tracking steps run to
+  // their fixed point (the orientation the arm cannot meet is traded as the target trades it).
+  model::ArmJoints restJoints(model::Side s) const { return rest_q_arm_[model::index(s)]; }
+  model::ArmJoints settledJoints(model::Side s, const model::ArmJoints& seed,
+                                 const Eigen::Vector3d& p_WH, const Eigen::Quaterniond& R_WH,
+                                 const Eigen::Vector3d& w_orientation_H) const;
+  // The velocity (W, m/s) with which an arm's stroke starts, for its natural segment durations
+  // (zero for a static posture): the preparation arrives with it (stroke_entry_speed).
+  Eigen::Vector3d strokeEntryVelocity(const GestureSpec& g, const ArmMovement& arm) const;
+
+  struct KeyPose {
+    Eigen::Vector3d p_WH = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond R_WH = Eigen::Quaterniond::Identity();
+  };
+  std::vector<model::Side> keyframeSides(const GestureSpec& g) const;
+  std::vector<KeyPose> keyframeWristPoses(const GestureSpec& g, model::Side side,
+                                          std::vector<std::string>* warnings = nullptr) const;
   double forearmLength(model::Side s) const { return forearm_m_[model::index(s)]; }
 
  private:
@@ -90,14 +123,24 @@ class MotorPlanner {
   // The preparation of an arm into (p_start, q_start, hand) at the stroke onset, from its state
   // when it starts, arriving with velocity v_end_W (m/s; the stroke's start velocity when the
   // preparation flows into a moving stroke, else zero); returns that start.
-  double addPreparation(const GestureSpec& g, MotorControlProgram& mcp, const Timing& timing,
-                        const Eigen::Vector3d& p_start, const Eigen::Quaterniond& q_start,
-                        frames::HandShape hand, const Eigen::Vector3d& weights,
-                        const Eigen::Vector3d& v_end_W = Eigen::Vector3d::Zero()) const;
+  // From rest with joint_space_rest_moves, the move is a JointMove into settledJoints() (returned
+  // in q_arrive; else q_arrive is the rest pose's joints). It ends at p_arrive: p_start, or with
+  // settle_position (a joint-space move only) the wrist position of q_arrive.
+  double addPreparation(const GestureSpec& g, model::Side side, MotorControlProgram& mcp,
+                        const Timing& timing, const Eigen::Vector3d& p_start,
+                        const Eigen::Quaterniond& q_start, frames::HandShape hand,
+                        const Eigen::Vector3d& weights, const Eigen::Vector3d& v_end_W,
+                        bool settle_position, model::ArmJoints& q_arrive,
+                        Eigen::Vector3d& p_arrive) const;
+  // q_seed: joints near the stroke's end (the preparation's arrival), seeding the settled
+  // configuration a joint-space retraction starts from.
   double addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp, model::Side side,
                               const Timing& timing, const Eigen::Vector3d& p_end,
                               const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
-                              const Eigen::Vector3d& weights) const;
+                              const Eigen::Vector3d& weights,
+                              const model::ArmJoints& q_seed) const;
+  // The first segment's time-law entry (TimeLaw::a) and the stroke's start velocity (m/s).
+  std::pair<double, Eigen::Vector3d> strokeEntry(const std::vector<Segment>& segs) const;
   void checkFeasibility(MotorPlan& plan) const;
 
   model::RobotModel model_;
@@ -109,6 +152,9 @@ class MotorPlanner {
   Eigen::Vector3d gaze_origin_W_ = Eigen::Vector3d::Zero();  // head tip at rest
   double head_speed_rad_s_ = 0.0;                            // usable gaze turning speed
   std::array<double, 2> forearm_m_{};
+  std::array<model::ArmJoints, 2> rest_q_arm_{model::ArmJoints::Zero(), model::ArmJoints::Zero()};
+  struct TrackingIk;  // the target's tracking IK on a copy of the model
+  std::shared_ptr<const TrackingIk> tracking_ik_;
 };
 
 }  // namespace coverbal::motor

@@ -117,6 +117,21 @@ LocalMotorProgram LocalMotorProgram::hand(double t0, double t1, frames::HandShap
   return l;
 }
 
+LocalMotorProgram LocalMotorProgram::joint(Channel c, double t0,
+                                           std::shared_ptr<const JointMove> m,
+                                           const Eigen::Vector3d& w_orientation_H) {
+  if (!m || !(m->duration_s > 0.0)) throw MotorError("joint move: needs a positive duration");
+  if (c != Channel::kPosition && c != Channel::kOrientation)
+    throw MotorError("joint move: drives the wrist's position or orientation only");
+  LocalMotorProgram l;
+  l.channel_ = c;
+  l.t0_ = t0;
+  l.t1_ = l.t1_planned_ = t0 + m->duration_s;
+  l.motion_ = std::move(m);
+  l.w_orientation_H_ = w_orientation_H;
+  return l;
+}
+
 PointState LocalMotorProgram::point(double t, Derivatives d) const {
   PointState s;
   t = std::clamp(t, t0_, t1_);
@@ -149,6 +164,19 @@ PointState LocalMotorProgram::point(double t, Derivatives d) const {
     const Eigen::Vector3d ddp =
         span > 0.0 ? Eigen::Vector3d((db - da) / span) : Eigen::Vector3d::Zero();
     s.a = ddp * ds * ds + dp * dds;
+  } else if (const auto* jm = std::get_if<std::shared_ptr<const JointMove>>(&motion_)) {
+    const JointMove& m = **jm;
+    m.position(t - t0_, s.p, velocity ? &s.v : nullptr);
+    if (!acceleration) return s;
+    // Central difference of the exact velocity (only handovers read the acceleration).
+    constexpr double h = 1e-5;
+    const double ta = std::max(t0_, t - h), tb = std::min(t1_planned_, t + h);
+    if (tb > ta) {
+      Eigen::Vector3d pa, va, pb, vb;
+      m.position(ta - t0_, pa, &va);
+      m.position(tb - t0_, pb, &vb);
+      s.a = (vb - va) / (tb - ta);
+    }
   } else if (const auto* k = std::get_if<KeySpline>(&motion_)) {
     const auto it = std::upper_bound(k->t.begin(), k->t.end(), t);
     std::size_t i = static_cast<std::size_t>(it - k->t.begin());
@@ -182,6 +210,9 @@ Eigen::Quaterniond LocalMotorProgram::orientation(double t) const {
   }
   if (const auto* a = std::get_if<ArcTurn>(&motion_)) {
     return (a->arc.rotationAt(a->law.sigma(tau)) * a->q0).normalized();
+  }
+  if (const auto* jm = std::get_if<std::shared_ptr<const JointMove>>(&motion_)) {
+    return (*jm)->orientation(t - t0_);
   }
   if (const auto* k = std::get_if<KeyOrient>(&motion_)) {
     if (k->t.size() == 1) return k->q[0];

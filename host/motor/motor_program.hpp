@@ -12,10 +12,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "host/motor/joint_move.hpp"
 #include "host/motor/stroke_path.hpp"
 #include "host/motor/time_law.hpp"
 #include "shared/frames/frame_interpolation.hpp"
@@ -60,6 +62,10 @@ class LocalMotorProgram {
                                            std::vector<Eigen::Quaterniond> q,
                                            const Eigen::Vector3d& w_orientation_H);
   static LocalMotorProgram hand(double t0, double t1, frames::HandShape shape);
+  // Position or orientation along a joint-space move (joint_move.hpp) over [t0, t0 + duration];
+  // the two channels of one move share it.
+  static LocalMotorProgram joint(Channel c, double t0, std::shared_ptr<const JointMove> m,
+                                 const Eigen::Vector3d& w_orientation_H = Eigen::Vector3d::Zero());
 
   Channel channel() const { return channel_; }
   double start() const { return t0_; }
@@ -100,7 +106,9 @@ class LocalMotorProgram {
     std::vector<double> t;
     std::vector<Eigen::Quaterniond> q;
   };
-  std::variant<QuinticMove, Path, KeySpline, Slerp, ArcTurn, KeyOrient, std::monostate> motion_;
+  std::variant<QuinticMove, Path, KeySpline, Slerp, ArcTurn, KeyOrient,
+               std::shared_ptr<const JointMove>, std::monostate>
+      motion_;
   Channel channel_ = Channel::kPosition;
   double t0_ = 0.0, t1_ = 0.0;
   double t1_planned_ = 0.0;  // end before any truncation: the time law's scale

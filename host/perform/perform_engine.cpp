@@ -403,13 +403,18 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   run.epoch_s = r.epoch_s;
   // Frames reach the target ahead of their plan time, as the host's publisher sends them: far
   // enough ahead that the target always holds the frame after the one it interpolates towards
-  // (its supervisor stops a stream starved for longer than its stream timeout, 100 ms by
-  // default), however sparse the sampling strategy makes the frames.
-  double max_gap_s = 0.0;
-  for (std::size_t i = 1; i < p.frames.size(); ++i)
-    max_gap_s = std::max(max_gap_s, 1e-9 * static_cast<double>(p.frames[i].plan_time_ns -
-                                                               p.frames[i - 1].plan_time_ns));
-  run.frame_lead_s = std::max(0.1, max_gap_s - kTargetStreamTimeout_s + 0.05);
+  // (its Hermite tangent there needs that neighbour: without it the target's reference flattens
+  // into the frame and jumps when the neighbour arrives), i.e. frame i + 2 by the time of frame
+  // i, and so that a stream is never starved longer than the supervisor's stream timeout (100 ms
+  // by default), however sparse the sampling strategy makes the frames.
+  double max_gap_s = 0.0, max_span2_s = 0.0;
+  for (std::size_t i = 1; i < p.frames.size(); ++i) {
+    const auto t = [&](std::size_t k) { return 1e-9 * static_cast<double>(p.frames[k].plan_time_ns); };
+    max_gap_s = std::max(max_gap_s, t(i) - t(i - 1));
+    if (i + 1 < p.frames.size()) max_span2_s = std::max(max_span2_s, t(i + 1) - t(i - 1));
+  }
+  run.frame_lead_s =
+      std::max({0.1, max_span2_s + 0.005, max_gap_s - kTargetStreamTimeout_s + 0.05});
   r.frame_lead_s = run.frame_lead_s;
   run.duration_s = r.epoch_s + p.end_s + o.settle_s;
   run.trace_path = file("trace", "trace.csv");

@@ -79,6 +79,46 @@ double ForwardModel::trackedArmDuration(const ArmMove& m, const model::ArmJoints
   return std::min(T, config_.max_preparation_s);
 }
 
+double ForwardModel::jointMoveDuration(model::Side side, const model::ArmJoints& q_from,
+                                       const model::ArmJoints& q_to,
+                                       const model::ArmJoints& qdot_end, double at_least_s) const {
+  // Per joint q(τ) = q0 + Δ h(τ) + c g(τ) with c = q̇_end T (motor/joint_move.hpp): speed
+  // Δ h'(τ)/T + q̇_end g'(τ), acceleration Δ h''(τ)/T² + q̇_end g''(τ)/T. Both fall with T
+  // (the second term of the speed does not), so the shortest T is found by bisection.
+  const model::ArmChain& chain = model_->arm(side);
+  const model::ArmJoints delta = q_to - q_from;
+  constexpr int kSamples = 64;
+  auto fits = [&](double T) {
+    for (int j = 0; j < model::kArmDof; ++j) {
+      const model::JointLimits& lim =
+          model_->joints()[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]
+              .limits;
+      const double v_max = config_.limit_fraction * lim.velocity_rad_s;
+      const double a_max = config_.limit_fraction * lim.acceleration_rad_s2;
+      for (int i = 0; i <= kSamples; ++i) {
+        const double t = static_cast<double>(i) / kSamples, t2 = t * t, t3 = t2 * t;
+        const double dh = 30.0 * t2 - 60.0 * t3 + 30.0 * t2 * t2;
+        const double ddh = 60.0 * t - 180.0 * t2 + 120.0 * t3;
+        const double dg = -12.0 * t2 + 28.0 * t3 - 15.0 * t2 * t2;
+        const double ddg = -24.0 * t + 84.0 * t2 - 60.0 * t3;
+        if (v_max > 0.0 && std::abs(delta[j] * dh / T + qdot_end[j] * dg) > v_max) return false;
+        if (a_max > 0.0 && std::abs(delta[j] * ddh / (T * T) + qdot_end[j] * ddg / T) > a_max)
+          return false;
+      }
+    }
+    return true;
+  };
+  double lo = std::max(at_least_s, config_.min_preparation_s);
+  if (fits(lo)) return lo;
+  double hi = config_.max_preparation_s;
+  if (!fits(hi)) return hi;
+  for (int k = 0; k < 40 && hi - lo > 1e-4; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (fits(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
 void ForwardModel::setServoLag(double lag_s) {
   if (!(lag_s >= 0.0 && lag_s < 1.0))
     throw std::invalid_argument("forward model: servo lag must be in [0, 1) s, got " +

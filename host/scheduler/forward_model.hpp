@@ -8,6 +8,7 @@
 #include <span>
 
 #include "shared/ik/dls_ik.hpp"
+#include "shared/ik/tracking_config.hpp"
 #include "shared/model/robot_model.hpp"
 
 namespace coverbal::scheduler {
@@ -18,18 +19,21 @@ struct ForwardModelConfig {
   // on its PID drives) shows over the examples' preparations: 9-36 ms, 25 ms on average
   // (PerformForwardModel.ServoLagIsCalibratedOnThePlant checks it).
   double servo_lag_s = 0.025;
+  // How much earlier (s) than the lagged command the plant's wrist comes within the onset radius
+  // of a stroke start where the preparation comes to rest (a static posture, a keyframe
+  // animation's first key): over the last centimetre the command creeps in (minimum jerk) and
+  // the drives' integral action and velocity feed-forward carry the arm a few millimetres ahead
+  // of it. On the reference plant 63-73 ms over the examples' rest arrivals
+  // (PerformForwardModel.RestArrivalIsCalibratedOnThePlant checks it).
+  double rest_arrival_early_s = 0.068;
   // Planned preparations use bell-shaped (minimum-jerk) profiles; a joint moving d rad in T s
   // peaks at 1.875 d/T rad/s and 5.774 d/T² rad/s². `limit_fraction` of each limit is used so the
   // target's clamping never has to cut into a planned movement.
   double limit_fraction = 0.8;
   double min_preparation_s = 0.2;  // even tiny preparations get this long (a natural minimum)
-  // The target's tracking IK (target::trackingIkConfig(): position before orientation), whose
-  // joint path along the planned wrist path trackedArmDuration() times.
-  ik::IkConfig tracking_ik = [] {
-    ik::IkConfig c;
-    c.orientation_task_scale = 0.02;
-    return c;
-  }();
+  // The target's tracking IK (position before orientation), whose joint path along the planned
+  // wrist path trackedArmDuration() times.
+  ik::IkConfig tracking_ik = ik::trackingIkConfig();
   int path_samples = 60;           // IK solves along a preparation (trackedArmDuration)
   double max_preparation_s = 4.0;  // longest preparation it asks for
 };
@@ -61,6 +65,15 @@ class ForwardModel {
   // rad) with synchronised minimum-jerk profiles: the slowest joint sets it. Lag not included.
   double movementDuration(std::span<const double> q_from_rad,
                           std::span<const double> q_to_rad) const;
+
+  // Time (s) a joint-space move of one arm (motor::JointMove: quintic from rest at q_from to
+  // q_to, arriving with joint velocity qdot_end, rad and rad/s in chain order) needs so that every
+  // joint's speed and acceleration stay within limit_fraction of its limits. The arrival speed
+  // does not shrink with the duration; where it alone exceeds a limit the result is
+  // max_preparation_s. At least max(at_least_s, min_preparation_s).
+  double jointMoveDuration(model::Side side, const model::ArmJoints& q_from,
+                           const model::ArmJoints& q_to, const model::ArmJoints& qdot_end,
+                           double at_least_s = 0.0) const;
 
   // Time (s) the move needs on the joint path the target's IK takes, not the joint-space
   // interpolation movementDuration() assumes (near a stretched arm, around the body, or where

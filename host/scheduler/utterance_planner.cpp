@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "host/motor/hand_orientation.hpp"
+#include "host/motor/joint_move.hpp"
 #include "host/motor/time_law.hpp"
 #include "host/motor/virtual_human.hpp"
 #include "host/speech/pause_insertion.hpp"
@@ -77,37 +78,83 @@ speech::SpeechInput UtterancePlanner::speechInput(const murml::Utterance& u) {
   return in;
 }
 
+std::vector<UtterancePlanner::ArmGoal> UtterancePlanner::armGoals(const GestureForm& form) const {
+  std::vector<ArmGoal> goals;
+  for (const motor::ArmMovement& arm : form.spec.arms) {
+    const int s = model::index(arm.side);
+    ArmGoal g;
+    g.side = arm.side;
+    g.p_start_W = *form.p_start_W[s];
+    g.p_end_W = *form.p_end_W[s];
+    const motor::OrientationPriority prio = arm.priority.value_or(
+        arm.hand_shape == frames::HandShape::kPointing ? motor::OrientationPriority::kFinger
+                                                       : motor::OrientationPriority::kPalm);
+    g.R_start_W = motor::handRotation(arm.orientation, prio);
+    g.w_orientation_H = motor::orientationWeights(prio);
+    g.v_entry_W = motor_->strokeEntryVelocity(form.spec, arm);
+    goals.push_back(g);
+  }
+  // A symmetrical gesture's mirrored arm moves the same joint distances (mirrored chains).
+  if (form.spec.keyframes) {
+    // The keys' wrist poses as the motor planner plays them: the preparation ends at the first.
+    for (model::Side side : motor_->keyframeSides(form.spec)) {
+      const auto keys = motor_->keyframeWristPoses(form.spec, side);
+      if (keys.empty()) continue;
+      ArmGoal g;
+      g.side = side;
+      g.p_start_W = keys.front().p_WH;
+      g.p_end_W = keys.back().p_WH;
+      g.R_start_W = keys.front().R_WH;
+      g.w_orientation_H = motor::orientationWeights(motor::OrientationPriority::kPalm);
+      goals.push_back(g);
+    }
+  }
+  return goals;
+}
+
 double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_previous,
                                              const GestureForm* previous) const {
   double duration = 0.0;
-  for (const motor::ArmMovement& arm : form.spec.arms) {
-    const int s = model::index(arm.side);
-    const Eigen::Vector3d target = *form.p_start_W[s];
-    Eigen::Vector3d from_p;
+  const std::vector<ArmGoal> goals = armGoals(form);
+  const std::vector<ArmGoal> previous_goals =
+      from_previous && previous ? armGoals(*previous) : std::vector<ArmGoal>{};
+  for (const ArmGoal& goal : goals) {
+    const int s = model::index(goal.side);
+    const Eigen::Vector3d target = goal.p_start_W;
     std::vector<double> q_from = rest_q_;
     ik::IkData data(robot_);
-    data.q_arm[s] = armJoints(robot_, arm.side, rest_q_);
-    if (from_previous && previous && previous->p_end_W[s]) {
+    data.q_arm[s] = armJoints(robot_, goal.side, rest_q_);
+    for (const ArmGoal& prev_goal : previous_goals) {
+      if (prev_goal.side != goal.side) continue;
       // Seed the previous gesture's final pose.
       ik::ArmTarget prev;
-      prev.p_WH = *previous->p_end_W[s];
+      prev.p_WH = prev_goal.p_end_W;
       prev.w_orientation_H.setZero();
       ik_.updateKinematics(data);
-      ik_.solveArm(arm.side, prev, data);
+      ik_.solveArm(goal.side, prev, data);
       for (int i = 0; i < model::kArmDof; ++i)
-        q_from[static_cast<std::size_t>(robot_.arm(arm.side).joint_index[i])] = data.q_arm[s][i];
+        q_from[static_cast<std::size_t>(robot_.arm(goal.side).joint_index[i])] = data.q_arm[s][i];
+    }
+    if (config_.use_forward_model && previous_goals.empty() &&
+        motor_->options().joint_space_rest_moves) {
+      // From rest the motor planner moves the arm in joint space into the configuration where the
+      // target's IK settles: that move's own joint speeds and accelerations time it.
+      const model::ArmJoints q_rest = motor_->restJoints(goal.side);
+      const model::ArmJoints q_goal = motor_->settledJoints(goal.side, q_rest, goal.p_start_W,
+                                                            goal.R_start_W, goal.w_orientation_H);
+      const model::ArmJoints qdot_end =
+          motor::jointVelocityFor(robot_.arm(goal.side), q_goal, goal.v_entry_W);
+      duration = std::max(duration, forward_.jointMoveDuration(goal.side, q_rest, q_goal, qdot_end));
+      continue;
     }
     if (!config_.use_forward_model) {
       // The planner's nominal estimate (ACE): amplitude law on the wrist's distance.
       model::ArmData ad;
-      model::forwardKinematics(robot_.arm(arm.side), armJoints(robot_, arm.side, q_from), ad);
+      model::forwardKinematics(robot_.arm(goal.side), armJoints(robot_, goal.side, q_from), ad);
       duration =
           std::max(duration, motor::amplitudeDuration((target - ad.X_WT.translation()).norm()));
       continue;
     }
-    const motor::OrientationPriority prio = arm.priority.value_or(
-        arm.hand_shape == frames::HandShape::kPointing ? motor::OrientationPriority::kFinger
-                                                       : motor::OrientationPriority::kPalm);
     // Where the target's tracking IK settles (its position rows dominate): the position first,
     // then the held hand-frame components (the soft one free) with the wrist kept there. Solving
     // all three components at the position's weight instead settles at a compromise centimetres
@@ -118,25 +165,25 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
     pos.w_orientation_H.setZero();
     ik_.updateKinematics(data);
     const model::ArmJoints q_from_arm = data.q_arm[s];
-    ik_.solveArm(arm.side, pos, data);
+    ik_.solveArm(goal.side, pos, data);
     const model::ArmJoints q_pos = data.q_arm[s];
-    const Eigen::Vector3d w = motor::orientationWeights(prio);
+    const Eigen::Vector3d& w = goal.w_orientation_H;
     ik::ArmTarget held;
     held.p_WH = target;
-    held.R_WH = motor::handRotation(arm.orientation, prio);
+    held.R_WH = goal.R_start_W;
     held.w_position = kHeldPositionWeight;
     for (int i = 0; i < 3; ++i) held.w_orientation_H[i] = w[i] >= 0.5 * w.maxCoeff() ? 1.0 : 0.0;
-    const ik::SolveResult held_r = ik_held_.solveArm(arm.side, held, data);
+    const ik::SolveResult held_r = ik_held_.solveArm(goal.side, held, data);
     if (!(held_r.position_error_m <= kHeldPositionTolerance_m)) data.q_arm[s] = q_pos;
     std::vector<double> q_to = q_from;
     for (int i = 0; i < model::kArmDof; ++i)
-      q_to[static_cast<std::size_t>(robot_.arm(arm.side).joint_index[i])] = data.q_arm[s][i];
+      q_to[static_cast<std::size_t>(robot_.arm(goal.side).joint_index[i])] = data.q_arm[s][i];
     // On the joint path the target's IK takes along the wrist's path (the joint-space
     // interpolation to the end pose is only a lower bound).
     model::ArmData from_fk;
-    model::forwardKinematics(robot_.arm(arm.side), q_from_arm, from_fk);
+    model::forwardKinematics(robot_.arm(goal.side), q_from_arm, from_fk);
     ArmMove move;
-    move.side = arm.side;
+    move.side = goal.side;
     move.q_from = q_from_arm;
     move.p_from_W = from_fk.X_WT.translation();
     move.R_from_W = Eigen::Quaterniond(from_fk.X_WT.linear()).normalized();
@@ -144,24 +191,31 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
     move.R_to_W = held.R_WH;
     move.w_orientation_H = w;
     const model::Side other =
-        arm.side == model::Side::kLeft ? model::Side::kRight : model::Side::kLeft;
+        goal.side == model::Side::kLeft ? model::Side::kRight : model::Side::kLeft;
     duration =
         std::max(duration, forward_.trackedArmDuration(move, armJoints(robot_, other, rest_q_),
                                                        forward_.movementDuration(q_from, q_to)));
   }
-  // A symmetrical gesture's mirrored arm moves the same joint distances (mirrored chains).
-  if (form.spec.arms.empty()) duration = std::max(duration, config_.forward.min_preparation_s);
+  if (goals.empty()) duration = std::max(duration, config_.forward.min_preparation_s);
   return std::max(duration, 0.1);
 }
 
 double UtterancePlanner::retractionDuration(const GestureForm& form) const {
   double duration = 0.0;
-  for (const motor::ArmMovement& arm : form.spec.arms) {
-    const int s = model::index(arm.side);
+  for (const ArmGoal& goal : armGoals(form)) {
     model::ArmData ad;
-    model::forwardKinematics(robot_.arm(arm.side), armJoints(robot_, arm.side, rest_q_), ad);
-    const double d = (*form.p_end_W[s] - ad.X_WT.translation()).norm();
+    model::forwardKinematics(robot_.arm(goal.side), armJoints(robot_, goal.side, rest_q_), ad);
+    const double d = (goal.p_end_W - ad.X_WT.translation()).norm();
     duration = std::max(duration, std::max(motor::amplitudeDuration(d), 0.3));
+    if (config_.use_forward_model && motor_->options().joint_space_rest_moves) {
+      // The joint-space retraction from where the arm settles at the stroke's end (the end's
+      // orientation approximated by the start's).
+      const model::ArmJoints q_rest = motor_->restJoints(goal.side);
+      const model::ArmJoints q_end = motor_->settledJoints(goal.side, q_rest, goal.p_end_W,
+                                                           goal.R_start_W, goal.w_orientation_H);
+      duration = std::max(duration, forward_.jointMoveDuration(goal.side, q_end, q_rest,
+                                                               model::ArmJoints::Zero()));
+    }
   }
   return std::max(duration, 0.3);
 }
@@ -392,6 +446,12 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       const GestureForm& form =
           pending[static_cast<std::size_t>(final_chunks[gesture_chunks[k]].gesture)].form;
       const double onset_c = ph.stroke_start_s - lead, start_c = onset_c + arrival[k];
+      // Where the preparation comes to rest in the stroke's start (a posture, a keyframe
+      // animation's first key), the plant's wrist enters the onset radius earlier than the
+      // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much later.
+      const bool rests = config_.use_forward_model &&
+                         (form.spec.keyframes || form.stroke_duration_s <= 0.0);
+      const double entry_target_c = onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
       motor::PlanSample at;
       out.motion.evaluate(start_c, at);
       double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
@@ -400,7 +460,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
         if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
         const double from = ph.preparation_start_s - lead;
         error_s = std::max(
-            error_s, onset_c - entry(out.motion, side, at.arm[static_cast<std::size_t>(side)].p_WH,
+            error_s, entry_target_c - entry(out.motion, side, at.arm[static_cast<std::size_t>(side)].p_WH,
                                      from, start_c + 1e-9));
       }
       if (error_s == -1e300) continue;  // no arm: nothing arrives

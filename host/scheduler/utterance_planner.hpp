@@ -94,6 +94,17 @@ class UtterancePlanner {
   static std::string timelineJson(const PlannedUtterance& p);
 
  private:
+  // An arm's goal in a gesture: where its stroke starts (wrist and hand, W) and ends, and the
+  // orientation task weights (hand frame) the target tracks it with.
+  struct ArmGoal {
+    model::Side side = model::Side::kRight;
+    Eigen::Vector3d p_start_W = Eigen::Vector3d::Zero(), p_end_W = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond R_start_W = Eigen::Quaterniond::Identity();
+    Eigen::Vector3d w_orientation_H = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_entry_W = Eigen::Vector3d::Zero();  // the stroke's start velocity, m/s
+  };
+  // The arms a gesture moves (movements and keyframed arms; a mirrored arm is not listed).
+  std::vector<ArmGoal> armGoals(const GestureForm& form) const;
   double preparationDuration(const GestureForm& form, bool from_previous,
                              const GestureForm* previous) const;
   double retractionDuration(const GestureForm& form) const;

@@ -34,6 +34,7 @@
 #include "hal/drives/joint_drives.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "shared/ik/dls_ik.hpp"
+#include "shared/ik/tracking_config.hpp"
 #include "shared/msgs/control_msg.hpp"
 #include "shared/rt/seqlock.hpp"
 #include "shared/rt/spsc_ring.hpp"
@@ -57,14 +58,8 @@ const char* toString(SupervisorState s);
 // The wire value (coverbal_msgs_SUPERVISOR_*): HOLDING and RESTING report as IDLE.
 std::uint8_t toWire(SupervisorState s);
 
-// The IK configuration the RT loop tracks with: position before orientation (see
-// ik::IkConfig::orientation_task_scale), so the wrist follows the planned path and the hand's
-// orientation is met as far as the arm's remaining freedom allows.
-inline ik::IkConfig trackingIkConfig() {
-  ik::IkConfig c;
-  c.orientation_task_scale = 0.02;
-  return c;
-}
+// The IK configuration the RT loop tracks with (shared with the host's forward model).
+using ik::trackingIkConfig;
 
 struct ControllerConfig {
   double rate_hz = 1000.0;  // tick rate; dt = 1/rate is used for every step
