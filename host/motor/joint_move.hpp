@@ -29,7 +29,7 @@
 
 namespace coverbal::motor {
 
-inline constexpr double kOrientationOffsetWindow = 0.15;
+inline constexpr double kOrientationOffsetWindow = 0.25;
 
 struct JointMove {
   model::ArmChain chain;
