@@ -18,6 +18,8 @@ namespace coverbal::motor {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDeg = std::numbers::pi / 180.0;
+// A static posture held farther than this from where it was asked is reported as projected.
+constexpr double kPostureProjectionReport_m = 0.005;
 
 std::string gestureName(const GestureSpec& g) {
   return g.id.empty() ? "(unnamed)" : g.id;
@@ -299,9 +301,9 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
                                     MotorControlProgram& mcp, const Timing& tm,
                                     const Eigen::Vector3d& p_start,
                                     const Eigen::Quaterniond& q_start, frames::HandShape hand,
-                                    const Eigen::Vector3d& weights,
-                                    const Eigen::Vector3d& v_end_W, bool settle_position,
-                                    model::ArmJoints& q_arrive, Eigen::Vector3d& p_arrive) const {
+                                    const Eigen::Vector3d& weights, const Eigen::Vector3d& v_end_W,
+                                    bool settle_position, model::ArmJoints& q_arrive,
+                                    Eigen::Vector3d& p_arrive) const {
   // The MCP hands the arm over from whatever it does at t_prep (position, velocity and
   // acceleration continue into the quintic move).
   const double t_prep = preparationStart(g, mcp, p_start, tm.stroke_start_s);
@@ -326,30 +328,27 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
     }
     auto jm = std::make_shared<const JointMove>(makeJointMove(
         chain, T, rest_q_arm_[s], q_arrive, qdot_end, rest.p, rest.R, p_arrive, q_start));
-    mcp.add(tagged(LocalMotorProgram::joint(Channel::kPosition, t_prep, jm), g,
-                   Phase::kPreparation));
+    mcp.add(
+        tagged(LocalMotorProgram::joint(Channel::kPosition, t_prep, jm), g, Phase::kPreparation));
     mcp.add(tagged(LocalMotorProgram::joint(Channel::kOrientation, t_prep, jm, weights), g,
                    Phase::kPreparation));
   } else {
     QuinticMove move = continuing(from, p_start);
     move.v1 = v_end_W;
-    mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, move),
-                   g, Phase::kPreparation));
-    mcp.add(tagged(
-        LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights), g,
-        Phase::kPreparation));
+    mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, move), g,
+                   Phase::kPreparation));
+    mcp.add(
+        tagged(LocalMotorProgram::slerp(t_prep, tm.stroke_start_s, q_from, q_start, {}, weights), g,
+               Phase::kPreparation));
   }
   mcp.add(tagged(LocalMotorProgram::hand(t_prep, tm.stroke_start_s, hand), g, Phase::kPreparation));
   return t_prep;
 }
 
-double MotorPlanner::addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp,
-                                          model::Side side, const Timing& tm,
-                                          const Eigen::Vector3d& p_end,
-                                          const Eigen::Quaterniond& q_end,
-                                          frames::HandShape hand_end,
-                                          const Eigen::Vector3d& weights,
-                                          const model::ArmJoints& q_seed) const {
+double MotorPlanner::addHoldAndRetraction(
+    const GestureSpec& g, MotorControlProgram& mcp, model::Side side, const Timing& tm,
+    const Eigen::Vector3d& p_end, const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
+    const Eigen::Vector3d& weights, const model::ArmJoints& q_seed) const {
   const RestState& rest = rest_[model::index(side)];
   if (tm.hold_end_s > tm.stroke_end_s) {
     QuinticMove hold;
@@ -450,12 +449,24 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
   // orientation traded as the target trades it), not centimetres away from where the arm stops.
   model::ArmJoints q_arrive;
   Eigen::Vector3d p_arrive;
-  const double t_prep = addPreparation(g, arm.side, mcp, tm, arm.p_WH_start, q_start,
-                                       arm.hand_shape, weights, v_entry, n == 0, q_arrive, p_arrive);
+  const double t_prep =
+      addPreparation(g, arm.side, mcp, tm, arm.p_WH_start, q_start, arm.hand_shape, weights,
+                     v_entry, n == 0, q_arrive, p_arrive);
 
   double t = tm.stroke_start_s;
   Eigen::Quaterniond q = q_start;
   frames::HandShape hand = arm.hand_shape;
+  if (n == 0 && (p_arrive - arm.p_WH_start).norm() > kPostureProjectionReport_m) {
+    FeasibilityIssue issue;
+    issue.side = arm.side;
+    issue.gesture = gestureName(g);
+    issue.t_begin_s = tm.stroke_start_s;
+    issue.t_end_s = tm.hold_end_s;
+    issue.worst_position_error_m = (p_arrive - arm.p_WH_start).norm();
+    issue.worst_at_s = tm.stroke_start_s;
+    issue.reason = "posture held where the target's IK holds the wrist with this hand orientation";
+    plan.report_.infeasible.push_back(issue);
+  }
   Eigen::Vector3d p_end = p_arrive;
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = segs[i];

@@ -137,8 +137,7 @@ class MotorPlanner {
   double addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp, model::Side side,
                               const Timing& timing, const Eigen::Vector3d& p_end,
                               const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
-                              const Eigen::Vector3d& weights,
-                              const model::ArmJoints& q_seed) const;
+                              const Eigen::Vector3d& weights, const model::ArmJoints& q_seed) const;
   // The first segment's time-law entry (TimeLaw::a) and the stroke's start velocity (m/s).
   std::pair<double, Eigen::Vector3d> strokeEntry(const std::vector<Segment>& segs) const;
   void checkFeasibility(MotorPlan& plan) const;

@@ -117,8 +117,7 @@ LocalMotorProgram LocalMotorProgram::hand(double t0, double t1, frames::HandShap
   return l;
 }
 
-LocalMotorProgram LocalMotorProgram::joint(Channel c, double t0,
-                                           std::shared_ptr<const JointMove> m,
+LocalMotorProgram LocalMotorProgram::joint(Channel c, double t0, std::shared_ptr<const JointMove> m,
                                            const Eigen::Vector3d& w_orientation_H) {
   if (!m || !(m->duration_s > 0.0)) throw MotorError("joint move: needs a positive duration");
   if (c != Channel::kPosition && c != Channel::kOrientation)

@@ -409,7 +409,9 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   // by default), however sparse the sampling strategy makes the frames.
   double max_gap_s = 0.0, max_span2_s = 0.0;
   for (std::size_t i = 1; i < p.frames.size(); ++i) {
-    const auto t = [&](std::size_t k) { return 1e-9 * static_cast<double>(p.frames[k].plan_time_ns); };
+    const auto t = [&](std::size_t k) {
+      return 1e-9 * static_cast<double>(p.frames[k].plan_time_ns);
+    };
     max_gap_s = std::max(max_gap_s, t(i) - t(i - 1));
     if (i + 1 < p.frames.size()) max_span2_s = std::max(max_span2_s, t(i + 1) - t(i - 1));
   }

@@ -144,7 +144,8 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
                                                             goal.R_start_W, goal.w_orientation_H);
       const model::ArmJoints qdot_end =
           motor::jointVelocityFor(robot_.arm(goal.side), q_goal, goal.v_entry_W);
-      duration = std::max(duration, forward_.jointMoveDuration(goal.side, q_rest, q_goal, qdot_end));
+      duration =
+          std::max(duration, forward_.jointMoveDuration(goal.side, q_rest, q_goal, qdot_end));
       continue;
     }
     if (!config_.use_forward_model) {
@@ -213,8 +214,8 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
       const model::ArmJoints q_rest = motor_->restJoints(goal.side);
       const model::ArmJoints q_end = motor_->settledJoints(goal.side, q_rest, goal.p_end_W,
                                                            goal.R_start_W, goal.w_orientation_H);
-      duration = std::max(duration, forward_.jointMoveDuration(goal.side, q_end, q_rest,
-                                                               model::ArmJoints::Zero()));
+      duration = std::max(
+          duration, forward_.jointMoveDuration(goal.side, q_end, q_rest, model::ArmJoints::Zero()));
     }
   }
   return std::max(duration, 0.3);
@@ -449,9 +450,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       // Where the preparation comes to rest in the stroke's start (a posture, a keyframe
       // animation's first key), the plant's wrist enters the onset radius earlier than the
       // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much later.
-      const bool rests = config_.use_forward_model &&
-                         (form.spec.keyframes || form.stroke_duration_s <= 0.0);
-      const double entry_target_c = onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
+      const bool rests =
+          config_.use_forward_model && (form.spec.keyframes || form.stroke_duration_s <= 0.0);
+      const double entry_target_c =
+          onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
       motor::PlanSample at;
       out.motion.evaluate(start_c, at);
       double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
@@ -459,9 +461,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
         const unsigned bit = side == 0 ? kLeftArm : kRightArm;
         if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
         const double from = ph.preparation_start_s - lead;
-        error_s = std::max(
-            error_s, entry_target_c - entry(out.motion, side, at.arm[static_cast<std::size_t>(side)].p_WH,
-                                     from, start_c + 1e-9));
+        error_s =
+            std::max(error_s, entry_target_c - entry(out.motion, side,
+                                                     at.arm[static_cast<std::size_t>(side)].p_WH,
+                                                     from, start_c + 1e-9));
       }
       if (error_s == -1e300) continue;  // no arm: nothing arrives
       const double next = std::max(0.0, arrival[k] + error_s);

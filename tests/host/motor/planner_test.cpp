@@ -204,6 +204,60 @@ TEST(MotorPlanner, PreparationFromRestAndRetractionToRest) {
   EXPECT_EQ(m.handShape(plan.startTime() - 0.01), rest.hand);
 }
 
+// From rest the preparation interpolates the joints into the configuration where the target's
+// tracking IK settles on the stroke's start, and the retraction interpolates them back: the
+// wrist is the FK of that joint path (between the orientation-offset windows exactly), the moves
+// join the stroke and the rest pose in position and velocity, and the path is not the straight
+// line the task-space planner makes.
+TEST(MotorPlanner, RestMovesFollowAJointPathIntoTheSettledConfiguration) {
+  const Eigen::Vector3d a(0.30, -0.25, 0.30);
+  const GestureSpec g = rightGesture(a, {linearTo({0.35, -0.05, 0.40})});
+  const MotorPlan plan = robot().planner.plan({{g}});
+  const MotorControlProgram& m = plan.arm(R);
+  const auto& pos = m.programs(Channel::kPosition);
+  ASSERT_GE(pos.size(), 3u);
+  const LocalMotorProgram& prep = pos.front();
+  ASSERT_EQ(prep.phase, Phase::kPreparation);
+  const double t0 = prep.start(), t1 = prep.end();
+  EXPECT_NEAR(t1, 1.0, 1e-12);
+  const RestState& rest = robot().planner.rest(R);
+  EXPECT_LT((prep.point(t0).p - rest.p).norm(), 1e-12);
+  EXPECT_LT(prep.point(t0).v.norm(), 1e-12);
+  EXPECT_LT((prep.point(t1).p - a).norm(), 1e-12);
+  // The stroke starts where the preparation ends, at the same velocity (entered at speed).
+  expectContinuous(m, t1, 1e-9);
+  EXPECT_GT(prep.point(t1).v.norm(), 0.05);
+  // Mid-way (outside the orientation windows) the pose is the FK of the planned joints: the
+  // quintic from the rest pose into the settled configuration, arriving with the joint velocity
+  // that moves the wrist at the stroke's start velocity.
+  const model::ArmJoints q_rest = robot().planner.restJoints(R);
+  const model::ArmJoints q_goal =
+      robot().planner.settledJoints(R, q_rest, a, m.orientation(t1), m.orientationWeights(1.0));
+  const double T = t1 - t0;
+  const model::ArmJoints c = jointVelocityFor(robot().model.arm(R), q_goal, prep.point(t1).v) * T;
+  for (double f : {0.3, 0.5, 0.7}) {
+    const double t = t0 + f * T;
+    const double h = f * f * f * (10 - 15 * f + 6 * f * f),
+                 gg = f * f * f * (-4 + 7 * f - 3 * f * f);
+    model::ArmData d;
+    model::forwardKinematics(robot().model.arm(R), q_rest + h * (q_goal - q_rest) + gg * c, d);
+    // Position: the FK plus the (sub-mm) solver residual blended in; orientation: the FK itself.
+    const double best = (d.X_WT.translation() - m.point(t).p).norm() +
+                        Eigen::Quaterniond(d.X_WT.linear()).angularDistance(m.orientation(t));
+    // The path bends away from the straight line from rest, which the task-space planner takes.
+    const Eigen::Vector3d p_line = robot().task_space_planner.plan({{g}}).arm(R).point(t).p;
+    EXPECT_LT(best, 1e-3) << f;
+    EXPECT_GT((m.point(t).p - p_line).norm(), 0.01) << f;
+  }
+  // The retraction ends at rest, at rest.
+  EXPECT_LT((m.point(plan.endTime()).p - rest.p).norm(), 1e-9);
+  EXPECT_LT(m.point(plan.endTime()).v.norm(), 1e-9);
+  EXPECT_LT(m.orientation(plan.endTime()).angularDistance(rest.R), 1e-9);
+  const auto& last = pos.back();
+  EXPECT_EQ(last.phase, Phase::kRetraction);
+  expectContinuous(m, last.start(), 1e-9);
+}
+
 TEST(MotorPlanner, HandShapeSwitchesAtPhaseAndSegmentBoundaries) {
   GestureSpec g = rightGesture({0.30, -0.25, 0.30},
                                {linearTo({0.33, -0.15, 0.35}), linearTo({0.3, -0.1, 0.4})});

@@ -120,8 +120,9 @@ TEST(FrameSampler, AutomaticNAndAdaptiveMeetTheToleranceAndAdaptiveUsesFewerFram
 }
 
 TEST(FrameSampler, AdaptiveOnAStraightStrokeNeedsFewFrames) {
-  const MotorPlan plan =
-      robot().planner.plan({{rightGesture({0.30, -0.25, 0.30}, {linearTo({0.35, -0.05, 0.40})})}});
+  // Straight preparation and retraction too (the default joint-space ones are arcs).
+  const MotorPlan plan = robot().task_space_planner.plan(
+      {{rightGesture({0.30, -0.25, 0.30}, {linearTo({0.35, -0.05, 0.40})})}});
   SamplingOptions o;
   SamplingReport r;
   const auto f = FrameSampler::sample(plan, o, r);
@@ -164,7 +165,8 @@ TEST(FrameSampler, TheFirstFrameOfAnActivityCommandsTheArm) {
   // evaluated just before it and said "inactive"; the target then held the arm until the next
   // frame — with segment ends only, through the whole preparation (a 534 mm jump on the motor
   // benchmark). Onset 1.0123456789 s: no boundary of this plan is a whole ns.
-  const MotorPlan plan = robot().planner.plan(
+  // Straight preparation (a joint-space one is an arc that segment ends alone cut by 0.2 m).
+  const MotorPlan plan = robot().task_space_planner.plan(
       {{rightGesture({0.30, -0.25, 0.30}, {linearTo({0.35, -0.05, 0.40})}, 1.0123456789)}});
   const double t_activity = plan.arm(model::Side::kRight).activity().front()[0];
   ASSERT_NE(std::fmod(t_activity * 1e9, 1.0), 0.0);

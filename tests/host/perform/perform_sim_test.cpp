@@ -24,8 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-PerformResult run(const std::string& example, bool forward_model = true,
-                  const std::string& tag = "") {
+PerformOptions options(const std::string& example, const std::string& tag = "",
+                       bool forward_model = true) {
   PerformOptions o;
   o.murml_path = "examples/" + example + ".murml";
   o.planner.use_forward_model = forward_model;
@@ -33,7 +33,12 @@ PerformResult run(const std::string& example, bool forward_model = true,
       (fs::path(COVERBAL_PERFORM_TEST_OUT) / (example + (forward_model ? "" : "-no-fm") + tag))
           .string();
   fs::remove_all(o.out_dir);
-  return perform(o);
+  return o;
+}
+
+PerformResult run(const std::string& example, bool forward_model = true,
+                  const std::string& tag = "") {
+  return perform(options(example, tag, forward_model));
 }
 
 std::string readFile(const std::string& path) {
@@ -199,32 +204,24 @@ INSTANTIATE_TEST_SUITE_P(Examples, PerformExample, ::testing::ValuesIn(kExamples
 // The scheduler's sync bound on the plant (issue #9): the executed stroke onset (the first time
 // the actual wrist is within 1 cm of the planned stroke start) within +-20 ms of the affiliate,
 // forward model on. Measured (`coverbal perform examples/X.murml`, error = executed - affiliate):
-// pointing_first_word +11 ms, iconic_path -3 ms, beat +17 ms, two_handed -15 ms (without the
-// forward model: +296 ms, MISSED (closest 36 mm), +478 ms, MISSED (48 mm)). What makes it:
-// the onset is defined alike for plan and robot (the plan's wrist enters the 1 cm radius on the
-// affiliate, the preparation arriving arrival_s later: into a moving stroke at its start
-// velocity, into a posture at rest); the PID drives leave no gravity sag; the forward model
-// times each preparation on the joint path the target's IK really takes (so it is not cut by
-// the velocity limits and lagging by 100+ ms) and the commands lead by the calibrated 25 ms.
-// The price: those joint paths ask for long preparations (3-4 s from rest, see
-// ForwardModel::trackedArmDuration), so the speech waits 3-3.7 s before its first chunk.
+// pointing_first_word -2 ms, iconic_path +15 ms, beat +7 ms, two_handed -5 ms, bathroom +12 ms,
+// wave_keyframes +1 ms. What makes it: the onset is defined alike for plan and robot (the plan's
+// wrist enters the 1 cm radius on the affiliate, the preparation arriving arrival_s later: into a
+// moving stroke at its start velocity, into a posture at rest); the PID drives leave no gravity
+// sag; preparations from rest move the joints (motor::JointMove) into the configuration where
+// the target's IK settles, so the target follows them without spinning the shoulder, and the
+// forward model times them on those joint polynomials (1.0-1.7 s here); the commands lead by the
+// calibrated 25 ms, and a rest arrival by the calibrated allowance more; the frames reach the
+// simulated target two frame gaps ahead (its Hermite tangents need the next frame).
 TEST(PerformSync, ExamplesMeetTheBound) {
   for (const char* example : {"pointing_first_word", "iconic_path", "beat", "two_handed"})
     expectWithinBound(run(example, true, "-sync"));
 }
 
-// Not met yet, for what the plan asks of the arm, not for timing:
-//  - bathroom: +76 ms late (the right hand reaching across to LocCenterLeft LocStretched: the
-//    straight preparation runs the forearm into the torso capsule; the target's IK slides along
-//    its 2 cm clearance constraint and arrives late; path lag +210 ms). The host's feasibility
-//    check solves the end pose from seeds (reachable) and never asks whether the tracking IK can
-//    get there along the planned path from rest: a preparation path around the body (via
-//    points) or a collision-aware duration is missing.
-//  - wave_keyframes: MISSED (closest 282 mm): the keyframed wrist poses of the virtual human are
-//    not where the target's IK puts the robot's wrist (orientation traded against position on a
-//    5-DOF arm) and the 0.2 s preparation is timed by the joint-space estimate only (keyframe
-//    strokes bypass trackedArmDuration).
-TEST(PerformSync, DISABLED_BlockedReachesMeetTheBound) {
+// The reach across the body (bathroom: a posture at LocCenterLeft, held where the target's IK
+// holds the wrist for its orientation) and a keyframe animation on the second word (wave: its
+// preparation timed on the first key's wrist pose, the speech waiting for it).
+TEST(PerformSync, PosturesAndKeyframesMeetTheBound) {
   for (const char* example : {"bathroom", "wave_keyframes"})
     expectWithinBound(run(example, true, "-sync"));
 }
@@ -263,8 +260,35 @@ TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
     }
   }
   ASSERT_GT(n, 0);
+  // The lag along the (joint-space) preparations is 9-18 ms here; the commands lead by more
+  // (25 ms), which is what places the onset of strokes entered at speed on the affiliate (the
+  // arm lags most where it decelerates into the stroke start). The lead covers the measured lag,
+  // and not by more than 15 ms.
   const PerformResult any = run("iconic_path", true, "-lag");
-  EXPECT_NEAR(sum_s / n, any.command_lead_s, 0.01);
+  EXPECT_GE(any.command_lead_s, sum_s / n);
+  EXPECT_LE(any.command_lead_s, sum_s / n + 0.015);
+}
+
+// Where a preparation comes to rest in its stroke start (postures, keyframes), the plant's wrist
+// enters the onset radius before the lagged command: the allowance the scheduler makes for it
+// (rest_arrival_early_s) is what the plant shows. Measured with the allowance off: executed
+// onset minus planned onset, which the allowance must match to within 10 ms on each example.
+TEST(PerformForwardModel, RestArrivalIsCalibratedOnThePlant) {
+  const double allowance_s = scheduler::ForwardModelConfig{}.rest_arrival_early_s;
+  // (bathroom's posture is not on the list: held where the IK holds the wrist, 5 cm from the
+  // unreachable location asked, it is entered across the arm's path, not by a creep into it.)
+  for (const char* example : {"pointing_first_word", "wave_keyframes"}) {
+    PerformOptions o = options(example, "-rest");
+    o.planner.forward.rest_arrival_early_s = 0.0;
+    const PerformResult r = perform(o);
+    for (const auto& g : r.gestures) {
+      ASSERT_TRUE(g.executed_stroke_onset_s) << example;
+      const double early_s = g.planned_stroke_onset_s - *g.executed_stroke_onset_s;
+      std::printf("%s: executed %.0f ms before the plan at the rest arrival\n", example,
+                  1000.0 * early_s);
+      EXPECT_NEAR(early_s, allowance_s, 0.010) << example;
+    }
+  }
 }
 
 // Issue #9's side-by-side, bathroom and the first-word example with and without the forward

@@ -61,11 +61,16 @@ TEST(UtterancePlanner, StrokeOnAffiliateOnThePlannedTimeline) {
   EXPECT_GT(g.command_lead_s, 0.0);
   EXPECT_FALSE(p.frames.empty());
   EXPECT_TRUE(p.sampling.within_tolerance);
-  // The frames reach the stroke start pose by the (command-time) stroke onset.
-  motor::PlanSample s;
-  p.motion.evaluate(g.phases.stroke_start_s - g.command_lead_s, s);
+  // The frames reach the stroke start pose by the (command-time) stroke onset, a posture's
+  // rest-arrival allowance later; the posture is held where the target's IK holds the wrist for
+  // its hand orientation, within a few cm of where it was asked.
+  motor::PlanSample s, held;
+  const double onset_c = g.phases.stroke_start_s - g.command_lead_s;
+  p.motion.evaluate(onset_c + planner.forwardModel().config().rest_arrival_early_s + 1e-3, s);
+  p.motion.evaluate(onset_c + g.arrival_s, held);
   EXPECT_TRUE(s.arm[1].active);
-  EXPECT_LT((s.arm[1].p_WH - *g.form.p_start_W[1]).norm(), 0.01);
+  EXPECT_LT((s.arm[1].p_WH - held.arm[1].p_WH).norm(), planner.config().onset_radius_m);
+  EXPECT_LT((held.arm[1].p_WH - *g.form.p_start_W[1]).norm(), 0.03);
   // The timeline is valid JSON with the chunk's life cycle.
   const json::Value tl = json::parse(UtterancePlanner::timelineJson(p), "timeline.json");
   EXPECT_EQ(tl.at("chunks").asArray().size(), p.chunks.size());
@@ -101,7 +106,9 @@ TEST(UtterancePlanner, PlannedWristReachesTheStrokeStartAtTheOnset) {
         break;
       }
     }
-    EXPECT_NEAR(entry, onset_c, 1e-3);
+    // A posture's preparation comes to rest in it: the plant's wrist enters the radius earlier
+    // than the command does, so the plan enters that much after the onset.
+    EXPECT_NEAR(entry, onset_c + planner.forwardModel().config().rest_arrival_early_s, 1e-3);
   }
 }
 
