@@ -1,6 +1,6 @@
 // A joint-space move of one arm, seen in task space: the wrist pose is the forward kinematics of
 // a quintic joint trajectory. Preparations from rest and retractions to rest use it (MotorPlanner,
-// PlannerOptions::joint_space_rest_moves): the target's tracking IK (position before a weak
+// PlannerOptions::joint_space_moves): the target's tracking IK (position before a weak
 // orientation task) follows the image of a smooth joint path joint for joint, where a straight
 // wrist line from the hanging rest arm makes it spin the shoulder about the upper arm (its
 // near-singular direction there) and the move then needs seconds.

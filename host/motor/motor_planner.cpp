@@ -1,6 +1,7 @@
 #include "host/motor/motor_planner.hpp"
 
 #include <algorithm>
+#include <mutex>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -77,6 +78,19 @@ struct MotorPlanner::TrackingIk {
   model::RobotModel model;
   ik::IkSolver solver;
   std::vector<double> rest;
+  // settledJoints() memo: the scheduler's estimate and each of its re-plans (the arrival
+  // iterations) ask for the same poses. Exact keys; the oldest entries go first.
+  struct Entry {
+    model::Side side;
+    model::ArmJoints seed;
+    Eigen::Vector3d p, w;
+    Eigen::Vector4d R;
+    model::ArmJoints q;
+  };
+  static constexpr std::size_t kCacheSize = 256;
+  mutable std::mutex mutex;
+  mutable std::vector<Entry> cache;
+  mutable std::size_t next = 0;
 };
 
 struct MotorPlanner::Segment {
@@ -263,6 +277,13 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
                                              const Eigen::Quaterniond& R_WH,
                                              const Eigen::Vector3d& w_orientation_H) const {
   const TrackingIk& tk = *tracking_ik_;
+  const Eigen::Vector4d R_key = R_WH.coeffs();
+  {
+    const std::lock_guard<std::mutex> lock(tk.mutex);
+    for (const auto& e : tk.cache)
+      if (e.side == side && e.seed == seed && e.p == p_WH && e.R == R_key && e.w == w_orientation_H)
+        return e.q;
+  }
   const int s = model::index(side);
   ik::IkData data(tk.model);
   for (int a = 0; a < 2; ++a) data.q_arm[a] = rest_q_arm_[a];
@@ -279,7 +300,19 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
     tk.solver.stepArm(side, t, kDt_s, data);
     if (data.dq_arm[s].cwiseAbs().maxCoeff() * kDt_s < 1e-7) break;
   }
+  const std::lock_guard<std::mutex> lock(tk.mutex);
+  const TrackingIk::Entry e{side, seed, p_WH, w_orientation_H, R_key, data.q_arm[s]};
+  if (tk.cache.size() < TrackingIk::kCacheSize)
+    tk.cache.push_back(e);
+  else
+    tk.cache[tk.next++ % TrackingIk::kCacheSize] = e;
   return data.q_arm[s];
+}
+
+void MotorPlanner::clearSettledCache() const {
+  const std::lock_guard<std::mutex> lock(tracking_ik_->mutex);
+  tracking_ik_->cache.clear();
+  tracking_ik_->next = 0;
 }
 
 std::pair<double, Eigen::Vector3d> MotorPlanner::strokeEntry(
@@ -313,21 +346,28 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
   const RestState& rest = rest_[s];
   q_arrive = rest_q_arm_[s];
   p_arrive = p_start;
-  const bool at_rest = (from.p - rest.p).norm() < 1e-6 && from.v.norm() < 1e-6 &&
-                       from.a.norm() < 1e-3 && q_from.angularDistance(rest.R) < 1e-6;
+  // At a standstill (at rest, or holding the previous gesture's last pose) the move is planned
+  // in joint space from where the target's IK holds the arm; a moving hand is taken over by a
+  // task-space quintic that continues its velocity and acceleration.
+  const bool standstill = from.v.norm() < 1e-6 && from.a.norm() < 1e-3;
+  const bool at_rest =
+      standstill && (from.p - rest.p).norm() < 1e-6 && q_from.angularDistance(rest.R) < 1e-6;
+  const Eigen::Vector3d w_from = mcp.orientationWeights(t_prep);
   mcp.handOver(t_prep);
   const double T = tm.stroke_start_s - t_prep;
-  if (options_.joint_space_rest_moves && at_rest && T > 1e-6) {
+  if (options_.joint_space_moves && standstill && T > 1e-6) {
     const model::ArmChain& chain = model_.arm(side);
-    q_arrive = settledJoints(side, rest_q_arm_[s], p_start, q_start, weights);
+    const model::ArmJoints q_from_j =
+        at_rest ? rest_q_arm_[s] : settledJoints(side, rest_q_arm_[s], from.p, q_from, w_from);
+    q_arrive = settledJoints(side, q_from_j, p_start, q_start, weights);
     const model::ArmJoints qdot_end = jointVelocityFor(chain, q_arrive, v_end_W);
     if (settle_position) {
       model::ArmData d;
       model::forwardKinematics(chain, q_arrive, d);
       p_arrive = d.X_WT.translation();
     }
-    auto jm = std::make_shared<const JointMove>(makeJointMove(
-        chain, T, rest_q_arm_[s], q_arrive, qdot_end, rest.p, rest.R, p_arrive, q_start));
+    auto jm = std::make_shared<const JointMove>(
+        makeJointMove(chain, T, q_from_j, q_arrive, qdot_end, from.p, q_from, p_arrive, q_start));
     mcp.add(
         tagged(LocalMotorProgram::joint(Channel::kPosition, t_prep, jm), g, Phase::kPreparation));
     mcp.add(tagged(LocalMotorProgram::joint(Channel::kOrientation, t_prep, jm, weights), g,
@@ -370,7 +410,7 @@ double MotorPlanner::addHoldAndRetraction(
   } else if (t_end < tm.hold_end_s) {
     fail(g, "retraction ends before the hold does");
   }
-  if (options_.joint_space_rest_moves && t_end > tm.hold_end_s + 1e-6) {
+  if (options_.joint_space_moves && t_end > tm.hold_end_s + 1e-6) {
     const model::ArmJoints q_hold = settledJoints(side, q_seed, p_end, q_end, weights);
     const model::ArmJoints& q_rest = rest_q_arm_[model::index(side)];
     auto jm = std::make_shared<const JointMove>(

@@ -47,12 +47,13 @@ struct PlannerOptions {
   // stroke start in a few ms instead of creeping in at rest. 0: rest-to-rest (a static stroke,
   // a posture, always starts at rest).
   double stroke_entry_speed = 1.0;
-  // Preparations that start with the arm at rest and retractions to rest interpolate the arm's
-  // joints (joint_move.hpp) into and out of the configuration where the target's tracking IK
-  // settles on the stroke's start (end) pose; false: straight quintic wrist lines with slerped
-  // orientation, which the tracking IK follows with a spinning shoulder from the hanging arm.
-  // Preparations from another gesture's motion stay task-space quintics either way.
-  bool joint_space_rest_moves = true;
+  // Preparations that start with the arm at a standstill (at rest, or holding the previous
+  // gesture's last pose) and retractions to rest interpolate the arm's joints (joint_move.hpp)
+  // between the configurations where the target's tracking IK settles on those poses; false:
+  // straight quintic wrist lines with slerped orientation, which the tracking IK follows with a
+  // spinning shoulder from the hanging arm. A preparation that takes over a moving hand stays a
+  // task-space quintic either way.
+  bool joint_space_moves = true;
   double feasibility_check_rate_hz = 100.0;  // poses scanned per second of activity (plus all
                                              // program boundaries); the IK checker solves a
                                              // subset of them (IkFeasibilityOptions::path_stride)
@@ -90,6 +91,9 @@ class MotorPlanner {
   model::ArmJoints settledJoints(model::Side s, const model::ArmJoints& seed,
                                  const Eigen::Vector3d& p_WH, const Eigen::Quaterniond& R_WH,
                                  const Eigen::Vector3d& w_orientation_H) const;
+  // settledJoints() remembers its answers (the scheduler asks for the same poses in each re-plan
+  // of an utterance); this forgets them. Answers do not depend on it.
+  void clearSettledCache() const;
   // The velocity (W, m/s) with which an arm's stroke starts, for its natural segment durations
   // (zero for a static posture): the preparation arrives with it (stroke_entry_speed).
   Eigen::Vector3d strokeEntryVelocity(const GestureSpec& g, const ArmMovement& arm) const;
@@ -123,9 +127,9 @@ class MotorPlanner {
   // The preparation of an arm into (p_start, q_start, hand) at the stroke onset, from its state
   // when it starts, arriving with velocity v_end_W (m/s; the stroke's start velocity when the
   // preparation flows into a moving stroke, else zero); returns that start.
-  // From rest with joint_space_rest_moves, the move is a JointMove into settledJoints() (returned
-  // in q_arrive; else q_arrive is the rest pose's joints). It ends at p_arrive: p_start, or with
-  // settle_position (a joint-space move only) the wrist position of q_arrive.
+  // From a standstill with joint_space_moves, the move is a JointMove into settledJoints()
+  // (returned in q_arrive; else q_arrive is the rest pose's joints). It ends at p_arrive: p_start,
+  // or with settle_position (a joint-space move only) the wrist position of q_arrive.
   double addPreparation(const GestureSpec& g, model::Side side, MotorControlProgram& mcp,
                         const Timing& timing, const Eigen::Vector3d& p_start,
                         const Eigen::Quaterniond& q_start, frames::HandShape hand,

@@ -135,17 +135,21 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
       for (int i = 0; i < model::kArmDof; ++i)
         q_from[static_cast<std::size_t>(robot_.arm(goal.side).joint_index[i])] = data.q_arm[s][i];
     }
-    if (config_.use_forward_model && previous_goals.empty() &&
-        motor_->options().joint_space_rest_moves) {
-      // From rest the motor planner moves the arm in joint space into the configuration where the
-      // target's IK settles: that move's own joint speeds and accelerations time it.
-      const model::ArmJoints q_rest = motor_->restJoints(goal.side);
-      const model::ArmJoints q_goal = motor_->settledJoints(goal.side, q_rest, goal.p_start_W,
+    if (config_.use_forward_model && motor_->options().joint_space_moves) {
+      // The motor planner moves the arm in joint space, from rest or from where the target's IK
+      // holds the previous gesture's last pose, into the configuration where that IK settles on
+      // the stroke's start: that move's own joint speeds and accelerations time it.
+      model::ArmJoints q_from_j = motor_->restJoints(goal.side);
+      for (const ArmGoal& prev : previous_goals)
+        if (prev.side == goal.side)
+          q_from_j = motor_->settledJoints(goal.side, q_from_j, prev.p_end_W, prev.R_start_W,
+                                           prev.w_orientation_H);
+      const model::ArmJoints q_goal = motor_->settledJoints(goal.side, q_from_j, goal.p_start_W,
                                                             goal.R_start_W, goal.w_orientation_H);
       const model::ArmJoints qdot_end =
           motor::jointVelocityFor(robot_.arm(goal.side), q_goal, goal.v_entry_W);
       duration =
-          std::max(duration, forward_.jointMoveDuration(goal.side, q_rest, q_goal, qdot_end));
+          std::max(duration, forward_.jointMoveDuration(goal.side, q_from_j, q_goal, qdot_end));
       continue;
     }
     if (!config_.use_forward_model) {
@@ -208,7 +212,7 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
     model::forwardKinematics(robot_.arm(goal.side), armJoints(robot_, goal.side, rest_q_), ad);
     const double d = (goal.p_end_W - ad.X_WT.translation()).norm();
     duration = std::max(duration, std::max(motor::amplitudeDuration(d), 0.3));
-    if (config_.use_forward_model && motor_->options().joint_space_rest_moves) {
+    if (config_.use_forward_model && motor_->options().joint_space_moves) {
       // The joint-space retraction from where the arm settles at the stroke's end (the end's
       // orientation approximated by the start's).
       const model::ArmJoints q_rest = motor_->restJoints(goal.side);
@@ -224,6 +228,7 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
 PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
                                         speech::Utterance synthesized) const {
   PlannedUtterance out;
+  motor_->clearSettledCache();  // each utterance is planned from scratch (and timed so)
   out.speech = std::move(synthesized);
   const speech::Utterance& sp = out.speech;
   const double rate = sp.sample_rate_hz > 0 ? sp.sample_rate_hz : 22050.0;
@@ -427,15 +432,30 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     }
     return r;
   };
-  // First time (s, command time) after from_s the arm's planned wrist is within radius of p.
+  // First time (s, command time) after from_s the arm's planned wrist is within radius of p:
+  // a 5 ms scan, then bisection to 10 µs inside the step where it enters (the wrist's distance
+  // changes by less than the radius over 5 ms at the speeds a plan reaches).
   auto entry = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W, double from_s,
                    double to_s) {
     motor::PlanSample ps;
-    for (double t = from_s; t < to_s; t += 5e-4) {
+    auto inside = [&](double t) {
       m.evaluate(t, ps);
-      if (ps.arm[static_cast<std::size_t>(side)].active &&
-          (ps.arm[static_cast<std::size_t>(side)].p_WH - p_W).norm() <= config_.onset_radius_m)
-        return t;
+      const auto& a = ps.arm[static_cast<std::size_t>(side)];
+      return a.active && (a.p_WH - p_W).norm() <= config_.onset_radius_m;
+    };
+    constexpr double kStep_s = 5e-3;
+    double before = from_s;
+    for (double t = from_s; t < to_s; t += kStep_s) {
+      if (inside(t)) {
+        if (t == from_s) return t;
+        double lo = before, hi = t;
+        while (hi - lo > 1e-5) {
+          const double mid = 0.5 * (lo + hi);
+          (inside(mid) ? hi : lo) = mid;
+        }
+        return hi;
+      }
+      before = t;
     }
     return to_s;
   };

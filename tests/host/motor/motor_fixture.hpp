@@ -16,7 +16,7 @@ struct ReferenceRobot {
   MotorPlanner planner{model, config::restPose(model, hw), hw.hand_presets,
                        VirtualHuman::load(VirtualHuman::referencePath())};
   const FeasibilityChecker* checker = &planner.checker();
-  // Straight task-space preparations and retractions (PlannerOptions::joint_space_rest_moves off):
+  // Straight task-space preparations and retractions (PlannerOptions::joint_space_moves off):
   // for tests about sampling straight lines.
   MotorPlanner task_space_planner{model,
                                   config::restPose(model, hw),
@@ -25,7 +25,7 @@ struct ReferenceRobot {
                                   nullptr,
                                   [] {
                                     PlannerOptions o;
-                                    o.joint_space_rest_moves = false;
+                                    o.joint_space_moves = false;
                                     return o;
                                   }()};
   WorkspaceFeasibility workspace{model};

@@ -316,11 +316,13 @@ TEST(PerformForwardModel, SideBySide) {
     EXPECT_GT(with.command_lead_s, 0.0);
     EXPECT_EQ(without.command_lead_s, 0.0);
     EXPECT_GE(with.pause_s, without.pause_s);  // the forward model's preparations are longer
-    // Clearly better: reached, and at most half the error of the run without (a miss counts
-    // as no better than any error).
+    // With it the onset is within the bound, without it not (missed, or more than 20 ms off:
+    // bathroom -29 ms, pointing_first_word -46 ms at this commit; both plans move the joints
+    // from rest, but only the forward model times that move and leads the commands).
     ASSERT_TRUE(g.errorS()) << example << ": " << g.note;
+    EXPECT_LE(std::abs(*g.errorS()), 0.020) << example;
     if (h.errorS()) {
-      EXPECT_LT(std::abs(*g.errorS()), 0.5 * std::abs(*h.errorS())) << example;
+      EXPECT_GT(std::abs(*h.errorS()), 0.020) << example;
     }
   }
 }
