@@ -294,9 +294,12 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
   t.w_orientation_H = w_orientation_H;
   tk.solver.updateKinematics(data);
   tk.solver.solveArm(side, t, data);
-  // The tracking steps to their fixed point (the target holds a static frame this way).
+  // The tracking steps toward their fixed point (the target holds a static frame this way), for
+  // at most a second of the IK's time: what the target reaches while it holds a pose (a fixed
+  // point further off, along a direction the damping slows, the target does not reach either).
   constexpr double kDt_s = 0.01;
-  for (int i = 0; i < 300; ++i) {
+  constexpr int kSettleSteps = 100;
+  for (int i = 0; i < kSettleSteps; ++i) {
     tk.solver.stepArm(side, t, kDt_s, data);
     if (data.dq_arm[s].cwiseAbs().maxCoeff() * kDt_s < 1e-7) break;
   }
@@ -695,7 +698,7 @@ void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& t
   mcp.addActivity(t_prep, t_end);
 }
 
-MotorPlan MotorPlanner::plan(const MotorRequest& request) const {
+MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility) const {
   MotorPlan plan;
   plan.arms_ = {MotorControlProgram(rest_[0]), MotorControlProgram(rest_[1])};
   RestState gr = gaze_rest_;
@@ -769,7 +772,7 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request) const {
   if (!std::isfinite(t0)) t0 = t1 = 0.0;
   plan.t_start_s_ = t0;
   plan.t_end_s_ = t1;
-  checkFeasibility(plan);
+  if (check_feasibility) checkFeasibility(plan);
   return plan;
 }
 

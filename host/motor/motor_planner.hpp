@@ -70,7 +70,12 @@ class MotorPlanner {
                const PlannerOptions& options = {});
 
   // Throws MotorError naming the gesture and what is wrong.
-  MotorPlan plan(const MotorRequest& request) const;
+  // check_feasibility false: the poses are not checked (no report, no projection) until
+  // checkFeasibility() is called on the plan — for planners that re-plan and keep only the last.
+  MotorPlan plan(const MotorRequest& request, bool check_feasibility = true) const;
+  // Checks every planned pose against the robot (FeasibilityChecker), reports and projects the
+  // infeasible ones. plan() does it unless told not to; call it once per plan.
+  void checkFeasibility(MotorPlan& plan) const;
 
   const RestState& rest(model::Side s) const { return rest_[model::index(s)]; }
   const RestState& gazeRest() const { return gaze_rest_; }
@@ -144,7 +149,6 @@ class MotorPlanner {
                               const Eigen::Vector3d& weights, const model::ArmJoints& q_seed) const;
   // The first segment's time-law entry (TimeLaw::a) and the stroke's start velocity (m/s).
   std::pair<double, Eigen::Vector3d> strokeEntry(const std::vector<Segment>& segs) const;
-  void checkFeasibility(MotorPlan& plan) const;
 
   model::RobotModel model_;
   VirtualHuman skeleton_;

@@ -459,7 +459,8 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     }
     return to_s;
   };
-  out.motion = motor_->plan(request());
+  // The re-plans that place the arrival skip the feasibility check; the final plan takes it.
+  out.motion = motor_->plan(request(), false);
   for (int iteration = 0; iteration < 4 && config_.onset_radius_m > 0.0; ++iteration) {
     double worst_s = 0.0;
     for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
@@ -492,8 +493,9 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       arrival[k] = next;
     }
     if (worst_s < 2.5e-4) break;
-    out.motion = motor_->plan(request());
+    out.motion = motor_->plan(request(), false);
   }
+  motor_->checkFeasibility(out.motion);
   for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
     const std::size_t c = gesture_chunks[k];
     Pending& p = pending[static_cast<std::size_t>(final_chunks[c].gesture)];
