@@ -437,11 +437,13 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   // changes by less than the radius over 5 ms at the speeds a plan reaches).
   auto entry = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W, double from_s,
                    double to_s) {
-    motor::PlanSample ps;
+    const motor::MotorControlProgram& arm = m.arm(static_cast<model::Side>(side));
     auto inside = [&](double t) {
-      m.evaluate(t, ps);
-      const auto& a = ps.arm[static_cast<std::size_t>(side)];
-      return a.active && (a.p_WH - p_W).norm() <= config_.onset_radius_m;
+      // The planned position (the plan's feasibility projection is applied once, after these
+      // re-plans; it does not move a reachable stroke start).
+      return arm.active(t) &&
+             (arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p - p_W).norm() <=
+                 config_.onset_radius_m;
     };
     constexpr double kStep_s = 5e-3;
     double before = from_s;
