@@ -339,7 +339,7 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
                                     const Eigen::Quaterniond& q_start, frames::HandShape hand,
                                     const Eigen::Vector3d& weights, const Eigen::Vector3d& v_end_W,
                                     bool settle_position, model::ArmJoints& q_arrive,
-                                    Eigen::Vector3d& p_arrive) const {
+                                    Eigen::Vector3d& p_arrive, Eigen::Quaterniond& R_arrive) const {
   // The MCP hands the arm over from whatever it does at t_prep (position, velocity and
   // acceleration continue into the quintic move).
   const double t_prep = preparationStart(g, mcp, p_start, tm.stroke_start_s);
@@ -349,6 +349,7 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
   const RestState& rest = rest_[s];
   q_arrive = rest_q_arm_[s];
   p_arrive = p_start;
+  R_arrive = q_start;
   // At a standstill (at rest, or holding the previous gesture's last pose) the move is planned
   // in joint space from where the target's IK holds the arm; a moving hand is taken over by a
   // task-space quintic that continues its velocity and acceleration.
@@ -368,9 +369,10 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
       model::ArmData d;
       model::forwardKinematics(chain, q_arrive, d);
       p_arrive = d.X_WT.translation();
+      R_arrive = Eigen::Quaterniond(d.X_WT.linear()).normalized();
     }
     auto jm = std::make_shared<const JointMove>(
-        makeJointMove(chain, T, q_from_j, q_arrive, qdot_end, from.p, q_from, p_arrive, q_start));
+        makeJointMove(chain, T, q_from_j, q_arrive, qdot_end, from.p, q_from, p_arrive, R_arrive));
     mcp.add(
         tagged(LocalMotorProgram::joint(Channel::kPosition, t_prep, jm), g, Phase::kPreparation));
     mcp.add(tagged(LocalMotorProgram::joint(Channel::kOrientation, t_prep, jm, weights), g,
@@ -488,16 +490,18 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
     laws[i + 1].a = speed * Tn / n_in;
   }
 
-  // A static posture is held where the target's IK holds the wrist for it (the commanded
-  // orientation traded as the target trades it), not centimetres away from where the arm stops.
+  // A static posture is held in the pose where the target's IK holds the arm for it (the commanded
+  // orientation traded as the target trades it), not centimetres away from where the arm stops:
+  // the target then meets the held pose exactly, and its IK has nothing left to trade on the way.
   model::ArmJoints q_arrive;
   Eigen::Vector3d p_arrive;
+  Eigen::Quaterniond R_arrive;
   const double t_prep =
       addPreparation(g, arm.side, mcp, tm, arm.p_WH_start, q_start, arm.hand_shape, weights,
-                     v_entry, n == 0, q_arrive, p_arrive);
+                     v_entry, n == 0, q_arrive, p_arrive, R_arrive);
 
   double t = tm.stroke_start_s;
-  Eigen::Quaterniond q = q_start;
+  Eigen::Quaterniond q = R_arrive;
   frames::HandShape hand = arm.hand_shape;
   if (n == 0 && (p_arrive - arm.p_WH_start).norm() > kPostureProjectionReport_m) {
     FeasibilityIssue issue;
@@ -637,9 +641,10 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
       orientationWeights(OrientationPriority::kPalm, options_.secondary_orientation_weight);
   model::ArmJoints q_arrive;
   Eigen::Vector3d p_arrive;
+  Eigen::Quaterniond R_arrive;
   const double t_prep =
       addPreparation(g, side, mcp, tm, points.front(), orients.front(), kf.hand_shape, weights,
-                     Eigen::Vector3d::Zero(), false, q_arrive, p_arrive);
+                     Eigen::Vector3d::Zero(), false, q_arrive, p_arrive, R_arrive);
   const Eigen::Vector3d p_end = points.back();
   const Eigen::Quaterniond q_end = orients.back();
   if (times.size() > 1) {

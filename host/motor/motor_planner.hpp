@@ -133,14 +133,15 @@ class MotorPlanner {
   // when it starts, arriving with velocity v_end_W (m/s; the stroke's start velocity when the
   // preparation flows into a moving stroke, else zero); returns that start.
   // From a standstill with joint_space_moves, the move is a JointMove into settledJoints()
-  // (returned in q_arrive; else q_arrive is the rest pose's joints). It ends at p_arrive: p_start,
-  // or with settle_position (a joint-space move only) the wrist position of q_arrive.
+  // (returned in q_arrive; else q_arrive is the rest pose's joints). It ends at (p_arrive,
+  // R_arrive): (p_start, q_start), or with settle_position (a joint-space move only) the wrist
+  // pose of q_arrive.
   double addPreparation(const GestureSpec& g, model::Side side, MotorControlProgram& mcp,
                         const Timing& timing, const Eigen::Vector3d& p_start,
                         const Eigen::Quaterniond& q_start, frames::HandShape hand,
                         const Eigen::Vector3d& weights, const Eigen::Vector3d& v_end_W,
-                        bool settle_position, model::ArmJoints& q_arrive,
-                        Eigen::Vector3d& p_arrive) const;
+                        bool settle_position, model::ArmJoints& q_arrive, Eigen::Vector3d& p_arrive,
+                        Eigen::Quaterniond& R_arrive) const;
   // q_seed: joints near the stroke's end (the preparation's arrival), seeding the settled
   // configuration a joint-space retraction starts from.
   double addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp, model::Side side,

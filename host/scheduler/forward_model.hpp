@@ -16,14 +16,16 @@ namespace coverbal::scheduler {
 struct ForwardModelConfig {
   // Delay between a commanded and the executed wrist position on the plant (s). Calibrate with
   // estimateServoLag() from a trace; the default is what the reference plant (the Simbody plant
-  // on its PID drives) shows over the examples' preparations: 9-36 ms, 25 ms on average
-  // (PerformForwardModel.ServoLagIsCalibratedOnThePlant checks it).
+  // on its PID drives) shows: along the examples' joint-space preparations 9-20 ms (mean 14 ms),
+  // more where the arm decelerates into a stroke it enters at speed; 25 ms places those onsets
+  // on the affiliate (PerformForwardModel.ServoLagIsCalibratedOnThePlant checks the relation).
   double servo_lag_s = 0.025;
   // How much earlier (s) than the lagged command the plant's wrist comes within the onset radius
   // of a stroke start where the preparation comes to rest (a static posture, a keyframe
   // animation's first key): over the last centimetre the command creeps in (minimum jerk) and
   // the drives' integral action and velocity feed-forward carry the arm a few millimetres ahead
-  // of it. On the reference plant 63-73 ms over the examples' rest arrivals
+  // of it. On the reference plant 63-71 ms over the examples' rest arrivals (bathroom,
+  // pointing_first_word, wave_keyframes)
   // (PerformForwardModel.RestArrivalIsCalibratedOnThePlant checks it).
   double rest_arrival_early_s = 0.068;
   // Planned preparations use bell-shaped (minimum-jerk) profiles; a joint moving d rad in T s

@@ -204,8 +204,8 @@ INSTANTIATE_TEST_SUITE_P(Examples, PerformExample, ::testing::ValuesIn(kExamples
 // The scheduler's sync bound on the plant (issue #9): the executed stroke onset (the first time
 // the actual wrist is within 1 cm of the planned stroke start) within +-20 ms of the affiliate,
 // forward model on. Measured (`coverbal perform examples/X.murml`, error = executed - affiliate):
-// pointing_first_word -2 ms, iconic_path +15 ms, beat +7 ms, two_handed -5 ms, bathroom +12 ms,
-// wave_keyframes +1 ms. What makes it: the onset is defined alike for plan and robot (the plan's
+// pointing_first_word -3 ms, iconic_path +16 ms, beat +8 ms, two_handed -5 ms, bathroom +2 ms,
+// wave_keyframes +2 ms. What makes it: the onset is defined alike for plan and robot (the plan's
 // wrist enters the 1 cm radius on the affiliate, the preparation arriving arrival_s later: into a
 // moving stroke at its start velocity, into a posture at rest); the PID drives leave no gravity
 // sag; preparations from rest move the joints (motor::JointMove) into the configuration where
@@ -260,7 +260,7 @@ TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
     }
   }
   ASSERT_GT(n, 0);
-  // The lag along the (joint-space) preparations is 9-18 ms here; the commands lead by more
+  // The lag along the (joint-space) preparations is 9-20 ms here; the commands lead by more
   // (25 ms), which is what places the onset of strokes entered at speed on the affiliate (the
   // arm lags most where it decelerates into the stroke start). The lead covers the measured lag,
   // and not by more than 15 ms.
@@ -275,9 +275,7 @@ TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
 // onset minus planned onset, which the allowance must match to within 10 ms on each example.
 TEST(PerformForwardModel, RestArrivalIsCalibratedOnThePlant) {
   const double allowance_s = scheduler::ForwardModelConfig{}.rest_arrival_early_s;
-  // (bathroom's posture is not on the list: held where the IK holds the wrist, 5 cm from the
-  // unreachable location asked, it is entered across the arm's path, not by a creep into it.)
-  for (const char* example : {"pointing_first_word", "wave_keyframes"}) {
+  for (const char* example : {"bathroom", "pointing_first_word", "wave_keyframes"}) {
     PerformOptions o = options(example, "-rest");
     o.planner.forward.rest_arrival_early_s = 0.0;
     const PerformResult r = perform(o);
@@ -317,7 +315,7 @@ TEST(PerformForwardModel, SideBySide) {
     EXPECT_EQ(without.command_lead_s, 0.0);
     EXPECT_GE(with.pause_s, without.pause_s);  // the forward model's preparations are longer
     // With it the onset is within the bound, without it not (missed, or more than 20 ms off:
-    // bathroom -29 ms, pointing_first_word -46 ms at this commit; both plans move the joints
+    // bathroom -23 ms, pointing_first_word -44 ms at this commit; both plans move the joints
     // from rest, but only the forward model times that move and leads the commands).
     ASSERT_TRUE(g.errorS()) << example << ": " << g.note;
     EXPECT_LE(std::abs(*g.errorS()), 0.020) << example;
