@@ -167,6 +167,51 @@ TEST(ForwardModel, MinimumJerkDurationRespectsBothLimits) {
   EXPECT_THROW(fm.movementDuration(a, std::vector<double>(3, 0.0)), std::invalid_argument);
 }
 
+// The joint-space preparation's duration: the shortest T at which the quintic with its arrival
+// velocity keeps every joint within 80 % of its limits — at rest-to-rest the minimum-jerk bound
+// of the slowest joint, longer with an arrival speed against the move, and the cap where the
+// arrival speed alone breaks a limit.
+TEST(ForwardModel, JointMoveDurationKeepsTheQuinticWithinTheLimits) {
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  ForwardModel fm(robot);
+  const model::Side R = model::Side::kRight;
+  const model::ArmChain& chain = robot.arm(R);
+  auto limits = [&](int j) {
+    return robot.joints()[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]
+        .limits;
+  };
+  model::ArmJoints a = model::ArmJoints::Zero(), b = model::ArmJoints::Zero();
+  b[0] = -1.0;  // shoulder pitch only
+  const double rest_to_rest = fm.jointMoveDuration(R, a, b, model::ArmJoints::Zero());
+  EXPECT_NEAR(
+      rest_to_rest,
+      minimumJerkDuration(1.0, 0.8 * limits(0).velocity_rad_s, 0.8 * limits(0).acceleration_rad_s2),
+      2e-3);  // the bisection's tolerance plus the 64-point sampling of the profile
+  // Arriving with speed back towards the start: slower.
+  model::ArmJoints back = model::ArmJoints::Zero();
+  back[0] = 0.5;
+  const double T = fm.jointMoveDuration(R, a, b, back);
+  EXPECT_GT(T, rest_to_rest);
+  // At T every sampled speed and acceleration of the quintic is within 80 % (+ rounding).
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = i / 1000.0, t2 = t * t, t3 = t2 * t;
+    const double dh = 30 * t2 - 60 * t3 + 30 * t2 * t2, ddh = 60 * t - 180 * t2 + 120 * t3;
+    const double dg = -12 * t2 + 28 * t3 - 15 * t2 * t2, ddg = -24 * t + 84 * t2 - 60 * t3;
+    EXPECT_LE(std::abs(-1.0 * dh / T + back[0] * dg), 0.8 * limits(0).velocity_rad_s * 1.01) << t;
+    EXPECT_LE(std::abs(-1.0 * ddh / (T * T) + back[0] * ddg / T),
+              0.8 * limits(0).acceleration_rad_s2 * 1.01)
+        << t;
+  }
+  // An arrival faster than the joint may move: no duration helps; the cap.
+  model::ArmJoints fast = model::ArmJoints::Zero();
+  fast[0] = -2.0 * limits(0).velocity_rad_s;
+  EXPECT_EQ(fm.jointMoveDuration(R, a, b, fast), fm.config().max_preparation_s);
+  // No move: the natural minimum (or what the caller asks at least).
+  EXPECT_EQ(fm.jointMoveDuration(R, a, a, model::ArmJoints::Zero()), fm.config().min_preparation_s);
+  EXPECT_EQ(fm.jointMoveDuration(R, a, a, model::ArmJoints::Zero(), 0.7), 0.7);
+}
+
 // From the rest pose to the chest with the hand turned: the target's IK turns the shoulder
 // yaw fast early on (the arm is nearly straight), so the move needs longer on the IK's joint path
 // than the joint-space interpolation says, and longer than a small move without a turn.
