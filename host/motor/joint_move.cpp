@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <atomic>
 
 namespace coverbal::motor {
 
@@ -15,6 +16,26 @@ Basis basis(double tau) {
   const double t2 = tau * tau, t3 = t2 * tau, t4 = t3 * tau, t5 = t4 * tau;
   return {10.0 * t3 - 15.0 * t4 + 6.0 * t5, 30.0 * t2 - 60.0 * t3 + 30.0 * t4,
           -4.0 * t3 + 7.0 * t4 - 3.0 * t5, -12.0 * t2 + 28.0 * t3 - 15.0 * t4};
+}
+
+// The last forward kinematics on this thread: MotorPlan::evaluate asks each arm's position and
+// then its orientation at the same time.
+struct Memo {
+  std::uint64_t id = 0;
+  double t_s = 0.0;
+  Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();
+};
+thread_local Memo t_memo;
+std::atomic<std::uint64_t> g_next_id{1};
+
+void remember(const JointMove& m, double t_s, const Eigen::Isometry3d& X_WT) {
+  t_memo.id = m.id;
+  t_memo.t_s = t_s;
+  t_memo.X_WT = X_WT;
+}
+
+const Eigen::Isometry3d* recalled(const JointMove& m, double t_s) {
+  return m.id != 0 && t_memo.id == m.id && t_memo.t_s == t_s ? &t_memo.X_WT : nullptr;
 }
 
 }  // namespace
@@ -36,6 +57,13 @@ void JointMove::position(double t_s, Eigen::Vector3d& p, Eigen::Vector3d* v) con
   joints(t_s, q, v ? &dq : nullptr);
   const double tau = duration_s > 0.0 ? std::clamp(t_s / duration_s, 0.0, 1.0) : 1.0;
   const Basis b = basis(tau);
+  const Eigen::Vector3d blend = p_off0_W + b.h * (p_off1_W - p_off0_W);
+  if (!v) {
+    if (const Eigen::Isometry3d* X = recalled(*this, t_s)) {
+      p = X->translation() + blend;
+      return;
+    }
+  }
   model::ArmData d;
   if (v) {
     model::forwardKinematicsAndJacobian(chain, q, d);
@@ -44,15 +72,21 @@ void JointMove::position(double t_s, Eigen::Vector3d& p, Eigen::Vector3d* v) con
   } else {
     model::forwardKinematics(chain, q, d);
   }
-  p = d.X_WT.translation() + p_off0_W + b.h * (p_off1_W - p_off0_W);
+  remember(*this, t_s, d.X_WT);
+  p = d.X_WT.translation() + blend;
 }
 
 Eigen::Quaterniond JointMove::orientation(double t_s) const {
-  model::ArmJoints q;
-  joints(t_s, q);
   const double tau = duration_s > 0.0 ? std::clamp(t_s / duration_s, 0.0, 1.0) : 1.0;
   model::ArmData d;
-  model::forwardKinematics(chain, q, d);
+  if (const Eigen::Isometry3d* X = recalled(*this, t_s)) {
+    d.X_WT = *X;
+  } else {
+    model::ArmJoints q;
+    joints(t_s, q);
+    model::forwardKinematics(chain, q, d);
+    remember(*this, t_s, d.X_WT);
+  }
   // Each orientation offset acts only near its end of the move (see the header).
   const double w = kOrientationOffsetWindow;
   const double b0 = basis(std::clamp(tau / w, 0.0, 1.0)).h;
@@ -68,6 +102,7 @@ JointMove makeJointMove(const model::ArmChain& chain, double duration_s,
                         const Eigen::Quaterniond& R_from_W, const Eigen::Vector3d& p_to_W,
                         const Eigen::Quaterniond& R_to_W) {
   JointMove m;
+  m.id = g_next_id.fetch_add(1, std::memory_order_relaxed);
   m.chain = chain;
   m.duration_s = duration_s;
   m.q0 = q_from;

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 
 #include "shared/model/kinematics.hpp"
 #include "shared/model/robot_model.hpp"
@@ -32,6 +33,10 @@ namespace coverbal::motor {
 inline constexpr double kOrientationOffsetWindow = 0.25;
 
 struct JointMove {
+  // Unique per move made by makeJointMove (0: not made there): a plan's position and orientation
+  // programs of one move evaluated at one time share one forward kinematics (a per-thread memo
+  // of the last evaluation). The fields must not change once the move is made.
+  std::uint64_t id = 0;
   model::ArmChain chain;
   double duration_s = 0.0;
   model::ArmJoints q0 = model::ArmJoints::Zero();

@@ -95,6 +95,26 @@ TEST(JointMove, BetweenItsWindowsThePoseIsTheJointsForwardKinematics) {
   EXPECT_NEAR(previous, 0.6, 0.02);
 }
 
+// Position and orientation at one time share one forward kinematics (a per-thread memo keyed by
+// the move and the time): the answers are the same bit for bit in any order, across moves.
+TEST(JointMove, SharedEvaluationsGiveTheSameAnswersInAnyOrder) {
+  const Move a = makeMove();
+  Move b = makeMove();
+  b.m = makeJointMove(b.m.chain, 0.8, b.q1, b.q0, model::ArmJoints::Zero(), b.p1, b.R1, b.p0, b.R0);
+  ASSERT_NE(a.m.id, b.m.id);
+  for (double t : {0.1, 0.37, 0.7}) {
+    const Eigen::Quaterniond R_first = a.m.orientation(t);
+    Eigen::Vector3d p_after, p_alone, v;
+    a.m.position(t, p_after);
+    b.m.orientation(t);            // another move in between
+    a.m.position(t, p_alone, &v);  // the velocity path evaluates afresh
+    b.m.position(t, v);
+    const Eigen::Quaterniond R_again = a.m.orientation(t);
+    EXPECT_EQ(R_first.coeffs(), R_again.coeffs()) << t;
+    EXPECT_EQ(p_after, p_alone) << t;
+  }
+}
+
 TEST(JointMove, PseudoInverseGivesTheLeastJointSpeedForAWristVelocity) {
   const model::ArmChain& chain = robot().model.arm(model::Side::kRight);
   model::ArmJoints q;
