@@ -391,7 +391,14 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   tc.allow_early_start = config_.allow_early_start;
   out.timing = planTiming(timing_in, tc);
 
-  // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed).
+  // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The
+  // audio grows once, not once per pause (each growth copies the whole utterance).
+  {
+    double total_s = 0.0;
+    for (const auto& ct : out.timing.chunks) total_s += std::max(0.0, ct.pause_before_s);
+    out.speech.pcm.reserve(out.speech.pcm.size() +
+                           static_cast<std::size_t>(std::ceil(total_s * rate)) + 16);
+  }
   for (std::size_t c = 0; c < final_chunks.size(); ++c) {
     const double pause = out.timing.chunks[c].pause_before_s;
     if (pause <= 0.0) continue;
