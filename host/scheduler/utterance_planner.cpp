@@ -470,6 +470,11 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   };
   // The re-plans that place the arrival skip the feasibility check; the final plan takes it.
   out.motion = motor_->plan(request(), false);
+  // Secant steps on error(arrival) (the plain step arrival += error assumes a slope of -1; the
+  // plan's entry moves by ~0.8 of a change of the arrival, so that converges by ~0.2 a pass).
+  std::vector<double> previous_arrival(gesture_chunks.size(), 0.0),
+      previous_error(gesture_chunks.size(), 0.0);
+  std::vector<char> has_previous(gesture_chunks.size(), 0);
   for (int iteration = 0; iteration < 4 && config_.onset_radius_m > 0.0; ++iteration) {
     double worst_s = 0.0;
     for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
@@ -497,7 +502,15 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
                                                      from, start_c + 1e-9));
       }
       if (error_s == -1e300) continue;  // no arm: nothing arrives
-      const double next = std::max(0.0, arrival[k] + error_s);
+      double step = error_s;
+      if (has_previous[k] && std::abs(arrival[k] - previous_arrival[k]) > 1e-9) {
+        const double slope = (error_s - previous_error[k]) / (arrival[k] - previous_arrival[k]);
+        if (slope < -0.2 && slope > -5.0) step = -error_s / slope;
+      }
+      previous_arrival[k] = arrival[k];
+      previous_error[k] = error_s;
+      has_previous[k] = 1;
+      const double next = std::max(0.0, arrival[k] + step);
       worst_s = std::max(worst_s, std::abs(next - arrival[k]));
       arrival[k] = next;
     }
