@@ -36,6 +36,15 @@ ForwardModel::ForwardModel(const model::RobotModel& model, ForwardModelConfig co
   tracking_ = std::make_shared<const ik::IkSolver>(model, c);
 }
 
+std::pair<double, double> ForwardModel::usableLimits(model::Side side, int j) const {
+  const model::ArmChain& chain = model_->arm(side);
+  const model::JointLimits& lim =
+      model_->joints()[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]
+          .limits;
+  return {config_.limit_fraction * lim.velocity_rad_s,
+          config_.limit_fraction * lim.acceleration_rad_s2};
+}
+
 double ForwardModel::trackedArmDuration(const ArmMove& m, const model::ArmJoints& other_q,
                                         double at_least_s) const {
   const ik::IkSolver& solver = *tracking_;
@@ -61,13 +70,8 @@ double ForwardModel::trackedArmDuration(const ArmMove& m, const model::ArmJoints
   // q'' = d²q/dτ² (central differences); the move needs T ≥ |q'| / v_max and T ≥ √(|q''| / a_max).
   const double h = 1.0 / n;
   double T = std::max(at_least_s, config_.min_preparation_s);
-  const model::ArmChain& chain = model_->arm(m.side);
   for (int j = 0; j < model::kArmDof; ++j) {
-    const model::JointLimits& lim =
-        model_->joints()[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]
-            .limits;
-    const double v_max = config_.limit_fraction * lim.velocity_rad_s;
-    const double a_max = config_.limit_fraction * lim.acceleration_rad_s2;
+    const auto [v_max, a_max] = usableLimits(m.side, j);
     for (int i = 1; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
       const double dq = (q[k + 1][j] - q[k - 1][j]) / (2.0 * h);
@@ -85,16 +89,11 @@ double ForwardModel::jointMoveDuration(model::Side side, const model::ArmJoints&
   // Per joint q(τ) = q0 + Δ h(τ) + c g(τ) with c = q̇_end T (motor/joint_move.hpp): speed
   // Δ h'(τ)/T + q̇_end g'(τ), acceleration Δ h''(τ)/T² + q̇_end g''(τ)/T. Both fall with T
   // (the second term of the speed does not), so the shortest T is found by bisection.
-  const model::ArmChain& chain = model_->arm(side);
   const model::ArmJoints delta = q_to - q_from;
   constexpr int kSamples = 64;
   auto fits = [&](double T) {
     for (int j = 0; j < model::kArmDof; ++j) {
-      const model::JointLimits& lim =
-          model_->joints()[static_cast<std::size_t>(chain.joint_index[static_cast<std::size_t>(j)])]
-              .limits;
-      const double v_max = config_.limit_fraction * lim.velocity_rad_s;
-      const double a_max = config_.limit_fraction * lim.acceleration_rad_s2;
+      const auto [v_max, a_max] = usableLimits(side, j);
       for (int i = 0; i <= kSamples; ++i) {
         const double t = static_cast<double>(i) / kSamples, t2 = t * t, t3 = t2 * t;
         const double dh = 30.0 * t2 - 60.0 * t3 + 30.0 * t2 * t2;

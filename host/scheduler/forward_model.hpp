@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <span>
+#include <utility>
 
 #include "shared/ik/dls_ik.hpp"
 #include "shared/ik/tracking_config.hpp"
@@ -90,6 +91,8 @@ class ForwardModel {
                             double at_least_s) const;
 
  private:
+  // limit_fraction of arm joint j's velocity (rad/s) and acceleration (rad/s²) limits.
+  std::pair<double, double> usableLimits(model::Side side, int j) const;
   const model::RobotModel* model_;
   ForwardModelConfig config_;
   std::shared_ptr<const ik::IkSolver> tracking_;
