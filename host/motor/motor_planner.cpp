@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -82,7 +83,7 @@ struct MotorPlanner::TrackingIk {
   // iterations) ask for the same poses. Exact keys; the oldest entries go first.
   struct Entry {
     model::Side side;
-    model::ArmJoints seed;
+    model::ArmJoints seed, other;
     Eigen::Vector3d p, w;
     Eigen::Vector4d R;
     model::ArmJoints q;
@@ -105,6 +106,10 @@ struct MotorPlanner::Timing {
   double stroke_start_s = 0.0;
   double stroke_end_s = 0.0;
   double hold_end_s = 0.0;
+  // Two-armed gestures: where the other arm settles on its own stroke start (against this one at
+  // rest), so that each arm's settled configuration keeps the target's clearance from the other
+  // arm where it will be, not where it hangs at rest.
+  std::array<std::optional<model::ArmJoints>, 2> partner_q;
 };
 
 MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<double>& rest_q,
@@ -275,19 +280,22 @@ double MotorPlanner::preparationStart(const GestureSpec& g, const MotorControlPr
 model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJoints& seed,
                                              const Eigen::Vector3d& p_WH,
                                              const Eigen::Quaterniond& R_WH,
-                                             const Eigen::Vector3d& w_orientation_H) const {
+                                             const Eigen::Vector3d& w_orientation_H,
+                                             const model::ArmJoints* other_q) const {
   const TrackingIk& tk = *tracking_ik_;
   const Eigen::Vector4d R_key = R_WH.coeffs();
+  const int s = model::index(side);
+  const model::ArmJoints other = other_q ? *other_q : rest_q_arm_[1 - s];
   {
     const std::lock_guard<std::mutex> lock(tk.mutex);
     for (const auto& e : tk.cache)
-      if (e.side == side && e.seed == seed && e.p == p_WH && e.R == R_key && e.w == w_orientation_H)
+      if (e.side == side && e.seed == seed && e.p == p_WH && e.R == R_key &&
+          e.w == w_orientation_H && e.other == other)
         return e.q;
   }
-  const int s = model::index(side);
   ik::IkData data(tk.model);
-  for (int a = 0; a < 2; ++a) data.q_arm[a] = rest_q_arm_[a];
   data.q_arm[s] = seed;
+  data.q_arm[1 - s] = other;
   ik::ArmTarget t;
   t.p_WH = p_WH;
   t.R_WH = R_WH.normalized();
@@ -304,7 +312,7 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
     if (data.dq_arm[s].cwiseAbs().maxCoeff() * kDt_s < 1e-7) break;
   }
   const std::lock_guard<std::mutex> lock(tk.mutex);
-  const TrackingIk::Entry e{side, seed, p_WH, w_orientation_H, R_key, data.q_arm[s]};
+  const TrackingIk::Entry e{side, seed, other, p_WH, w_orientation_H, R_key, data.q_arm[s]};
   if (tk.cache.size() < TrackingIk::kCacheSize)
     tk.cache.push_back(e);
   else
@@ -363,7 +371,9 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
     const model::ArmChain& chain = model_.arm(side);
     const model::ArmJoints q_from_j =
         at_rest ? rest_q_arm_[s] : settledJoints(side, rest_q_arm_[s], from.p, q_from, w_from);
-    q_arrive = settledJoints(side, q_from_j, p_start, q_start, weights);
+    const auto& partner = tm.partner_q[static_cast<std::size_t>(s)];
+    q_arrive =
+        settledJoints(side, q_from_j, p_start, q_start, weights, partner ? &*partner : nullptr);
     const model::ArmJoints qdot_end = jointVelocityFor(chain, q_arrive, v_end_W);
     if (settle_position) {
       model::ArmData d;
@@ -416,7 +426,9 @@ double MotorPlanner::addHoldAndRetraction(
     fail(g, "retraction ends before the hold does");
   }
   if (options_.joint_space_moves && t_end > tm.hold_end_s + 1e-6) {
-    const model::ArmJoints q_hold = settledJoints(side, q_seed, p_end, q_end, weights);
+    const auto& partner = tm.partner_q[static_cast<std::size_t>(model::index(side))];
+    const model::ArmJoints q_hold =
+        settledJoints(side, q_seed, p_end, q_end, weights, partner ? &*partner : nullptr);
     const model::ArmJoints& q_rest = rest_q_arm_[model::index(side)];
     auto jm = std::make_shared<const JointMove>(
         makeJointMove(model_.arm(side), t_end - tm.hold_end_s, q_hold, q_rest,
@@ -756,7 +768,26 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
     }
     std::vector<std::vector<Segment>> segs;
     for (const auto& a : arms) segs.push_back(buildSegments(g, a));
-    const Timing tm = timing(g, segs, kf_sides);
+    Timing tm = timing(g, segs, kf_sides);
+    if (options_.joint_space_moves && arms.size() == 2) {
+      // Each arm against the other at rest first (a Jacobi step: symmetric gestures stay mirror
+      // images), then each planned against the other's result.
+      std::array<model::ArmJoints, 2> first;
+      for (std::size_t i = 0; i < 2; ++i) {
+        const ArmMovement& a = arms[i];
+        const OrientationPriority prio = priorityOf(a);
+        Eigen::Quaterniond R;
+        try {
+          R = handRotation(a.orientation, prio);
+        } catch (const MotorError& e) {
+          fail(g, std::string(sideName(a.side)) + " arm: " + e.what());
+        }
+        first[i] = settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, R,
+                                 orientationWeights(prio, options_.secondary_orientation_weight));
+      }
+      for (std::size_t i = 0; i < 2; ++i)
+        tm.partner_q[static_cast<std::size_t>(model::index(arms[i].side))] = first[1 - i];
+    }
     double t_prep = kInf;
     for (std::size_t i = 0; i < arms.size(); ++i) {
       t_prep = std::min(t_prep, planArm(g, arms[i], std::move(segs[i]), tm, plan)[0]);

@@ -93,9 +93,11 @@ class MotorPlanner {
   // hand frame), reached from `seed`: the position solved first, then the tracking steps run to
   // their fixed point (the orientation the arm cannot meet is traded as the target trades it).
   model::ArmJoints restJoints(model::Side s) const { return rest_q_arm_[model::index(s)]; }
+  // other_q: the other arm's joints meanwhile (its capsules are obstacles); nullptr: at rest.
   model::ArmJoints settledJoints(model::Side s, const model::ArmJoints& seed,
                                  const Eigen::Vector3d& p_WH, const Eigen::Quaterniond& R_WH,
-                                 const Eigen::Vector3d& w_orientation_H) const;
+                                 const Eigen::Vector3d& w_orientation_H,
+                                 const model::ArmJoints* other_q = nullptr) const;
   // settledJoints() remembers its answers (the scheduler asks for the same poses in each re-plan
   // of an utterance); this forgets them. Answers do not depend on it.
   void clearSettledCache() const;
