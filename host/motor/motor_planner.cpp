@@ -60,6 +60,16 @@ QuinticMove continuing(const PointState& from, const Eigen::Vector3d& p1) {
   return m;
 }
 
+// The movement moved by shift (W, m): its start, segment ends and via points; directions kept.
+ArmMovement translated(ArmMovement a, const Eigen::Vector3d& shift) {
+  a.p_WH_start += shift;
+  for (MovementSegment& m : a.segments) {
+    if (m.p_W_end) *m.p_W_end += shift;
+    for (Eigen::Vector3d& v : m.via_W) v += shift;
+  }
+  return a;
+}
+
 OrientationPriority priorityOf(const ArmMovement& a) {
   if (a.priority) return *a.priority;
   return a.hand_shape == frames::HandShape::kPointing ? OrientationPriority::kFinger
@@ -771,22 +781,50 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
     Timing tm = timing(g, segs, kf_sides);
     if (options_.joint_space_moves && arms.size() == 2) {
       // Each arm against the other at rest first (a Jacobi step: symmetric gestures stay mirror
-      // images), then each planned against the other's result.
+      // images), then each planned against the other's result. (A second step oscillates: the
+      // hands then stop farther apart, not nearer, on the kitchen study's size gestures.)
       std::array<model::ArmJoints, 2> first;
+      std::array<Eigen::Quaterniond, 2> R;
+      std::array<Eigen::Vector3d, 2> w;
       for (std::size_t i = 0; i < 2; ++i) {
         const ArmMovement& a = arms[i];
         const OrientationPriority prio = priorityOf(a);
-        Eigen::Quaterniond R;
         try {
-          R = handRotation(a.orientation, prio);
+          R[i] = handRotation(a.orientation, prio);
         } catch (const MotorError& e) {
           fail(g, std::string(sideName(a.side)) + " arm: " + e.what());
         }
-        first[i] = settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, R,
-                                 orientationWeights(prio, options_.secondary_orientation_weight));
+        w[i] = orientationWeights(prio, options_.secondary_orientation_weight);
+        first[i] =
+            settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, R[i], w[i]);
       }
       for (std::size_t i = 0; i < 2; ++i)
         tm.partner_q[static_cast<std::size_t>(model::index(arms[i].side))] = first[1 - i];
+      // Where the other arm keeps this one from its stroke start (the target's IK holds the
+      // capsules apart), the whole movement moves to where the arm is held: the hands stop short
+      // of each other alike, the stroke keeps its shape, and it is reported as projected.
+      for (std::size_t i = 0; i < 2; ++i) {
+        const ArmMovement& a = arms[i];
+        if (a.segments.empty()) continue;  // a posture is held in the settled pose anyway
+        const model::ArmJoints q = settledJoints(a.side, rest_q_arm_[model::index(a.side)],
+                                                 a.p_WH_start, R[i], w[i], &first[1 - i]);
+        model::ArmData d;
+        model::forwardKinematics(model_.arm(a.side), q, d);
+        const Eigen::Vector3d shift = d.X_WT.translation() - a.p_WH_start;
+        if (!(shift.norm() > kPostureProjectionReport_m)) continue;
+        arms[i] = translated(a, shift);
+        segs[i] = buildSegments(g, arms[i]);
+        FeasibilityIssue issue;
+        issue.side = a.side;
+        issue.gesture = gestureName(g);
+        issue.t_begin_s = tm.stroke_start_s;
+        issue.t_end_s = tm.hold_end_s;
+        issue.worst_position_error_m = shift.norm();
+        issue.worst_at_s = tm.stroke_start_s;
+        issue.reason =
+            "movement moved to where the target's IK holds the wrist beside the other arm";
+        plan.report_.infeasible.push_back(issue);
+      }
     }
     double t_prep = kInf;
     for (std::size_t i = 0; i < arms.size(); ++i) {

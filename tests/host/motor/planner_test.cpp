@@ -134,6 +134,30 @@ TEST(MotorPlanner, SymmetricalGestureMirrorsTheDominantArm) {
   }
 }
 
+// Hands brought together (a size gesture 3 cm wide): the target's IK keeps the two arms' capsules
+// apart, so each movement is moved to where its arm is held beside the other — both alike (still
+// mirror images), the stroke's shape kept — and reported as projected.
+TEST(MotorPlanner, HandsThatWouldMeetAreHeldApartAlikeAndReported) {
+  GestureSpec g = rightGesture({0.30, -0.015, 0.25}, {linearTo({0.30, -0.015, 0.35})});
+  Symmetry sym;
+  sym.mirror_sagittal = true;
+  g.symmetry = sym;
+  const MotorPlan plan = robot().planner.plan({{g}});
+  const Eigen::Vector3d pr = plan.arm(R).point(1.0).p, pl = plan.arm(L).point(1.0).p;
+  EXPECT_GT(pl.y() - pr.y(), 0.03 + 0.01);  // moved apart
+  EXPECT_NEAR(pl.y(), -pr.y(), 1e-9);       // alike
+  EXPECT_NEAR(pl.x(), pr.x(), 1e-9);
+  // The stroke keeps its length and direction.
+  const double t1 = strokeEnd(plan, R);
+  const Eigen::Vector3d d = plan.arm(R).point(t1).p - pr;
+  EXPECT_NEAR(d.z(), 0.10, 1e-9);
+  EXPECT_NEAR(d.head<2>().norm(), 0.0, 1e-9);
+  int reported = 0;
+  for (const auto& issue : plan.report().infeasible)
+    reported += issue.reason.find("beside the other arm") != std::string::npos;
+  EXPECT_EQ(reported, 2);
+}
+
 // Analytic velocity on both sides of t (the programs ending and starting there).
 void expectContinuous(const MotorControlProgram& m, double t, double tol) {
   const LocalMotorProgram* before = nullptr;
