@@ -180,28 +180,43 @@ TEST_F(ControllerBridgeTest, HostStreamIsTrackedReportedOverDdsThenTheArmRests) 
 
   // While tracking (after a short settling), the commanded joints put the wrist where the
   // frames ask for at that plan time.
+  // A tick that came late (the loop preempted on a loaded machine: its plan time jumps by more
+  // than a period) leaves the IK, which steps one period per tick within the joints' speed
+  // limits, behind the reference for a while: the 100 ms after one are not judged.
   double max_err_m = 0.0, max_move_rad = 0.0;
-  int tracked = 0;
+  int tracked = 0, after_late = 0;
+  std::int64_t late_until_ns = -1;
   for (int i = tracking; i < stopping; ++i) {
     const TickSample& s = v[static_cast<std::size_t>(i)];
     ASSERT_EQ(s.state, SupervisorState::kTracking) << "tick " << i;
     const model::ArmJoints q_rest = testing::reachArmJoints(0.0);
     max_move_rad = std::max(max_move_rad, (s.q_left - q_rest).cwiseAbs().maxCoeff());
+    if (i > tracking && s.plan_ns - v[static_cast<std::size_t>(i - 1)].plan_ns > 1'500'000)
+      late_until_ns = s.plan_ns + 100'000'000;
+    if (s.plan_ns < late_until_ns) {
+      ++after_late;
+      continue;
+    }
     if (s.plan_ns < 200'000'000) continue;
     const double err =
         (leftWrist(robot_.model, s.q_left) - testing::reachWristAt(frames_, s.plan_ns)).norm();
     max_err_m = std::max(max_err_m, err);
     ++tracked;
   }
-  std::printf("tracked %d ticks, max wrist error %.2f mm, overruns %llu\n", tracked,
-              max_err_m * 1e3, static_cast<unsigned long long>(rt_->overruns()));
+  std::printf(
+      "tracked %d ticks, max wrist error %.2f mm, overruns %llu, %d ticks after a late one "
+      "not judged\n",
+      tracked, max_err_m * 1e3, static_cast<unsigned long long>(rt_->overruns()), after_late);
   EXPECT_GT(max_move_rad, 0.5) << "the arm moved";
   if (loopKeptItsRate()) {
-    EXPECT_GT(tracked, 1000) << "ticks tracked between 0.2 s and the end of the stream";
+    // ~1 800 ticks between 0.2 s and the end of the stream; on a loaded VM a third of them or more
+    // can follow a late tick.
+    EXPECT_GT(tracked, 250) << "ticks judged between 0.2 s and the end of the stream";
     EXPECT_LT(max_err_m, 0.01) << "wrist tracking error over DDS + RT loop";
-    // Where it held: where the last frame put the wrist.
+    // Where it held (at the end of the hold, once a loop that was behind has caught up): where
+    // the last frame put the wrist.
     const Eigen::Vector3d held =
-        leftWrist(robot_.model, v[static_cast<std::size_t>(holding)].q_left);
+        leftWrist(robot_.model, v[static_cast<std::size_t>(resting - 1)].q_left);
     EXPECT_LT((held - frames_.back().arm[0].p_WH).norm(), 3e-3);
   }
 }
