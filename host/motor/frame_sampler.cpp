@@ -95,63 +95,79 @@ struct IntervalResult {
   Deviation dev;
 };
 
+// The sampler's buffers, kept from one call to the next on each thread: a plan of a few seconds
+// fills about half a megabyte of frames, and a fresh block of that size is mmap'ed and
+// page-faulted on every call (most of the sampler's time on a VM), where a kept one is reused.
+struct Workspace {
+  struct Slot {  // a candidate before its frame is evaluated (sorted and merged without it)
+    double t_s;
+    long grid;
+    bool boundary, hard;
+  };
+  std::vector<Slot> all;
+  std::vector<Candidate> cand;
+  std::vector<std::int64_t> dense_ns;
+  std::vector<frames::TaskFrame> dense;
+};
+
+Workspace& workspace() {
+  thread_local Workspace w;
+  return w;
+}
+
 class Core {
  public:
-  Core(const MotorPlan& plan, const SamplingOptions& o) : plan_(plan), o_(o), tol_(o) {
+  Core(const MotorPlan& plan, const SamplingOptions& o)
+      : plan_(plan),
+        o_(o),
+        tol_(o),
+        ws_(workspace()),
+        cand_(ws_.cand),
+        dense_ns_(ws_.dense_ns),
+        dense_(ws_.dense) {
     const double t0 = plan.startTime(), t1 = plan.endTime();
     // Candidates: the rate-r grid, segment/phase boundaries and switches, merged within 1 ms
     // (a switch wins over a boundary, a boundary over a grid point).
-    // Every buffer is sized once: growing vectors of frames by doubling costs a fresh (mmap'ed,
-    // page-faulted) block per doubling, which dominated the sampler's time.
     const std::vector<double> boundaries = plan.segmentBoundaries();
     const std::vector<double> switches = plan.switchTimes();
     const long n_grid = static_cast<long>(std::floor((t1 - t0) * o.rate_hz + 1e-9));
-    std::vector<Candidate> all;
-    all.reserve(static_cast<std::size_t>(n_grid + 1) + boundaries.size() + switches.size());
-    for (long k = 0; k <= n_grid; ++k) {
-      Candidate c;
-      c.t_s = t0 + static_cast<double>(k) / o.rate_hz;
-      c.grid = k;
-      all.push_back(c);
-    }
-    for (double t : boundaries) {
-      Candidate c;
-      c.t_s = t;
-      c.boundary = true;
-      all.push_back(c);
-    }
-    for (double t : switches) {
-      Candidate c;
-      c.t_s = t;
-      c.boundary = c.hard = true;
-      all.push_back(c);
-    }
-    std::stable_sort(all.begin(), all.end(),
-                     [](const Candidate& a, const Candidate& b) { return a.t_s < b.t_s; });
-    cand_.reserve(all.size());
-    for (const Candidate& c : all) {
+    std::vector<Workspace::Slot>& all = ws_.all;
+    all.clear();
+    for (long k = 0; k <= n_grid; ++k)
+      all.push_back({t0 + static_cast<double>(k) / o.rate_hz, k, false, false});
+    for (double t : boundaries) all.push_back({t, -1, true, false});
+    for (double t : switches) all.push_back({t, -1, true, true});
+    std::stable_sort(
+        all.begin(), all.end(),
+        [](const Workspace::Slot& a, const Workspace::Slot& b) { return a.t_s < b.t_s; });
+    cand_.clear();
+    for (const Workspace::Slot& c : all) {
       if (c.t_s < t0 - 1e-12 || c.t_s > t1 + 1e-12) continue;
       if (!cand_.empty() && c.t_s - cand_.back().t_s < 1e-3) {
         Candidate& p = cand_.back();
         const int rank_c = c.hard ? 2 : (c.boundary ? 1 : 0);
         const int rank_p = p.hard ? 2 : (p.boundary ? 1 : 0);
         const long grid = p.grid >= 0 ? p.grid : c.grid;
-        if (rank_c > rank_p) p = c;
+        if (rank_c > rank_p) p.t_s = c.t_s;
         p.grid = grid;
         p.boundary = p.boundary || c.boundary;
         p.hard = p.hard || c.hard;
         continue;
       }
-      cand_.push_back(c);
+      Candidate n;
+      n.t_s = c.t_s;
+      n.grid = c.grid;
+      n.boundary = c.boundary;
+      n.hard = c.hard;
+      cand_.push_back(n);
     }
     // The plan's end must be a frame even when it fell within 1 ms of a grid point.
     cand_.back().hard = true;
     cand_.front().hard = true;
     // Check grid.
     const double dt = 1.0 / o.check_rate_hz;
-    const std::size_t n_dense = static_cast<std::size_t>(std::ceil((t1 - t0) / dt)) + 2;
-    dense_ns_.reserve(n_dense);
-    dense_.reserve(n_dense);
+    dense_ns_.clear();
+    dense_.clear();
     for (double t = t0; t < t1; t += dt) {
       dense_ns_.push_back(toNs(t));
       dense_.push_back(FrameSampler::frameAt(plan, dense_ns_.back()));
@@ -347,9 +363,10 @@ class Core {
   const MotorPlan& plan_;
   const SamplingOptions& o_;
   Tolerance tol_;
-  std::vector<Candidate> cand_;
-  std::vector<std::int64_t> dense_ns_;
-  std::vector<frames::TaskFrame> dense_;
+  Workspace& ws_;
+  std::vector<Candidate>& cand_;
+  std::vector<std::int64_t>& dense_ns_;
+  std::vector<frames::TaskFrame>& dense_;
   mutable std::map<std::array<long, 4>, IntervalResult> cache_;
 };
 

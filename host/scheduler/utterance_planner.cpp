@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -439,32 +440,40 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     }
     return r;
   };
-  // First time (s, command time) after from_s the arm's planned wrist is within radius of p:
-  // a 5 ms scan, then bisection to 10 µs inside the step where it enters (the wrist's distance
-  // changes by less than the radius over 5 ms at the speeds a plan reaches).
+  // First time (s, command time) after from_s the arm's planned wrist is within radius of p.
+  // The wrist moves at most kMaxSpeed_m_s (the speeds a plan reaches), so from a distance d it
+  // cannot be inside before (d − radius) / kMaxSpeed_m_s: the scan jumps that far (at least
+  // kStep_s, over which the distance changes by less than the radius), then bisects to 10 µs
+  // inside the step where it enters.
   auto entry = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W, double from_s,
                    double to_s) {
     const motor::MotorControlProgram& arm = m.arm(static_cast<model::Side>(side));
-    auto inside = [&](double t) {
-      // The planned position (the plan's feasibility projection is applied once, after these
-      // re-plans; it does not move a reachable stroke start).
-      return arm.active(t) &&
-             (arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p - p_W).norm() <=
-                 config_.onset_radius_m;
-    };
+    const double radius = config_.onset_radius_m;
     constexpr double kStep_s = 5e-3;
+    const double kMaxSpeed_m_s = radius / kStep_s;
+    // Distance of the planned wrist from p at t; infinite while the arm is inactive (the plan's
+    // feasibility projection is applied once, after these re-plans; it does not move a
+    // reachable stroke start).
+    auto distance = [&](double t) {
+      return arm.active(t)
+                 ? (arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p - p_W)
+                       .norm()
+                 : std::numeric_limits<double>::infinity();
+    };
     double before = from_s;
-    for (double t = from_s; t < to_s; t += kStep_s) {
-      if (inside(t)) {
+    for (double t = from_s; t < to_s;) {
+      const double d = distance(t);
+      if (d <= radius) {
         if (t == from_s) return t;
         double lo = before, hi = t;
         while (hi - lo > 1e-5) {
           const double mid = 0.5 * (lo + hi);
-          (inside(mid) ? hi : lo) = mid;
+          (distance(mid) <= radius ? hi : lo) = mid;
         }
         return hi;
       }
       before = t;
+      t += std::isfinite(d) ? std::max(kStep_s, (d - radius) / kMaxSpeed_m_s) : kStep_s;
     }
     return to_s;
   };

@@ -403,7 +403,12 @@ void IkSolver::taskError(Side s, const ArmTarget& t, IkData& d, double& position
                          double& orientation_error_rad) const {
   const int a = model::index(s);
   model::forwardKinematicsAndJacobian(model_->arm(s), d.q_arm[a], d.robot.arm[a]);
-  const Eigen::Isometry3d& X = d.robot.arm[a].X_WT;
+  taskErrorAtFk(s, t, d, position_error_m, orientation_error_rad);
+}
+
+void IkSolver::taskErrorAtFk(Side s, const ArmTarget& t, const IkData& d, double& position_error_m,
+                             double& orientation_error_rad) const {
+  const Eigen::Isometry3d& X = d.robot.arm[model::index(s)].X_WT;
   position_error_m = (t.p_WH - X.translation()).norm();
   const Eigen::Quaterniond R_des = t.R_WH.normalized();
   const Eigen::Vector3d e_H = R_des.toRotationMatrix().transpose() *
@@ -748,7 +753,7 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
       // The first phase gets half the budget, so a slow approach leaves room for the polish.
       const int phase_end = polish ? budget : budget / 2;
       for (; out.iterations < phase_end; ++out.iterations) {
-        taskError(s, t, d, out.position_error_m, out.orientation_error_rad);
+        taskErrorAtFk(s, t, d, out.position_error_m, out.orientation_error_rad);
         if ((t.w_position <= 0.0 || out.position_error_m <= c.solve_position_tolerance_m) &&
             out.orientation_error_rad <= c.solve_orientation_tolerance_rad) {
           out.converged = true;
@@ -765,7 +770,7 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
         out.last_status = stepArmImpl(s, t, c.solve_dt_s, 1e9, 0.2, polish, d);
       }
     }
-    taskError(s, t, d, out.position_error_m, out.orientation_error_rad);
+    taskErrorAtFk(s, t, d, out.position_error_m, out.orientation_error_rad);
   };
 
   // The seed first; then, if it does not converge, restarts (IkConfig::solve_restarts) from the

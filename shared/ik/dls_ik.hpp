@@ -239,6 +239,11 @@ class IkSolver {
   const std::vector<Pair>& collisionPairs(Side s) const { return pairs_[model::index(s)]; }
 
  private:
+  // taskError at the FK already in data.robot.arm[s] (precondition: it is that of data.q_arm[s],
+  // as updateKinematics and every step leave it).
+  void taskErrorAtFk(Side s, const ArmTarget& t, const IkData& data, double& position_error_m,
+                     double& orientation_error_rad) const;
+
   // polish (solveArm's last phase): no secondary velocity and uniform min_damping.
   IkStatus stepArmImpl(Side s, const ArmTarget& t, double dt_s, double velocity_scale,
                        double max_step_rad, bool polish, IkData& data) const;
