@@ -84,6 +84,11 @@ struct MotorPlanner::TrackingIk {
     ik::IkConfig c = ik::trackingIkConfig();
     c.solve_restarts = 0;  // stay on the seed's branch, as the target's continuation does
     c.solve_orientation_tolerance_rad = 3.2;  // position first; settling does the rest
+    // The solve only brings the wrist near the goal for the settling steps, which decide where
+    // the arm ends: most goals here are compromises it does not converge on (an orientation a
+    // 5-DOF arm cannot hold there, or a position beyond reach), where the full budget crept on
+    // for hundreds of iterations while the settled result moved by hundredths of a radian.
+    c.solve_max_iterations = 80;
     return c;
   }
   model::RobotModel model;
