@@ -87,35 +87,60 @@ double ForwardModel::jointMoveDuration(model::Side side, const model::ArmJoints&
                                        const model::ArmJoints& q_to,
                                        const model::ArmJoints& qdot_end, double at_least_s) const {
   // Per joint q(τ) = q0 + Δ h(τ) + c g(τ) with c = q̇_end T (motor/joint_move.hpp): speed
-  // Δ h'(τ)/T + q̇_end g'(τ), acceleration Δ h''(τ)/T² + q̇_end g''(τ)/T. Both fall with T
-  // (the second term of the speed does not), so the shortest T is found by bisection.
+  // Δ h'(τ)/T + q̇_end g'(τ), acceleration Δ h''(τ)/T² + q̇_end g''(τ)/T. In x = 1/T both are 0
+  // at x = 0 apart from the speed's second term, so each sample's limit holds from x = 0 up to
+  // the first x where it is met: in closed form, the shortest T of a sample is 1/that x, and
+  // the move's the largest over joints and samples (what a bisection on T converges to).
   const model::ArmJoints delta = q_to - q_from;
   constexpr int kSamples = 64;
-  auto fits = [&](double T) {
-    for (int j = 0; j < model::kArmDof; ++j) {
-      const auto [v_max, a_max] = usableLimits(side, j);
-      for (int i = 0; i <= kSamples; ++i) {
-        const double t = static_cast<double>(i) / kSamples, t2 = t * t, t3 = t2 * t;
-        const double dh = 30.0 * t2 - 60.0 * t3 + 30.0 * t2 * t2;
-        const double ddh = 60.0 * t - 180.0 * t2 + 120.0 * t3;
-        const double dg = -12.0 * t2 + 28.0 * t3 - 15.0 * t2 * t2;
-        const double ddg = -24.0 * t + 84.0 * t2 - 60.0 * t3;
-        if (v_max > 0.0 && std::abs(delta[j] * dh / T + qdot_end[j] * dg) > v_max) return false;
-        if (a_max > 0.0 && std::abs(delta[j] * ddh / (T * T) + qdot_end[j] * ddg / T) > a_max)
-          return false;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Smallest x > 0 with a x² + b x + c = 0 (kInf if none).
+  auto firstRoot = [](double a, double b, double c) {
+    double x = kInf;
+    auto take = [&](double r) {
+      if (r > 0.0 && r < x) x = r;
+    };
+    if (a == 0.0) {
+      if (b != 0.0) take(-c / b);
+      return x;
+    }
+    const double disc = b * b - 4.0 * a * c;
+    if (disc < 0.0) return x;
+    const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+    take(q / a);
+    if (q != 0.0) take(c / q);
+    return x;
+  };
+  double shortest = 0.0;
+  for (int j = 0; j < model::kArmDof; ++j) {
+    const auto [v_max, a_max] = usableLimits(side, j);
+    for (int i = 0; i <= kSamples; ++i) {
+      const double t = static_cast<double>(i) / kSamples, t2 = t * t, t3 = t2 * t;
+      const double dh = 30.0 * t2 - 60.0 * t3 + 30.0 * t2 * t2;
+      const double ddh = 60.0 * t - 180.0 * t2 + 120.0 * t3;
+      const double dg = -12.0 * t2 + 28.0 * t3 - 15.0 * t2 * t2;
+      const double ddg = -24.0 * t + 84.0 * t2 - 60.0 * t3;
+      if (v_max > 0.0) {
+        // |a x + b| <= v_max with a = Δ h', b = q̇_end g' (this term does not fall with T).
+        const double a = delta[j] * dh, b = qdot_end[j] * dg;
+        if (std::abs(b) > v_max) return config_.max_preparation_s;
+        if (a != 0.0) {
+          const double room = v_max - std::copysign(1.0, a) * b;
+          if (!(room > 0.0)) return config_.max_preparation_s;
+          shortest = std::max(shortest, std::abs(a) / room);
+        }
+      }
+      if (a_max > 0.0) {
+        // |a x² + b x| <= a_max with a = Δ h'', b = q̇_end g'': 0 at x = 0, first met at the
+        // smallest positive root of either sign.
+        const double a = delta[j] * ddh, b = qdot_end[j] * ddg;
+        const double x = std::min(firstRoot(a, b, -a_max), firstRoot(a, b, a_max));
+        if (x < kInf) shortest = std::max(shortest, 1.0 / x);
       }
     }
-    return true;
-  };
-  double lo = std::max(at_least_s, config_.min_preparation_s);
-  if (fits(lo)) return lo;
-  double hi = config_.max_preparation_s;
-  if (!fits(hi)) return hi;
-  for (int k = 0; k < 40 && hi - lo > 1e-4; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (fits(mid) ? hi : lo) = mid;
   }
-  return hi;
+  const double lo = std::max(at_least_s, config_.min_preparation_s);
+  return std::clamp(shortest, lo, std::max(lo, config_.max_preparation_s));
 }
 
 void ForwardModel::setServoLag(double lag_s) {
