@@ -91,9 +91,13 @@ Eigen::Quaterniond JointMove::orientation(double t_s) const {
   const double w = kOrientationOffsetWindow;
   const double b0 = basis(std::clamp(tau / w, 0.0, 1.0)).h;
   const double b1 = basis(std::clamp((tau - (1.0 - w)) / w, 0.0, 1.0)).h;
+  // Outside its window an offset is the identity or all of itself: no slerp (its acos and sines)
+  // is needed there, and the result is the same (the slerp gives exactly those ends).
+  Eigen::Quaterniond R = Eigen::Quaterniond(d.X_WT.linear());
   const Eigen::Quaterniond I = Eigen::Quaterniond::Identity();
-  return (Eigen::Quaterniond(d.X_WT.linear()) * I.slerp(1.0 - b0, R_off0) * I.slerp(b1, R_off1))
-      .normalized();
+  if (b0 < 1.0) R = R * (b0 <= 0.0 ? R_off0 : I.slerp(1.0 - b0, R_off0));
+  if (b1 > 0.0) R = R * (b1 >= 1.0 ? R_off1 : I.slerp(b1, R_off1));
+  return R.normalized();
 }
 
 JointMove makeJointMove(const model::ArmChain& chain, double duration_s,
