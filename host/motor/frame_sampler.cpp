@@ -190,8 +190,10 @@ class Core {
   // Deviation on (a, b) with neighbours p, n (indices into candidates, -1 = none).
   // With a finite `limit` the scan stops at the first point beyond it (r.ratio > limit then, and
   // the rest of r is partial).
+  // stride > 1: every stride-th check point only (a lower bound of the window's deviation).
   IntervalResult evalWindow(long p, long a, long b, long n,
-                            double limit = std::numeric_limits<double>::infinity()) const {
+                            double limit = std::numeric_limits<double>::infinity(),
+                            long stride = 1) const {
     IntervalResult r;
     const auto& A = cand_[static_cast<std::size_t>(a)].frame;
     const auto& B = cand_[static_cast<std::size_t>(b)].frame;
@@ -202,7 +204,7 @@ class Core {
     const frames::FrameSpan span(P, A, B, N);
     frames::TaskFrame out;
     Worst w;
-    for (auto it = lo; it < hi; ++it) {
+    for (auto it = lo; it < hi; it += std::min<long>(stride, hi - it)) {
       const std::size_t j = static_cast<std::size_t>(it - dense_ns_.begin());
       span.at(*it, out);
       const double t_s = static_cast<double>(*it) * 1e-9;
@@ -254,8 +256,19 @@ class Core {
       std::vector<long> add;
       for (std::size_t k = 0; k + 1 < sel.size(); ++k) {
         if (sel[k + 1] - sel[k] < 2) continue;  // no candidate between: nothing to refine
-        const IntervalResult& r = cached(k > 0 ? sel[k - 1] : -1, sel[k], sel[k + 1],
-                                         k + 2 < sel.size() ? sel[k + 2] : -1);
+        const long p = k > 0 ? sel[k - 1] : -1, n = k + 2 < sel.size() ? sel[k + 2] : -1;
+        // A window is first scanned on a coarse subset of the check grid: one already beyond the
+        // limit there is beyond it on the whole grid, and is split at the worst point seen
+        // (most windows of the first passes are, and a full scan of them would be discarded);
+        // one within it is scanned in full (and cached), which decides.
+        IntervalResult coarse;
+        const IntervalResult* found = cachedOrNull(p, sel[k], sel[k + 1], n);
+        if (found == nullptr) {
+          coarse = evalWindow(p, sel[k], sel[k + 1], n, std::numeric_limits<double>::infinity(),
+                              kCoarseStride);
+          found = coarse.ratio > limit ? &coarse : &cached(p, sel[k], sel[k + 1], n);
+        }
+        const IntervalResult& r = *found;
         if (r.ratio <= limit) continue;
         long best = sel[k] + 1;
         double best_d = std::numeric_limits<double>::infinity();
@@ -322,6 +335,13 @@ class Core {
   }
 
  private:
+  static constexpr long kCoarseStride = 4;
+
+  const IntervalResult* cachedOrNull(long p, long a, long b, long n) const {
+    const auto it = cache_.find(std::array<long, 4>{p, a, b, n});
+    return it != cache_.end() ? &it->second : nullptr;
+  }
+
   const IntervalResult& cached(long p, long a, long b, long n) const {
     const std::array<long, 4> k{p, a, b, n};
     auto it = cache_.find(k);
