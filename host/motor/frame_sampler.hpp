@@ -34,7 +34,7 @@ struct SamplingOptions {
   int every_n = 1;  // strategy 2; 0: the largest n within the tolerance
   double tolerance_position_m = 0.002;
   double tolerance_orientation_rad = 2.0 * std::numbers::pi / 180.0;
-  double check_rate_hz = 200.0;  // deviation grid
+  double check_rate_hz = 100.0;  // deviation grid
   // Strategy 3 refines until the deviation is below this fraction of the tolerance, so that the
   // deviation between check points stays within the tolerance too.
   double tolerance_margin = 0.97;
