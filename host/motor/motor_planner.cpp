@@ -324,7 +324,8 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
   constexpr int kSettleSteps = 100;
   for (int i = 0; i < kSettleSteps; ++i) {
     tk.solver.stepArm(side, t, kDt_s, data);
-    if (data.dq_arm[s].cwiseAbs().maxCoeff() * kDt_s < 1e-7) break;
+    // Settled: under 1 mrad/s of drift left (the wrist moves micrometres more).
+    if (data.dq_arm[s].cwiseAbs().maxCoeff() * kDt_s < 1e-5) break;
   }
   const std::lock_guard<std::mutex> lock(tk.mutex);
   const TrackingIk::Entry e{side, seed, other, p_WH, w_orientation_H, R_key, data.q_arm[s]};
