@@ -313,6 +313,20 @@ void IkSolver::updateKinematics(IkData& d) const {
   model::updateCapsules(*model_, d.robot);
 }
 
+void IkSolver::updateArmKinematics(Side s, IkData& d) const {
+  const int a = model::index(s);
+  model::forwardKinematicsAndJacobian(model_->arm(s), d.q_arm[a], d.robot.arm[a]);
+  // Only this arm's capsules moved (same formula as model::updateCapsules).
+  const auto& caps = model_->capsules();
+  for (const int ci : arm_capsules_[a]) {
+    const model::Capsule& cap = caps[static_cast<std::size_t>(ci)];
+    model::CapsuleW& w = d.robot.capsules_W[static_cast<std::size_t>(ci)];
+    const Eigen::Isometry3d& X_WF = d.robot.arm[a].X_WJ[static_cast<std::size_t>(cap.segment)];
+    w.p_WA = X_WF * cap.p_FA;
+    w.p_WB = X_WF * cap.p_FB;
+  }
+}
+
 int IkSolver::buildConstraints(Side s, double dt_s, IkData& d) const {
   (void)dt_s;
   const int a = model::index(s);
@@ -655,16 +669,7 @@ IkStatus IkSolver::stepArmImpl(Side s, const ArmTarget& t, double dt_s, double v
     q[i] =
         std::clamp(q[i] + dq[i] * dt_s, std::min(lower_[a][i], q[i]), std::max(upper_[a][i], q[i]));
   d.dq_arm[a] = dq;
-  model::forwardKinematicsAndJacobian(model_->arm(s), q, d.robot.arm[a]);
-  // Only this arm's capsules moved (same formula as model::updateCapsules).
-  const auto& caps = model_->capsules();
-  for (const int ci : arm_capsules_[a]) {
-    const model::Capsule& cap = caps[static_cast<std::size_t>(ci)];
-    model::CapsuleW& w = d.robot.capsules_W[static_cast<std::size_t>(ci)];
-    const Eigen::Isometry3d& X_WF = d.robot.arm[a].X_WJ[static_cast<std::size_t>(cap.segment)];
-    w.p_WA = X_WF * cap.p_FA;
-    w.p_WB = X_WF * cap.p_FB;
-  }
+  updateArmKinematics(s, d);
 
   if (diag.active_collision_constraints > 0)
     diag.status = IkStatus::kCollisionLimited;
@@ -744,8 +749,11 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
   // selective damping makes the last millimetre slow next to a singular direction; the
   // polish's fixed point is the target itself and it converges at full rate (the 0.2 rad
   // per-iteration cap keeps its steps bounded). Hard joint bounds hold throughout.
-  const auto attempt = [&](int budget, SolveResult& out) {
-    updateKinematics(d);
+  // The whole robot's kinematics once (the caller may have set any joints); the attempts and the
+  // result move this arm only.
+  updateKinematics(d);
+  const auto attempt = [&](int budget, bool restart, SolveResult& out) {
+    if (restart) updateArmKinematics(s, d);
     out = SolveResult{};
     for (const bool polish : {false, true}) {
       double best = std::numeric_limits<double>::infinity();
@@ -790,7 +798,7 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
       for (int i = 0; i < kArmDof; ++i)
         d.q_arm[a][i] = std::clamp(seed[i] + kOffsets[k - 2][i], lower_[a][i], upper_[a][i]);
     SolveResult ri;
-    attempt(c.solve_max_iterations, ri);
+    attempt(c.solve_max_iterations, k > 0, ri);
     total += ri.iterations;
     if (k == 0 || (ri.converged && !best_r.converged) ||
         (ri.converged == best_r.converged &&
@@ -803,7 +811,7 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
   }
   d.q_arm[a] = best_q;
   best_r.iterations = total;
-  updateKinematics(d);
+  updateArmKinematics(s, d);
   best_r.min_clearance_m = minClearance(s, d);
   return best_r;
 }

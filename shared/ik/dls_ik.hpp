@@ -239,6 +239,8 @@ class IkSolver {
   const std::vector<Pair>& collisionPairs(Side s) const { return pairs_[model::index(s)]; }
 
  private:
+  // FK, Jacobian and capsules of arm s from data.q_arm[s] (the rest of data.robot unchanged).
+  void updateArmKinematics(Side s, IkData& data) const;
   // taskError at the FK already in data.robot.arm[s] (precondition: it is that of data.q_arm[s],
   // as updateKinematics and every step leave it).
   void taskErrorAtFk(Side s, const ArmTarget& t, const IkData& data, double& position_error_m,
