@@ -411,8 +411,10 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
   // the pre-filter rejects, each warm-started from the previous solution.
   std::vector<char> pre_ok(n, 1);
   for (std::size_t i = 0; i < n; ++i)
-    pre_ok[i] =
-        workspace_.check(side, poses[i].p_WH, poses[i].R_WH, poses[i].w_orientation_H).feasible;
+    pre_ok[i] = i > 0 && samePose(i, i - 1)  // a hold repeats its pose: the same answer
+                    ? pre_ok[i - 1]
+                    : workspace_.check(side, poses[i].p_WH, poses[i].R_WH, poses[i].w_orientation_H)
+                          .feasible;
   const std::size_t stride = static_cast<std::size_t>(options_.path_stride);
   // The table is tried where a warm start fails on entering an unreachable stretch (another
   // branch of the IK may reach it), not again inside it.
