@@ -2,7 +2,7 @@ add_library(coverbal_scheduler blackboard.cpp chunk_timing.cpp forward_model.cpp
             utterance_planner.cpp)
 target_include_directories(coverbal_scheduler PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_scheduler PUBLIC coverbal_model coverbal_config coverbal_murml coverbal_motor
-                      coverbal_speech coverbal_ik PRIVATE coverbal_util coverbal_flags)
+                      coverbal_speech coverbal_ik coverbal_host_util PRIVATE coverbal_util coverbal_flags)
 
 # `coverbal plan`
 add_library(coverbal_scheduler_cli OBJECT plan_command.cpp)

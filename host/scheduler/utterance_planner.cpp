@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -354,6 +355,8 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   }
   // 3. Timing inputs from the forward model.
   const GestureForm* previous_on[3] = {nullptr, nullptr, nullptr};
+  std::vector<std::function<void()>> estimates;
+  timing_in.reserve(final_chunks.size());  // the jobs refer to its entries
   for (const Chunk& ch : final_chunks) {
     ChunkTimingInput in;
     if (ch.word_count > 0) {
@@ -376,16 +379,30 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       const GestureForm* prev = nullptr;
       for (int b = 0; b < 3; ++b)
         if ((p.form.effectors & (1u << b)) && previous_on[b]) prev = previous_on[b];
-      g.preparation_from_rest_s = preparationDuration(p.form, false, nullptr);
-      g.preparation_from_previous_s =
-          prev ? preparationDuration(p.form, true, prev) : g.preparation_from_rest_s;
-      g.retraction_s = retractionDuration(p.form);
+      // The durations are estimated below, all gestures' at once (independent jobs).
+      const std::size_t at = timing_in.size();
+      estimates.emplace_back([this, &timing_in, at, form = &p.form] {
+        timing_in[at].gesture->preparation_from_rest_s = preparationDuration(*form, false, nullptr);
+      });
+      if (prev)
+        estimates.emplace_back([this, &timing_in, at, form = &p.form, prev] {
+          timing_in[at].gesture->preparation_from_previous_s =
+              preparationDuration(*form, true, prev);
+        });
+      estimates.emplace_back([this, &timing_in, at, form = &p.form] {
+        timing_in[at].gesture->retraction_s = retractionDuration(*form);
+      });
+      g.preparation_from_previous_s = prev ? 0.0 : -1.0;  // -1: from rest (filled in below)
       in.gesture = g;
       for (int b = 0; b < 3; ++b)
         if (p.form.effectors & (1u << b)) previous_on[b] = &p.form;
     }
     timing_in.push_back(in);
   }
+  runner_.run(estimates);
+  for (ChunkTimingInput& in : timing_in)
+    if (in.gesture && in.gesture->preparation_from_previous_s < 0.0)
+      in.gesture->preparation_from_previous_s = in.gesture->preparation_from_rest_s;
   TimingConfig tc;
   tc.stroke_lead_s = config_.stroke_lead_s;
   tc.command_lead_s = config_.use_forward_model ? forward_.config().servo_lag_s : 0.0;

@@ -10,6 +10,7 @@
 
 #include "host/motor/frame_sampler.hpp"
 #include "host/motor/motor_planner.hpp"
+#include "host/util/job_runner.hpp"
 #include "host/murml/document.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/scheduler/blackboard.hpp"
@@ -116,8 +117,9 @@ class UtterancePlanner {
   ForwardModel forward_;
   std::vector<double> rest_q_;
   std::unique_ptr<motor::MotorPlanner> motor_;
-  ik::IkSolver ik_;       // preparation estimates: positions
-  ik::IkSolver ik_held_;  // and the held orientation at them (no restarts)
+  ik::IkSolver ik_;         // preparation estimates: positions
+  ik::IkSolver ik_held_;    // and the held orientation at them (no restarts)
+  util::JobRunner runner_;  // the estimates of an utterance's gestures run side by side
 };
 
 }  // namespace coverbal::scheduler
