@@ -57,6 +57,8 @@ class MotorPlan {
   double startTime() const { return t_start_s_; }
   double endTime() const { return t_end_s_; }
   const PlanReport& report() const { return report_; }
+  // Whether the feasibility check moved any pose (evaluate() then differs from the programs).
+  bool projected() const { return !projections_[0].empty() || !projections_[1].empty(); }
   // Where the head looks from (its tip frame at rest, W): gaze errors are angles seen from here.
   const Eigen::Vector3d& gazeOrigin_W() const { return gaze_origin_W_; }
 

@@ -1,6 +1,8 @@
 #include "host/motor/motor_planner.hpp"
 
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include "host/motor/ik_feasibility.hpp"
 #include "host/motor/motor_error.hpp"
 #include "host/motor/symmetry.hpp"
+#include "host/util/job_runner.hpp"
 #include "shared/ik/tracking_config.hpp"
 #include "shared/model/kinematics.hpp"
 
@@ -856,121 +859,140 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
   return plan;
 }
 
-void MotorPlanner::checkFeasibility(MotorPlan& plan) const {
-  const double dt = 1.0 / options_.feasibility_check_rate_hz;
-  std::vector<double> times;
-  std::vector<char> key;
-  std::vector<PoseQuery> poses;
-  std::vector<FeasibilityResult> results;
-  for (int s = 0; s < 2; ++s) {
-    const model::Side side = static_cast<model::Side>(s);
-    const MotorControlProgram& mcp = plan.arms_[s];
-    // Scan times: a grid over each activity interval plus every program boundary (key poses).
-    std::vector<std::pair<double, bool>> scan;
-    for (double b : mcp.boundaries()) scan.emplace_back(b, true);
-    for (const auto& a : mcp.activity()) {
-      const double end = std::min(a[1], plan.t_end_s_);
-      const long n = static_cast<long>(std::ceil((end - a[0]) / dt - 1e-9));
-      for (long k = 0; k < n; ++k) scan.emplace_back(a[0] + static_cast<double>(k) * dt, false);
-    }
-    std::sort(scan.begin(), scan.end());
-    times.clear();
-    key.clear();
-    poses.clear();
-    for (const auto& [t, is_key] : scan) {
-      if (!std::isfinite(t) || !mcp.active(t)) continue;
-      if (!times.empty() && t - times.back() < 1e-9) {
-        key.back() = key.back() || is_key;
-        poses.back().key = key.back() != 0;
-        continue;
+void MotorPlanner::checkFeasibility(MotorPlan& plan, const util::JobRunner* runner,
+                                    const std::function<void()>& alongside) const {
+  // The checks only read the plan; what they find is added once they (and `alongside`) ended.
+  std::vector<FeasibilityIssue> orientation_limited, infeasible;
+  std::array<std::vector<MotorPlan::Projection>, 2> projections;
+  auto assess = [&] {
+    const double dt = 1.0 / options_.feasibility_check_rate_hz;
+    std::vector<double> times;
+    std::vector<char> key;
+    std::vector<PoseQuery> poses;
+    std::vector<FeasibilityResult> results;
+    for (int s = 0; s < 2; ++s) {
+      const model::Side side = static_cast<model::Side>(s);
+      const MotorControlProgram& mcp = plan.arms_[s];
+      // Scan times: a grid over each activity interval plus every program boundary (key poses).
+      std::vector<std::pair<double, bool>> scan;
+      for (double b : mcp.boundaries()) scan.emplace_back(b, true);
+      for (const auto& a : mcp.activity()) {
+        const double end = std::min(a[1], plan.t_end_s_);
+        const long n = static_cast<long>(std::ceil((end - a[0]) / dt - 1e-9));
+        for (long k = 0; k < n; ++k) scan.emplace_back(a[0] + static_cast<double>(k) * dt, false);
       }
-      PoseQuery q;
-      q.p_WH = mcp.point(t, Channel::kPosition, Derivatives::kNone).p;
-      q.R_WH = mcp.orientation(t);
-      q.w_orientation_H = mcp.orientationWeights(t);
-      q.key = is_key;
-      times.push_back(t);
-      key.push_back(is_key);
-      poses.push_back(q);
-    }
-    checker_->checkPath(side, poses, results);
-
-    const std::size_t n = times.size();
-    auto gestureAt = [&](double t) {
-      const LocalMotorProgram* l = nullptr;
-      for (const auto& p : mcp.programs(Channel::kPosition)) {
-        if (p.start() <= t) l = &p;
-      }
-      return l != nullptr ? l->gesture + " (" + phaseName(l->phase) + ")" : std::string();
-    };
-    // Orientation shortfalls at reachable positions: reported per run of consecutive poses.
-    for (std::size_t i = 0; i < n;) {
-      if (results[i].feasible || !results[i].position_reachable) {
-        ++i;
-        continue;
-      }
-      FeasibilityIssue issue;
-      issue.side = side;
-      issue.gesture = gestureAt(times[i]);
-      issue.t_begin_s = times[i];
-      issue.reason = results[i].reason;
-      std::size_t j = i;
-      for (; j < n && !results[j].feasible && results[j].position_reachable; ++j) {
-        issue.t_end_s = times[j];
-        if (results[j].orientation_error_rad > issue.worst_position_error_m) {
-          issue.worst_position_error_m = results[j].orientation_error_rad;
-          issue.worst_at_s = times[j];
-        }
-      }
-      plan.report_.orientation_limited.push_back(issue);
-      i = j;
-    }
-    // Positions out of reach: reported, and their corrections stored for MotorPlan::evaluate.
-    auto out_of_reach = [&](std::size_t k) {
-      return !results[k].feasible && !results[k].position_reachable;
-    };
-    std::size_t i = 0;
-    while (i < n) {
-      if (!out_of_reach(i)) {
-        ++i;
-        continue;
-      }
-      std::size_t j = i;
-      while (j + 1 < n && out_of_reach(j + 1)) ++j;
-      FeasibilityIssue issue;
-      issue.side = side;
-      issue.gesture = gestureAt(times[i]);
-      issue.t_begin_s = times[i];
-      issue.t_end_s = times[j];
-      issue.reason = results[i].reason;
-      double worst = -1.0;
-      MotorPlan::Projection pr;
-      pr.open_begin = i == 0;
-      pr.open_end = j + 1 == n;
-      const std::size_t k0 = i == 0 ? 0 : i - 1, k1 = j + 1 == n ? j : j + 1;
-      for (std::size_t k = k0; k <= k1; ++k) {
-        const FeasibilityResult& r = results[k];
-        pr.t_s.push_back(times[k]);
-        if (!out_of_reach(k)) {
-          pr.dp_W.push_back(Eigen::Vector3d::Zero());
-          pr.dR_W.push_back(Eigen::Quaterniond::Identity());
+      std::sort(scan.begin(), scan.end());
+      times.clear();
+      key.clear();
+      poses.clear();
+      for (const auto& [t, is_key] : scan) {
+        if (!std::isfinite(t) || !mcp.active(t)) continue;
+        if (!times.empty() && t - times.back() < 1e-9) {
+          key.back() = key.back() || is_key;
+          poses.back().key = key.back() != 0;
           continue;
         }
-        pr.dp_W.push_back(r.p_WH - poses[k].p_WH);
-        pr.dR_W.push_back((r.R_WH * poses[k].R_WH.conjugate()).normalized());
-        const double e = std::max(r.position_error_m, r.orientation_error_rad);
-        if (e > worst) {
-          worst = e;
-          issue.worst_position_error_m = r.position_error_m;
-          issue.worst_at_s = times[k];
-          issue.reason = r.reason;
-        }
+        PoseQuery q;
+        q.p_WH = mcp.point(t, Channel::kPosition, Derivatives::kNone).p;
+        q.R_WH = mcp.orientation(t);
+        q.w_orientation_H = mcp.orientationWeights(t);
+        q.key = is_key;
+        times.push_back(t);
+        key.push_back(is_key);
+        poses.push_back(q);
       }
-      plan.report_.infeasible.push_back(issue);
-      plan.projections_[s].push_back(std::move(pr));
-      i = j + 1;
+      checker_->checkPath(side, poses, results);
+
+      const std::size_t n = times.size();
+      auto gestureAt = [&](double t) {
+        const LocalMotorProgram* l = nullptr;
+        for (const auto& p : mcp.programs(Channel::kPosition)) {
+          if (p.start() <= t) l = &p;
+        }
+        return l != nullptr ? l->gesture + " (" + phaseName(l->phase) + ")" : std::string();
+      };
+      // Orientation shortfalls at reachable positions: reported per run of consecutive poses.
+      for (std::size_t i = 0; i < n;) {
+        if (results[i].feasible || !results[i].position_reachable) {
+          ++i;
+          continue;
+        }
+        FeasibilityIssue issue;
+        issue.side = side;
+        issue.gesture = gestureAt(times[i]);
+        issue.t_begin_s = times[i];
+        issue.reason = results[i].reason;
+        std::size_t j = i;
+        for (; j < n && !results[j].feasible && results[j].position_reachable; ++j) {
+          issue.t_end_s = times[j];
+          if (results[j].orientation_error_rad > issue.worst_position_error_m) {
+            issue.worst_position_error_m = results[j].orientation_error_rad;
+            issue.worst_at_s = times[j];
+          }
+        }
+        orientation_limited.push_back(issue);
+        i = j;
+      }
+      // Positions out of reach: reported, and their corrections stored for MotorPlan::evaluate.
+      auto out_of_reach = [&](std::size_t k) {
+        return !results[k].feasible && !results[k].position_reachable;
+      };
+      std::size_t i = 0;
+      while (i < n) {
+        if (!out_of_reach(i)) {
+          ++i;
+          continue;
+        }
+        std::size_t j = i;
+        while (j + 1 < n && out_of_reach(j + 1)) ++j;
+        FeasibilityIssue issue;
+        issue.side = side;
+        issue.gesture = gestureAt(times[i]);
+        issue.t_begin_s = times[i];
+        issue.t_end_s = times[j];
+        issue.reason = results[i].reason;
+        double worst = -1.0;
+        MotorPlan::Projection pr;
+        pr.open_begin = i == 0;
+        pr.open_end = j + 1 == n;
+        const std::size_t k0 = i == 0 ? 0 : i - 1, k1 = j + 1 == n ? j : j + 1;
+        for (std::size_t k = k0; k <= k1; ++k) {
+          const FeasibilityResult& r = results[k];
+          pr.t_s.push_back(times[k]);
+          if (!out_of_reach(k)) {
+            pr.dp_W.push_back(Eigen::Vector3d::Zero());
+            pr.dR_W.push_back(Eigen::Quaterniond::Identity());
+            continue;
+          }
+          pr.dp_W.push_back(r.p_WH - poses[k].p_WH);
+          pr.dR_W.push_back((r.R_WH * poses[k].R_WH.conjugate()).normalized());
+          const double e = std::max(r.position_error_m, r.orientation_error_rad);
+          if (e > worst) {
+            worst = e;
+            issue.worst_position_error_m = r.position_error_m;
+            issue.worst_at_s = times[k];
+            issue.reason = r.reason;
+          }
+        }
+        infeasible.push_back(issue);
+        projections[static_cast<std::size_t>(s)].push_back(std::move(pr));
+        i = j + 1;
+      }
     }
+  };
+  if (runner != nullptr && alongside) {
+    const std::array<std::function<void()>, 2> jobs{assess, alongside};
+    runner->run(jobs);
+  } else {
+    assess();
+    if (alongside) alongside();
   }
+  plan.report_.orientation_limited.insert(plan.report_.orientation_limited.end(),
+                                          orientation_limited.begin(), orientation_limited.end());
+  plan.report_.infeasible.insert(plan.report_.infeasible.end(), infeasible.begin(),
+                                 infeasible.end());
+  for (std::size_t s = 0; s < 2; ++s)
+    for (auto& pr : projections[s]) plan.projections_[s].push_back(std::move(pr));
 }
 
 // ---- MotorPlan ----

@@ -20,6 +20,7 @@
 // robot through a FeasibilityChecker; infeasible stretches are reported and projected.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -31,6 +32,10 @@
 #include "host/motor/virtual_human.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "shared/model/robot_model.hpp"
+
+namespace coverbal::util {
+class JobRunner;
+}
 
 namespace coverbal::motor {
 
@@ -75,7 +80,11 @@ class MotorPlanner {
   MotorPlan plan(const MotorRequest& request, bool check_feasibility = true) const;
   // Checks every planned pose against the robot (FeasibilityChecker), reports and projects the
   // infeasible ones. plan() does it unless told not to; call it once per plan.
-  void checkFeasibility(MotorPlan& plan) const;
+  // `alongside` (if any) runs beside the checks, on the runner's worker: it may read the plan,
+  // which is changed (report, projections) only after both ended. Exceptions of either are
+  // rethrown here.
+  void checkFeasibility(MotorPlan& plan, const util::JobRunner* runner = nullptr,
+                        const std::function<void()>& alongside = {}) const;
 
   const RestState& rest(model::Side s) const { return rest_[model::index(s)]; }
   const RestState& gazeRest() const { return gaze_rest_; }

@@ -543,7 +543,13 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     if (worst_s < 2.5e-4) break;
     out.motion = motor_->plan(request(), false);
   }
-  motor_->checkFeasibility(out.motion);
+  // Frames are sampled beside the feasibility check, from the plan as it stands; where the check
+  // moves poses (projections) they are sampled again from the projected plan.
+  motor_->checkFeasibility(out.motion, &runner_, [&] {
+    out.frames = motor::FrameSampler::sample(out.motion, config_.sampling, out.sampling);
+  });
+  if (out.motion.projected())
+    out.frames = motor::FrameSampler::sample(out.motion, config_.sampling, out.sampling);
   for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
     const std::size_t c = gesture_chunks[k];
     Pending& p = pending[static_cast<std::size_t>(final_chunks[c].gesture)];
@@ -571,7 +577,6 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
                            std::to_string(issue.t_end_s) + " s (" + issue.reason + ", up to " +
                            std::to_string(issue.worst_position_error_m * 1000.0) +
                            " mm); projected to the nearest reachable pose");
-  out.frames = motor::FrameSampler::sample(out.motion, config_.sampling, out.sampling);
 
   // 6. Blackboards: chunk n+1 is planned while chunk n executes.
   double previous_start = 0.0;
