@@ -2,8 +2,10 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -66,6 +68,8 @@ JobRunner::~JobRunner() {
 }
 
 unsigned JobRunner::defaultWorkers() {
+  if (const char* e = std::getenv("COVERBAL_PLANNER_THREADS"); e != nullptr && *e != '\0')
+    return std::string_view(e) == "1" ? 0u : 1u;  // 1: the calling thread alone
   return std::thread::hardware_concurrency() >= 2 ? 1u : 0u;
 }
 

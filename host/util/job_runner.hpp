@@ -24,7 +24,9 @@ class JobRunner {
   // thread's batch runs, this batch runs on the calling thread alone.
   void run(std::span<const std::function<void()>> jobs) const;
 
-  // 1 where the machine has two or more hardware threads, else 0.
+  // 1 where the machine has two or more hardware threads, else 0; the environment variable
+  // COVERBAL_PLANNER_THREADS=1 asks for 0 (one thread: profiling, a busy or single-core host),
+  // any other value for 1.
   static unsigned defaultWorkers();
 
  private:

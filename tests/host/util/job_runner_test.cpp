@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <functional>
 #include <stdexcept>
 #include <thread>
@@ -85,6 +86,18 @@ TEST(JobRunner, ConcurrentCallersEachGetTheirBatchDone) {
     });
   for (auto& t : callers) t.join();
   EXPECT_EQ(wrong.load(), 0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(JobRunner, EnvironmentAsksForOneThread) {
+  ::setenv("COVERBAL_PLANNER_THREADS", "1", 1);
+  EXPECT_EQ(JobRunner::defaultWorkers(), 0u);
+  ::setenv("COVERBAL_PLANNER_THREADS", "2", 1);
+  EXPECT_EQ(JobRunner::defaultWorkers(), 1u);
+  ::unsetenv("COVERBAL_PLANNER_THREADS");
 }
 
 }  // namespace
