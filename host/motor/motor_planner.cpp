@@ -339,6 +339,47 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
   return data.q_arm[s];
 }
 
+void MotorPlanner::prefetchFromRest(const GestureSpec& g) const {
+  if (!options_.joint_space_moves) return;
+  std::vector<ArmMovement> arms = g.arms;
+  if (g.symmetry) {
+    if (arms.size() != 1) return;
+    try {
+      arms.push_back(mirrorArm(arms.front(), *g.symmetry));
+    } catch (const MotorError&) {
+      return;
+    }
+  }
+  if (arms.size() != 2 || arms[0].side == arms[1].side) return;
+  // The keys plan() asks for (its two-armed block and addPreparation from rest).
+  std::array<model::ArmJoints, 2> first;
+  std::array<Eigen::Quaterniond, 2> R;
+  std::array<Eigen::Vector3d, 2> w;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const ArmMovement& a = arms[i];
+    const OrientationPriority prio = priorityOf(a);
+    try {
+      R[i] = handRotation(a.orientation, prio);
+    } catch (const MotorError&) {
+      return;
+    }
+    if (!a.p_WH_start.allFinite()) return;
+    w[i] = orientationWeights(prio, options_.secondary_orientation_weight);
+    first[i] = settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, R[i], w[i]);
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    const ArmMovement& a = arms[i];
+    const model::ArmJoints& rest = rest_q_arm_[model::index(a.side)];
+    const model::ArmJoints q = settledJoints(a.side, rest, a.p_WH_start, R[i], w[i], &first[1 - i]);
+    if (a.segments.empty()) continue;
+    model::ArmData d;
+    model::forwardKinematics(model_.arm(a.side), q, d);
+    const Eigen::Vector3d shift = d.X_WT.translation() - a.p_WH_start;
+    if (shift.norm() > kPostureProjectionReport_m)
+      settledJoints(a.side, rest, translated(a, shift).p_WH_start, R[i], w[i], &first[1 - i]);
+  }
+}
+
 void MotorPlanner::clearSettledCache() const {
   const std::lock_guard<std::mutex> lock(tracking_ik_->mutex);
   tracking_ik_->cache.clear();

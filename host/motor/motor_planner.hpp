@@ -110,6 +110,12 @@ class MotorPlanner {
   // settledJoints() remembers its answers (the scheduler asks for the same poses in each re-plan
   // of an utterance); this forgets them. Answers do not depend on it.
   void clearSettledCache() const;
+  // Settles, ahead of plan(), what the plan of gesture g needs where its arms start from rest
+  // and that does not depend on its timing: for a two-armed gesture each arm against the other
+  // at rest and then against the other's result (and a moved movement's start). The scheduler
+  // calls it beside its estimates, so the plan finds the answers remembered. Invalid specs are
+  // left for plan() to report.
+  void prefetchFromRest(const GestureSpec& g) const;
   // The velocity (W, m/s) with which an arm's stroke starts, for its natural segment durations
   // (zero for a static posture): the preparation arrives with it (stroke_entry_speed).
   Eigen::Vector3d strokeEntryVelocity(const GestureSpec& g, const ArmMovement& arm) const;

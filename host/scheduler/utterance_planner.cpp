@@ -383,6 +383,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       const std::size_t at = timing_in.size();
       estimates.emplace_back([this, &timing_in, at, form = &p.form] {
         timing_in[at].gesture->preparation_from_rest_s = preparationDuration(*form, false, nullptr);
+        motor_->prefetchFromRest(form->spec);  // the plan's answers, off its critical path
       });
       if (prev)
         estimates.emplace_back([this, &timing_in, at, form = &p.form, prev] {
