@@ -373,27 +373,32 @@ int main(int argc, char** argv) {
                "",
                yes(ours / ref <= 1.25)};
   });
-  row("planning + sampling of a 3-chunk instruction, TTS excluded (CPU time)", "≤ 2 ms", [&] {
+  row("planning + sampling of a 3-chunk instruction, TTS excluded (wall clock)", "≤ 2 ms", [&] {
     // The kitchen study's 3-chunk instructions through the scheduler's whole plan(): the slowest.
-    double t = 0.0;
+    // Wall clock: the planner runs its independent jobs (the gestures' estimates; the sampling
+    // beside the feasibility check) on a second thread, so the calling thread's CPU time
+    // understates it.
+    double t = 0.0, cpu = 0.0;
     std::string worst;
     for (const char* n : {"2", "4", "6"}) {
-      const double ti =
-          r.bench("motor_bench", std::string("BM_Kitchen3Chunk/") + n).timeNs("cpu_time");
+      const auto b = r.bench("motor_bench", std::string("BM_Kitchen3Chunk/") + n);
+      const double ti = b.timeNs("real_time");
       if (ti > t) {
         t = ti;
+        cpu = b.timeNs("cpu_time");
         worst = n;
       }
     }
-    const double ref = r.bench("motor_bench", "BM_Reference_Tabulate1kHz").timeNs("cpu_time");
+    const double ref = r.bench("motor_bench", "BM_Reference_Tabulate1kHz").timeNs("real_time");
     notes.push_back("Planning + sampling: the slowest of the kitchen instructions 2, 4 and 6 (" +
-                    std::string("instruction") + worst + "), scheduler included; the synthetic " +
+                    std::string("instruction") + worst + "), scheduler included, wall clock (" +
+                    dur(cpu) + " on the calling thread); the synthetic " +
                     "3-gesture utterance of the motor layer alone: " +
                     dur(r.bench("motor_bench", "BM_PlanAndSample").timeNs("cpu_time")) + ".");
     return Row{"",
                dur(t) + " (kitchen instruction" + worst + ")",
                "(plan tabulated at 1 kHz: " + dur(ref) + ")",
-               "—",
+               fmt("%.2f×", t / ref),
                "",
                yes(t <= 2e6)};
   });

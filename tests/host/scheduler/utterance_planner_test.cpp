@@ -162,6 +162,45 @@ TEST(UtterancePlanner, ReportsWhatTheArmCannotReach) {
   EXPECT_TRUE(reported);
 }
 
+// The frames are sampled beside the feasibility check (on the planner's second thread), from the
+// plan before the check changes it, and again where the check projects poses: either way they are
+// the frames of the final plan, bit for bit, as sampling it afresh on this thread gives.
+TEST(UtterancePlanner, FramesAreThoseOfTheFinalPlan) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw);
+  std::string beyond = kBathroom;  // a linear stroke out to where the arm cannot reach
+  beyond.replace(
+      beyond.find(R"(<static slot="HandLocation" value="LocChest LocCenterRight LocNorm"/>)"),
+      std::string(R"(<static slot="HandLocation" value="LocChest LocCenterRight LocNorm"/>)")
+          .size(),
+      R"(<dynamic slot="HandLocation"><dynamicElement type="linear">
+        <value type="start" name="LocChest LocCenterRight LocNorm"/>
+        <value type="end" name="LocShoulder LocCenterLeft LocStretched"/>
+      </dynamicElement></dynamic>)");
+  bool projected = false;
+  for (const std::string& xml : {std::string(kBathroom), beyond}) {
+    const murml::Utterance u = parseUtterance(xml);
+    const PlannedUtterance p =
+        planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+    projected = projected || p.motion.projected();
+    motor::SamplingReport report;
+    const std::vector<frames::TaskFrame> again =
+        motor::FrameSampler::sample(p.motion, planner.config().sampling, report);
+    ASSERT_EQ(p.frames.size(), again.size());
+    EXPECT_EQ(p.sampling.samples, report.samples);
+    EXPECT_EQ(p.sampling.worst.position_m, report.worst.position_m);
+    for (std::size_t i = 0; i < again.size(); ++i) {
+      EXPECT_EQ(p.frames[i].plan_time_ns, again[i].plan_time_ns) << i;
+      for (int a = 0; a < 2; ++a) {
+        EXPECT_EQ(p.frames[i].arm[a].active, again[i].arm[a].active) << i;
+        EXPECT_TRUE(p.frames[i].arm[a].p_WH == again[i].arm[a].p_WH) << i;
+        EXPECT_TRUE(p.frames[i].arm[a].R_WH.coeffs() == again[i].arm[a].R_WH.coeffs()) << i;
+      }
+    }
+  }
+  EXPECT_TRUE(projected) << "no plan with projected poses: the re-sampling is not exercised";
+}
+
 TEST(UtterancePlanner, UnknownAffiliateIsAnError) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw);
