@@ -231,7 +231,8 @@ int IkFeasibility::bestSeeds(model::Side side, const Query& q, int count,
 }
 
 void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with_orientation,
-                          ik::IkData& data, FeasibilityResult& r, int& iterations) const {
+                          ik::IkData& data, FeasibilityResult& r, int& iterations,
+                          bool others_current) const {
   const int s = model::index(side);
   const ik::IkSolver& solver = warm ? solver_warm_ : solver_;
   const ik::IkSolver& held_solver = warm ? solver_held_ : solver_;
@@ -239,7 +240,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
   //    start of the next pose (continuity along the movement).
   ik::ArmTarget pos = q.target;
   pos.w_orientation_H.setZero();
-  const ik::SolveResult sr = solver.solveArm(side, pos, data);
+  const ik::SolveResult sr = solver.solveArm(side, pos, data, others_current);
   iterations += sr.iterations;
   const Eigen::Isometry3d& X = data.robot.arm[s].X_WT;  // solveArm leaves FK of the final q
   r = FeasibilityResult{};
@@ -275,7 +276,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
       if (bestSeeds(side, q, 1, seeds) < 1) break;
       data.q_arm[s] = seeds_[s][static_cast<std::size_t>(seeds[0])].q;
     }
-    const ik::SolveResult so = held_solver.solveArm(side, held, data);
+    const ik::SolveResult so = held_solver.solveArm(side, held, data, true);
     iterations += so.iterations;
     const Eigen::Isometry3d& Xo = data.robot.arm[s].X_WT;
     const double oe =
@@ -350,6 +351,9 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
     return a.p_WH == b.p_WH && a.R_WH.coeffs() == b.R_WH.coeffs() &&
            a.w_orientation_H == b.w_orientation_H;
   };
+  // After the first solve on `data` only this arm's joints change: later solves update its
+  // kinematics alone.
+  bool solved_before = false;
   auto solveAt = [&](std::size_t i, std::size_t from, bool table_fallback) {
     const model::ArmJoints* warm = from != kNone ? &q_sol[from] : nullptr;
     if (from != kNone && (out[from].feasible || out[from].position_reachable) &&
@@ -381,7 +385,8 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
     best.feasible = false;
     if (warm != nullptr) {
       data.q_arm[s] = *warm;
-      solve(side, q, true, pq.key, data, best, stats.iterations);
+      solve(side, q, true, pq.key, data, best, stats.iterations, solved_before);
+      solved_before = true;
       ++stats.solves;
       q_sol[i] = data.q_arm[s];
     }
@@ -394,7 +399,8 @@ void IkFeasibility::checkPath(model::Side side, const std::vector<PoseQuery>& po
       for (int k = 0; k < m; ++k) {
         data.q_arm[s] = seeds_[s][static_cast<std::size_t>(seeds[static_cast<std::size_t>(k)])].q;
         FeasibilityResult r;
-        solve(side, q, false, pq.key, data, r, stats.iterations);
+        solve(side, q, false, pq.key, data, r, stats.iterations, solved_before);
+        solved_before = true;
         ++stats.solves;
         if (r.feasible || cost(r) < cost(best)) {
           best = r;

@@ -112,8 +112,9 @@ class IkFeasibility final : public FeasibilityChecker {
   // Table seeds for a query, best first (at most `count`).
   int bestSeeds(model::Side side, const Query& q, int count, std::array<int, 4>& out) const;
   // One solve from data.q_arm[side]; fills r (feasible, nearest pose, errors, reason).
+  // others_current: as ik::IkSolver::solveArm's (data was solved on before, for this arm only).
   void solve(model::Side side, const Query& q, bool warm, bool with_orientation, ik::IkData& data,
-             FeasibilityResult& r, int& iterations) const;
+             FeasibilityResult& r, int& iterations, bool others_current = false) const;
   int cellOf(const Eigen::Vector3d& p) const;
 
   model::RobotModel model_;

@@ -730,7 +730,8 @@ IkStatus IkSolver::stepHead(const GazeTarget& g, double dt_s, IkData& d) const {
   return scale < 1.0 ? IkStatus::kVelocityLimited : IkStatus::kOk;
 }
 
-SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const {
+SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d,
+                               bool others_current) const {
   SolveResult r;
   ArmTarget t = target;
   t.v_WH.setZero();  // a static goal
@@ -751,7 +752,11 @@ SolveResult IkSolver::solveArm(Side s, const ArmTarget& target, IkData& d) const
   // per-iteration cap keeps its steps bounded). Hard joint bounds hold throughout.
   // The whole robot's kinematics once (the caller may have set any joints); the attempts and the
   // result move this arm only.
-  updateKinematics(d);
+  if (others_current) {
+    updateArmKinematics(s, d);
+  } else {
+    updateKinematics(d);
+  }
   const auto attempt = [&](int budget, bool restart, SolveResult& out) {
     if (restart) updateArmKinematics(s, d);
     out = SolveResult{};

@@ -221,7 +221,10 @@ class IkSolver {
   // converge, restarts from other seeds (IkConfig::solve_restarts). Joint position bounds always
   // hold; velocity limits are not applied (each iteration moves at most 0.2 rad per joint).
   // iterations counts every attempt.
-  SolveResult solveArm(Side s, const ArmTarget& t, IkData& data) const;
+  // others_current: data.robot already holds the kinematics of everything but arm s at data's
+  // joints (as any earlier call on the same data leaves it, if only q_arm[s] changed since):
+  // only arm s is updated first.
+  SolveResult solveArm(Side s, const ArmTarget& t, IkData& data, bool others_current = false) const;
 
   // Task errors of arm s at data.q_arm[s] (recomputes its FK): position (m) and the weighted
   // orientation error (rad).
