@@ -130,6 +130,30 @@ struct MotorPlanner::Timing {
   std::array<std::optional<model::ArmJoints>, 2> partner_q;
 };
 
+struct MotorPlanner::TwoArmed {
+  std::array<model::ArmJoints, 2> first;
+  std::array<Eigen::Quaterniond, 2> R;
+  std::array<Eigen::Vector3d, 2> w;
+};
+
+MotorPlanner::TwoArmed MotorPlanner::settleEachAgainstRest(
+    const GestureSpec& g, const std::vector<ArmMovement>& arms) const {
+  TwoArmed t;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const ArmMovement& a = arms[i];
+    const OrientationPriority prio = priorityOf(a);
+    try {
+      t.R[i] = handRotation(a.orientation, prio);
+    } catch (const MotorError& e) {
+      fail(g, std::string(sideName(a.side)) + " arm: " + e.what());
+    }
+    t.w[i] = orientationWeights(prio, options_.secondary_orientation_weight);
+    t.first[i] =
+        settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, t.R[i], t.w[i]);
+  }
+  return t;
+}
+
 MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<double>& rest_q,
                            const config::HandPresets& presets, VirtualHuman skeleton,
                            std::shared_ptr<const FeasibilityChecker> checker,
@@ -352,21 +376,15 @@ void MotorPlanner::prefetchFromRest(const GestureSpec& g) const {
   }
   if (arms.size() != 2 || arms[0].side == arms[1].side) return;
   // The keys plan() asks for (its two-armed block and addPreparation from rest).
-  std::array<model::ArmJoints, 2> first;
-  std::array<Eigen::Quaterniond, 2> R;
-  std::array<Eigen::Vector3d, 2> w;
-  for (std::size_t i = 0; i < 2; ++i) {
-    const ArmMovement& a = arms[i];
-    const OrientationPriority prio = priorityOf(a);
-    try {
-      R[i] = handRotation(a.orientation, prio);
-    } catch (const MotorError&) {
-      return;
-    }
+  for (const ArmMovement& a : arms)
     if (!a.p_WH_start.allFinite()) return;
-    w[i] = orientationWeights(prio, options_.secondary_orientation_weight);
-    first[i] = settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, R[i], w[i]);
+  TwoArmed t;
+  try {
+    t = settleEachAgainstRest(g, arms);
+  } catch (const MotorError&) {
+    return;
   }
+  const auto& [first, R, w] = t;
   for (std::size_t i = 0; i < 2; ++i) {
     const ArmMovement& a = arms[i];
     const model::ArmJoints& rest = rest_q_arm_[model::index(a.side)];
@@ -833,21 +851,8 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
       // Each arm against the other at rest first (a Jacobi step: symmetric gestures stay mirror
       // images), then each planned against the other's result. (A second step oscillates: the
       // hands then stop farther apart, not nearer, on the kitchen study's size gestures.)
-      std::array<model::ArmJoints, 2> first;
-      std::array<Eigen::Quaterniond, 2> R;
-      std::array<Eigen::Vector3d, 2> w;
-      for (std::size_t i = 0; i < 2; ++i) {
-        const ArmMovement& a = arms[i];
-        const OrientationPriority prio = priorityOf(a);
-        try {
-          R[i] = handRotation(a.orientation, prio);
-        } catch (const MotorError& e) {
-          fail(g, std::string(sideName(a.side)) + " arm: " + e.what());
-        }
-        w[i] = orientationWeights(prio, options_.secondary_orientation_weight);
-        first[i] =
-            settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start, R[i], w[i]);
-      }
+      const TwoArmed two = settleEachAgainstRest(g, arms);
+      const auto& [first, R, w] = two;
       for (std::size_t i = 0; i < 2; ++i)
         tm.partner_q[static_cast<std::size_t>(model::index(arms[i].side))] = first[1 - i];
       // Where the other arm keeps this one from its stroke start (the target's IK holds the

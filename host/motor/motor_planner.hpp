@@ -132,6 +132,10 @@ class MotorPlanner {
  private:
   struct Segment;
   struct Timing;
+  struct TwoArmed;
+  // A two-armed gesture's orientation goals and weights, and where each arm settles on its stroke
+  // start against the other at rest (throws MotorError for a bad orientation).
+  TwoArmed settleEachAgainstRest(const GestureSpec& g, const std::vector<ArmMovement>& arms) const;
   std::vector<Segment> buildSegments(const GestureSpec& g, const ArmMovement& arm) const;
   Timing timing(const GestureSpec& g, const std::vector<std::vector<Segment>>& arm_segments,
                 const std::vector<model::Side>& keyframe_sides) const;
