@@ -77,7 +77,16 @@ void JobRunner::run(std::span<const std::function<void()>> jobs) const {
   State& s = *state_;
   std::unique_lock<std::mutex> batch(s.batch, std::try_to_lock);
   if (!batch.owns_lock() || !s.worker.joinable() || jobs.size() < 2) {
-    for (const auto& job : jobs) job();  // inline: exceptions propagate directly
+    // Inline, with the same contract: every job runs, the first failure is rethrown at the end.
+    std::exception_ptr first;
+    for (const auto& job : jobs) {
+      try {
+        job();
+      } catch (...) {
+        if (!first) first = std::current_exception();
+      }
+    }
+    if (first) std::rethrow_exception(first);
     return;
   }
   {

@@ -49,26 +49,28 @@ TEST(JobRunner, UsesTheWorkerThread) {
 }
 
 TEST(JobRunner, RethrowsTheFirstFailureAfterAllJobsEnded) {
-  const JobRunner runner(1);
-  std::atomic<int> ran{0};
-  std::vector<std::function<void()>> jobs;
-  for (int i = 0; i < 8; ++i)
-    jobs.emplace_back([&ran, i] {
-      ++ran;
-      if (i == 3) throw std::runtime_error("job 3");
-      if (i == 6) throw std::logic_error("job 6");
-    });
-  try {
-    runner.run(jobs);
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "job 3");
+  for (unsigned workers : {0u, 1u}) {
+    const JobRunner runner(workers);
+    std::atomic<int> ran{0};
+    std::vector<std::function<void()>> jobs;
+    for (int i = 0; i < 8; ++i)
+      jobs.emplace_back([&ran, i] {
+        ++ran;
+        if (i == 3) throw std::runtime_error("job 3");
+        if (i == 6) throw std::logic_error("job 6");
+      });
+    try {
+      runner.run(jobs);
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "job 3");
+    }
+    EXPECT_EQ(ran.load(), 8);
+    // Still usable after a failure.
+    std::vector<long> out(5, -1);
+    runner.run(squares(out));
+    EXPECT_EQ(out[4], 16);
   }
-  EXPECT_EQ(ran.load(), 8);
-  // Still usable after a failure.
-  std::vector<long> out(5, -1);
-  runner.run(squares(out));
-  EXPECT_EQ(out[4], 16);
 }
 
 TEST(JobRunner, ConcurrentCallersEachGetTheirBatchDone) {
