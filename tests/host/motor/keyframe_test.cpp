@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <numbers>
 
 #include "host/motor/motor_error.hpp"
@@ -111,6 +113,28 @@ TEST(Keyframes, ReplayHitsTheSkeletonPosesScaledIntoTheRobot) {
   // Velocity continuous through the keys.
   for (double t : {1.1, 1.3, 1.5}) {
     EXPECT_LT((m.point(t - 1e-9).v - m.point(t + 1e-9).v).norm(), 1e-5) << t;
+  }
+}
+
+// A non-finite angle is bad input: a MotorError naming the gesture and the joint, before any
+// pose is planned (and the scheduler's estimate, which replays the same keys, fails alike).
+TEST(Keyframes, NonFiniteAnglesAreAnErrorNamingTheGestureAndJoint) {
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    GestureSpec g;
+    g.id = "badWave";
+    g.timing.stroke_start_s = 0.8;
+    g.keyframes = singleWave();
+    g.keyframes->frames[1].posture[0].angles_deg[1] = bad;  // r_elbow's flexion at the 2nd key
+    try {
+      (void)robot().planner.plan({{g}});
+      FAIL() << "no error for angle " << bad;
+    } catch (const MotorError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("badWave"), std::string::npos) << what;
+      EXPECT_NE(what.find("r_elbow"), std::string::npos) << what;
+      EXPECT_NE(what.find("non-finite"), std::string::npos) << what;
+    }
+    EXPECT_THROW((void)robot().planner.keyframeWristPoses(g, model::Side::kRight), MotorError);
   }
 }
 

@@ -486,6 +486,10 @@ TEST(MurmlErrors, UnparseableValues) {
                         "declares 3 DOF but gives 2 values");
   expectErrorContaining(ace(kf + "Humanoid (r_elbow 3 0 x 0)" + kf_end),
                         "'x' is not an angle in degrees");
+  // Numbers strtod reads but no joint can take: rejected here, before the motor planner.
+  for (const char* bad : {"nan", "NaN", "inf", "-inf", "1e400"})
+    expectErrorContaining(ace(kf + "Humanoid (r_elbow 3 0 " + bad + " 0)" + kf_end),
+                          "'" + std::string(bad) + "' is not an angle in degrees");
   expectErrorContaining(ace(kf + "Humanoid (r_elbow 3 0 1 0" + kf_end), "unclosed '('");
   expectErrorContaining(ace(kf + "Humanoid (r_elbow 0)" + kf_end), "expected a DOF count");
   expectErrorContaining(ace(kf + "Humanoid" + kf_end), "names no joint");
