@@ -266,7 +266,7 @@ class Core {
         if (found == nullptr) {
           coarse = evalWindow(p, sel[k], sel[k + 1], n, std::numeric_limits<double>::infinity(),
                               kCoarseStride);
-          found = coarse.ratio > limit ? &coarse : &cached(p, sel[k], sel[k + 1], n);
+          found = coarse.ratio > limit ? &coarse : &scanned(p, sel[k], sel[k + 1], n);
         }
         const IntervalResult& r = *found;
         if (r.ratio <= limit) continue;
@@ -342,11 +342,14 @@ class Core {
     return it != cache_.end() ? &it->second : nullptr;
   }
 
+  // Scans the window in full and remembers it (precondition: not in the cache).
+  const IntervalResult& scanned(long p, long a, long b, long n) const {
+    return cache_.emplace(std::array<long, 4>{p, a, b, n}, evalWindow(p, a, b, n)).first->second;
+  }
+
   const IntervalResult& cached(long p, long a, long b, long n) const {
-    const std::array<long, 4> k{p, a, b, n};
-    auto it = cache_.find(k);
-    if (it == cache_.end()) it = cache_.emplace(k, evalWindow(p, a, b, n)).first;
-    return it->second;
+    const IntervalResult* r = cachedOrNull(p, a, b, n);
+    return r != nullptr ? *r : scanned(p, a, b, n);
   }
 
   // Whether a window stays within limit; a window that does not is not scanned to its end (and

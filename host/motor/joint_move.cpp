@@ -53,17 +53,17 @@ void JointMove::joints(double t_s, model::ArmJoints& q, model::ArmJoints* dq) co
 }
 
 void JointMove::position(double t_s, Eigen::Vector3d& p, Eigen::Vector3d* v) const {
-  model::ArmJoints q, dq;
-  joints(t_s, q, v ? &dq : nullptr);
   const double tau = duration_s > 0.0 ? std::clamp(t_s / duration_s, 0.0, 1.0) : 1.0;
   const Basis b = basis(tau);
   const Eigen::Vector3d blend = p_off0_W + b.h * (p_off1_W - p_off0_W);
   if (!v) {
     if (const Eigen::Isometry3d* X = recalled(*this, t_s)) {
       p = X->translation() + blend;
-      return;
+      return;  // the joints are not needed
     }
   }
+  model::ArmJoints q, dq;
+  joints(t_s, q, v ? &dq : nullptr);
   model::ArmData d;
   if (v) {
     model::forwardKinematicsAndJacobian(chain, q, d);

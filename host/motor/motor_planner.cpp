@@ -154,6 +154,16 @@ MotorPlanner::TwoArmed MotorPlanner::settleEachAgainstRest(
   return t;
 }
 
+Eigen::Vector3d MotorPlanner::heldApart(const std::vector<ArmMovement>& arms, const TwoArmed& t,
+                                        std::size_t i) const {
+  const ArmMovement& a = arms[i];
+  const model::ArmJoints q = settledJoints(a.side, rest_q_arm_[model::index(a.side)], a.p_WH_start,
+                                           t.R[i], t.w[i], &t.first[1 - i]);
+  model::ArmData d;
+  model::forwardKinematics(model_.arm(a.side), q, d);
+  return d.X_WT.translation() - a.p_WH_start;
+}
+
 MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<double>& rest_q,
                            const config::HandPresets& presets, VirtualHuman skeleton,
                            std::shared_ptr<const FeasibilityChecker> checker,
@@ -384,17 +394,12 @@ void MotorPlanner::prefetchFromRest(const GestureSpec& g) const {
   } catch (const MotorError&) {
     return;
   }
-  const auto& [first, R, w] = t;
   for (std::size_t i = 0; i < 2; ++i) {
     const ArmMovement& a = arms[i];
-    const model::ArmJoints& rest = rest_q_arm_[model::index(a.side)];
-    const model::ArmJoints q = settledJoints(a.side, rest, a.p_WH_start, R[i], w[i], &first[1 - i]);
-    if (a.segments.empty()) continue;
-    model::ArmData d;
-    model::forwardKinematics(model_.arm(a.side), q, d);
-    const Eigen::Vector3d shift = d.X_WT.translation() - a.p_WH_start;
-    if (shift.norm() > kPostureProjectionReport_m)
-      settledJoints(a.side, rest, translated(a, shift).p_WH_start, R[i], w[i], &first[1 - i]);
+    const Eigen::Vector3d shift = heldApart(arms, t, i);  // a posture's preparation goes there
+    if (!a.segments.empty() && shift.norm() > kPostureProjectionReport_m)
+      settledJoints(a.side, rest_q_arm_[model::index(a.side)], translated(a, shift).p_WH_start,
+                    t.R[i], t.w[i], &t.first[1 - i]);
   }
 }
 
@@ -852,20 +857,15 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
       // images), then each planned against the other's result. (A second step oscillates: the
       // hands then stop farther apart, not nearer, on the kitchen study's size gestures.)
       const TwoArmed two = settleEachAgainstRest(g, arms);
-      const auto& [first, R, w] = two;
       for (std::size_t i = 0; i < 2; ++i)
-        tm.partner_q[static_cast<std::size_t>(model::index(arms[i].side))] = first[1 - i];
+        tm.partner_q[static_cast<std::size_t>(model::index(arms[i].side))] = two.first[1 - i];
       // Where the other arm keeps this one from its stroke start (the target's IK holds the
       // capsules apart), the whole movement moves to where the arm is held: the hands stop short
       // of each other alike, the stroke keeps its shape, and it is reported as projected.
       for (std::size_t i = 0; i < 2; ++i) {
         const ArmMovement& a = arms[i];
         if (a.segments.empty()) continue;  // a posture is held in the settled pose anyway
-        const model::ArmJoints q = settledJoints(a.side, rest_q_arm_[model::index(a.side)],
-                                                 a.p_WH_start, R[i], w[i], &first[1 - i]);
-        model::ArmData d;
-        model::forwardKinematics(model_.arm(a.side), q, d);
-        const Eigen::Vector3d shift = d.X_WT.translation() - a.p_WH_start;
+        const Eigen::Vector3d shift = heldApart(arms, two, i);
         if (!(shift.norm() > kPostureProjectionReport_m)) continue;
         arms[i] = translated(a, shift);
         segs[i] = buildSegments(g, arms[i]);
@@ -905,127 +905,133 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
   return plan;
 }
 
+struct MotorPlanner::FeasibilityFindings {
+  std::vector<FeasibilityIssue> orientation_limited, infeasible;
+  std::array<std::vector<MotorPlan::Projection>, 2> projections;
+};
+
+void MotorPlanner::assessFeasibility(const MotorPlan& plan, FeasibilityFindings& out) const {
+  const double dt = 1.0 / options_.feasibility_check_rate_hz;
+  std::vector<double> times;
+  std::vector<char> key;
+  std::vector<PoseQuery> poses;
+  std::vector<FeasibilityResult> results;
+  for (int s = 0; s < 2; ++s) {
+    const model::Side side = static_cast<model::Side>(s);
+    const MotorControlProgram& mcp = plan.arms_[s];
+    // Scan times: a grid over each activity interval plus every program boundary (key poses).
+    std::vector<std::pair<double, bool>> scan;
+    for (double b : mcp.boundaries()) scan.emplace_back(b, true);
+    for (const auto& a : mcp.activity()) {
+      const double end = std::min(a[1], plan.t_end_s_);
+      const long n = static_cast<long>(std::ceil((end - a[0]) / dt - 1e-9));
+      for (long k = 0; k < n; ++k) scan.emplace_back(a[0] + static_cast<double>(k) * dt, false);
+    }
+    std::sort(scan.begin(), scan.end());
+    times.clear();
+    key.clear();
+    poses.clear();
+    for (const auto& [t, is_key] : scan) {
+      if (!std::isfinite(t) || !mcp.active(t)) continue;
+      if (!times.empty() && t - times.back() < 1e-9) {
+        key.back() = key.back() || is_key;
+        poses.back().key = key.back() != 0;
+        continue;
+      }
+      PoseQuery q;
+      q.p_WH = mcp.point(t, Channel::kPosition, Derivatives::kNone).p;
+      q.R_WH = mcp.orientation(t);
+      q.w_orientation_H = mcp.orientationWeights(t);
+      q.key = is_key;
+      times.push_back(t);
+      key.push_back(is_key);
+      poses.push_back(q);
+    }
+    checker_->checkPath(side, poses, results);
+
+    const std::size_t n = times.size();
+    auto gestureAt = [&](double t) {
+      const LocalMotorProgram* l = nullptr;
+      for (const auto& p : mcp.programs(Channel::kPosition)) {
+        if (p.start() <= t) l = &p;
+      }
+      return l != nullptr ? l->gesture + " (" + phaseName(l->phase) + ")" : std::string();
+    };
+    // Orientation shortfalls at reachable positions: reported per run of consecutive poses.
+    for (std::size_t i = 0; i < n;) {
+      if (results[i].feasible || !results[i].position_reachable) {
+        ++i;
+        continue;
+      }
+      FeasibilityIssue issue;
+      issue.side = side;
+      issue.gesture = gestureAt(times[i]);
+      issue.t_begin_s = times[i];
+      issue.reason = results[i].reason;
+      std::size_t j = i;
+      for (; j < n && !results[j].feasible && results[j].position_reachable; ++j) {
+        issue.t_end_s = times[j];
+        if (results[j].orientation_error_rad > issue.worst_position_error_m) {
+          issue.worst_position_error_m = results[j].orientation_error_rad;
+          issue.worst_at_s = times[j];
+        }
+      }
+      out.orientation_limited.push_back(issue);
+      i = j;
+    }
+    // Positions out of reach: reported, and their corrections stored for MotorPlan::evaluate.
+    auto out_of_reach = [&](std::size_t k) {
+      return !results[k].feasible && !results[k].position_reachable;
+    };
+    std::size_t i = 0;
+    while (i < n) {
+      if (!out_of_reach(i)) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j + 1 < n && out_of_reach(j + 1)) ++j;
+      FeasibilityIssue issue;
+      issue.side = side;
+      issue.gesture = gestureAt(times[i]);
+      issue.t_begin_s = times[i];
+      issue.t_end_s = times[j];
+      issue.reason = results[i].reason;
+      double worst = -1.0;
+      MotorPlan::Projection pr;
+      pr.open_begin = i == 0;
+      pr.open_end = j + 1 == n;
+      const std::size_t k0 = i == 0 ? 0 : i - 1, k1 = j + 1 == n ? j : j + 1;
+      for (std::size_t k = k0; k <= k1; ++k) {
+        const FeasibilityResult& r = results[k];
+        pr.t_s.push_back(times[k]);
+        if (!out_of_reach(k)) {
+          pr.dp_W.push_back(Eigen::Vector3d::Zero());
+          pr.dR_W.push_back(Eigen::Quaterniond::Identity());
+          continue;
+        }
+        pr.dp_W.push_back(r.p_WH - poses[k].p_WH);
+        pr.dR_W.push_back((r.R_WH * poses[k].R_WH.conjugate()).normalized());
+        const double e = std::max(r.position_error_m, r.orientation_error_rad);
+        if (e > worst) {
+          worst = e;
+          issue.worst_position_error_m = r.position_error_m;
+          issue.worst_at_s = times[k];
+          issue.reason = r.reason;
+        }
+      }
+      out.infeasible.push_back(issue);
+      out.projections[static_cast<std::size_t>(s)].push_back(std::move(pr));
+      i = j + 1;
+    }
+  }
+}
+
 void MotorPlanner::checkFeasibility(MotorPlan& plan, const util::JobRunner* runner,
                                     const std::function<void()>& alongside) const {
   // The checks only read the plan; what they find is added once they (and `alongside`) ended.
-  std::vector<FeasibilityIssue> orientation_limited, infeasible;
-  std::array<std::vector<MotorPlan::Projection>, 2> projections;
-  auto assess = [&] {
-    const double dt = 1.0 / options_.feasibility_check_rate_hz;
-    std::vector<double> times;
-    std::vector<char> key;
-    std::vector<PoseQuery> poses;
-    std::vector<FeasibilityResult> results;
-    for (int s = 0; s < 2; ++s) {
-      const model::Side side = static_cast<model::Side>(s);
-      const MotorControlProgram& mcp = plan.arms_[s];
-      // Scan times: a grid over each activity interval plus every program boundary (key poses).
-      std::vector<std::pair<double, bool>> scan;
-      for (double b : mcp.boundaries()) scan.emplace_back(b, true);
-      for (const auto& a : mcp.activity()) {
-        const double end = std::min(a[1], plan.t_end_s_);
-        const long n = static_cast<long>(std::ceil((end - a[0]) / dt - 1e-9));
-        for (long k = 0; k < n; ++k) scan.emplace_back(a[0] + static_cast<double>(k) * dt, false);
-      }
-      std::sort(scan.begin(), scan.end());
-      times.clear();
-      key.clear();
-      poses.clear();
-      for (const auto& [t, is_key] : scan) {
-        if (!std::isfinite(t) || !mcp.active(t)) continue;
-        if (!times.empty() && t - times.back() < 1e-9) {
-          key.back() = key.back() || is_key;
-          poses.back().key = key.back() != 0;
-          continue;
-        }
-        PoseQuery q;
-        q.p_WH = mcp.point(t, Channel::kPosition, Derivatives::kNone).p;
-        q.R_WH = mcp.orientation(t);
-        q.w_orientation_H = mcp.orientationWeights(t);
-        q.key = is_key;
-        times.push_back(t);
-        key.push_back(is_key);
-        poses.push_back(q);
-      }
-      checker_->checkPath(side, poses, results);
-
-      const std::size_t n = times.size();
-      auto gestureAt = [&](double t) {
-        const LocalMotorProgram* l = nullptr;
-        for (const auto& p : mcp.programs(Channel::kPosition)) {
-          if (p.start() <= t) l = &p;
-        }
-        return l != nullptr ? l->gesture + " (" + phaseName(l->phase) + ")" : std::string();
-      };
-      // Orientation shortfalls at reachable positions: reported per run of consecutive poses.
-      for (std::size_t i = 0; i < n;) {
-        if (results[i].feasible || !results[i].position_reachable) {
-          ++i;
-          continue;
-        }
-        FeasibilityIssue issue;
-        issue.side = side;
-        issue.gesture = gestureAt(times[i]);
-        issue.t_begin_s = times[i];
-        issue.reason = results[i].reason;
-        std::size_t j = i;
-        for (; j < n && !results[j].feasible && results[j].position_reachable; ++j) {
-          issue.t_end_s = times[j];
-          if (results[j].orientation_error_rad > issue.worst_position_error_m) {
-            issue.worst_position_error_m = results[j].orientation_error_rad;
-            issue.worst_at_s = times[j];
-          }
-        }
-        orientation_limited.push_back(issue);
-        i = j;
-      }
-      // Positions out of reach: reported, and their corrections stored for MotorPlan::evaluate.
-      auto out_of_reach = [&](std::size_t k) {
-        return !results[k].feasible && !results[k].position_reachable;
-      };
-      std::size_t i = 0;
-      while (i < n) {
-        if (!out_of_reach(i)) {
-          ++i;
-          continue;
-        }
-        std::size_t j = i;
-        while (j + 1 < n && out_of_reach(j + 1)) ++j;
-        FeasibilityIssue issue;
-        issue.side = side;
-        issue.gesture = gestureAt(times[i]);
-        issue.t_begin_s = times[i];
-        issue.t_end_s = times[j];
-        issue.reason = results[i].reason;
-        double worst = -1.0;
-        MotorPlan::Projection pr;
-        pr.open_begin = i == 0;
-        pr.open_end = j + 1 == n;
-        const std::size_t k0 = i == 0 ? 0 : i - 1, k1 = j + 1 == n ? j : j + 1;
-        for (std::size_t k = k0; k <= k1; ++k) {
-          const FeasibilityResult& r = results[k];
-          pr.t_s.push_back(times[k]);
-          if (!out_of_reach(k)) {
-            pr.dp_W.push_back(Eigen::Vector3d::Zero());
-            pr.dR_W.push_back(Eigen::Quaterniond::Identity());
-            continue;
-          }
-          pr.dp_W.push_back(r.p_WH - poses[k].p_WH);
-          pr.dR_W.push_back((r.R_WH * poses[k].R_WH.conjugate()).normalized());
-          const double e = std::max(r.position_error_m, r.orientation_error_rad);
-          if (e > worst) {
-            worst = e;
-            issue.worst_position_error_m = r.position_error_m;
-            issue.worst_at_s = times[k];
-            issue.reason = r.reason;
-          }
-        }
-        infeasible.push_back(issue);
-        projections[static_cast<std::size_t>(s)].push_back(std::move(pr));
-        i = j + 1;
-      }
-    }
-  };
+  FeasibilityFindings found;
+  const std::function<void()> assess = [&] { assessFeasibility(plan, found); };
   if (runner != nullptr && alongside) {
     const std::array<std::function<void()>, 2> jobs{assess, alongside};
     runner->run(jobs);
@@ -1034,11 +1040,12 @@ void MotorPlanner::checkFeasibility(MotorPlan& plan, const util::JobRunner* runn
     if (alongside) alongside();
   }
   plan.report_.orientation_limited.insert(plan.report_.orientation_limited.end(),
-                                          orientation_limited.begin(), orientation_limited.end());
-  plan.report_.infeasible.insert(plan.report_.infeasible.end(), infeasible.begin(),
-                                 infeasible.end());
+                                          found.orientation_limited.begin(),
+                                          found.orientation_limited.end());
+  plan.report_.infeasible.insert(plan.report_.infeasible.end(), found.infeasible.begin(),
+                                 found.infeasible.end());
   for (std::size_t s = 0; s < 2; ++s)
-    for (auto& pr : projections[s]) plan.projections_[s].push_back(std::move(pr));
+    for (auto& pr : found.projections[s]) plan.projections_[s].push_back(std::move(pr));
 }
 
 // ---- MotorPlan ----

@@ -133,9 +133,16 @@ class MotorPlanner {
   struct Segment;
   struct Timing;
   struct TwoArmed;
+  struct FeasibilityFindings;
+  // checkFeasibility's checks of every planned pose; reads the plan only.
+  void assessFeasibility(const MotorPlan& plan, FeasibilityFindings& out) const;
   // A two-armed gesture's orientation goals and weights, and where each arm settles on its stroke
   // start against the other at rest (throws MotorError for a bad orientation).
   TwoArmed settleEachAgainstRest(const GestureSpec& g, const std::vector<ArmMovement>& arms) const;
+  // How far (W, m) from arm i's stroke start the target's IK holds its wrist beside the other arm
+  // (settled against the other's settle in t).
+  Eigen::Vector3d heldApart(const std::vector<ArmMovement>& arms, const TwoArmed& t,
+                            std::size_t i) const;
   std::vector<Segment> buildSegments(const GestureSpec& g, const ArmMovement& arm) const;
   Timing timing(const GestureSpec& g, const std::vector<std::vector<Segment>>& arm_segments,
                 const std::vector<model::Side>& keyframe_sides) const;
