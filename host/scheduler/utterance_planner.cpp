@@ -381,8 +381,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
         if ((p.form.effectors & (1u << b)) && previous_on[b]) prev = previous_on[b];
       // The durations are estimated below, all gestures' at once (independent jobs).
       const std::size_t at = timing_in.size();
-      estimates.emplace_back([this, &timing_in, at, form = &p.form] {
-        timing_in[at].gesture->preparation_from_rest_s = preparationDuration(*form, false, nullptr);
+      estimates.emplace_back([this, &timing_in, at, form = &p.form, prev] {
+        GestureTimingInput& gi = *timing_in[at].gesture;
+        gi.preparation_from_rest_s = preparationDuration(*form, false, nullptr);
+        if (!prev) gi.preparation_from_previous_s = gi.preparation_from_rest_s;
         motor_->prefetchFromRest(form->spec);  // the plan's answers, off its critical path
       });
       if (prev)
@@ -393,7 +395,6 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       estimates.emplace_back([this, &timing_in, at, form = &p.form] {
         timing_in[at].gesture->retraction_s = retractionDuration(*form);
       });
-      g.preparation_from_previous_s = prev ? 0.0 : -1.0;  // -1: from rest (filled in below)
       in.gesture = g;
       for (int b = 0; b < 3; ++b)
         if (p.form.effectors & (1u << b)) previous_on[b] = &p.form;
@@ -401,9 +402,6 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     timing_in.push_back(in);
   }
   runner_.run(estimates);
-  for (ChunkTimingInput& in : timing_in)
-    if (in.gesture && in.gesture->preparation_from_previous_s < 0.0)
-      in.gesture->preparation_from_previous_s = in.gesture->preparation_from_rest_s;
   TimingConfig tc;
   tc.stroke_lead_s = config_.stroke_lead_s;
   tc.command_lead_s = config_.use_forward_model ? forward_.config().servo_lag_s : 0.0;
