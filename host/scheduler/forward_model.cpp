@@ -91,6 +91,10 @@ double ForwardModel::jointMoveDuration(model::Side side, const model::ArmJoints&
   // at x = 0 apart from the speed's second term, so each sample's limit holds from x = 0 up to
   // the first x where it is met: in closed form, the shortest T of a sample is 1/that x, and
   // the move's the largest over joints and samples (what a bisection on T converges to).
+  // Non-finite joints (a failed solve upstream) would drop out of every comparison below and
+  // leave the shortest preparation: the longest is the safe answer.
+  if (!q_from.allFinite() || !q_to.allFinite() || !qdot_end.allFinite())
+    return std::max(config_.max_preparation_s, std::max(at_least_s, config_.min_preparation_s));
   const model::ArmJoints delta = q_to - q_from;
   constexpr int kSamples = 64;
   constexpr double kInf = std::numeric_limits<double>::infinity();

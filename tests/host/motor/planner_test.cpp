@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "host/motor/motor_error.hpp"
 #include "host/motor/symmetry.hpp"
@@ -156,6 +158,38 @@ TEST(MotorPlanner, HandsThatWouldMeetAreHeldApartAlikeAndReported) {
   for (const auto& issue : plan.report().infeasible)
     reported += issue.reason.find("beside the other arm") != std::string::npos;
   EXPECT_EQ(reported, 2);
+}
+
+// prefetchFromRest only fills the settled-configuration memo: the plan is the same bit for bit
+// with and without it, and a bad spec is left to plan() to report.
+TEST(MotorPlanner, PrefetchChangesNothingAndLeavesBadSpecsToPlan) {
+  GestureSpec g = rightGesture({0.30, -0.015, 0.25}, {linearTo({0.30, -0.015, 0.35})});
+  Symmetry sym;
+  sym.mirror_sagittal = true;
+  g.symmetry = sym;
+  const MotorPlanner& planner = robot().planner;
+  planner.clearSettledCache();
+  const MotorPlan cold = planner.plan({{g}});
+  planner.clearSettledCache();
+  planner.prefetchFromRest(g);
+  const MotorPlan warm = planner.plan({{g}});
+  for (double t = cold.startTime(); t <= cold.endTime(); t += 0.01)
+    for (model::Side s : {R, L}) {
+      EXPECT_TRUE(cold.arm(s).point(t).p == warm.arm(s).point(t).p) << t;
+      EXPECT_TRUE(cold.arm(s).orientation(t).coeffs() == warm.arm(s).orientation(t).coeffs()) << t;
+    }
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    GestureSpec b = g;
+    b.id = "badStart";
+    b.arms[0].p_WH_start.y() = bad;
+    EXPECT_NO_THROW(planner.prefetchFromRest(b));
+    try {
+      (void)planner.plan({{b}});
+      FAIL() << "no error for a start at " << bad;
+    } catch (const MotorError& e) {
+      EXPECT_NE(std::string(e.what()).find("badStart"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // Analytic velocity on both sides of t (the programs ending and starting there).

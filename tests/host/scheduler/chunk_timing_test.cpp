@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "host/scheduler/blackboard.hpp"
 #include "host/scheduler/forward_model.hpp"
 #include "shared/config/hardware_config.hpp"
@@ -171,6 +174,23 @@ TEST(ForwardModel, MinimumJerkDurationRespectsBothLimits) {
 // velocity keeps every joint within 80 % of its limits — at rest-to-rest the minimum-jerk bound
 // of the slowest joint, longer with an arrival speed against the move, and the cap where the
 // arrival speed alone breaks a limit.
+// Non-finite joints or end velocities (a failed solve upstream) never give a NaN duration: the
+// longest preparation the model allows.
+TEST(ForwardModel, JointMoveDurationOfNonFiniteJointsIsTheLongestPreparation) {
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  ForwardModel fm(robot);
+  const model::Side R = model::Side::kRight;
+  const model::ArmJoints zero = model::ArmJoints::Zero();
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    model::ArmJoints q = zero;
+    q[2] = bad;
+    EXPECT_EQ(fm.jointMoveDuration(R, zero, q, zero), fm.config().max_preparation_s) << bad;
+    EXPECT_EQ(fm.jointMoveDuration(R, q, zero, zero), fm.config().max_preparation_s) << bad;
+    EXPECT_EQ(fm.jointMoveDuration(R, zero, zero, q), fm.config().max_preparation_s) << bad;
+  }
+}
+
 TEST(ForwardModel, JointMoveDurationKeepsTheQuinticWithinTheLimits) {
   const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
   const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
@@ -187,7 +207,7 @@ TEST(ForwardModel, JointMoveDurationKeepsTheQuinticWithinTheLimits) {
   EXPECT_NEAR(
       rest_to_rest,
       minimumJerkDuration(1.0, 0.8 * limits(0).velocity_rad_s, 0.8 * limits(0).acceleration_rad_s2),
-      2e-3);  // the bisection's tolerance plus the 64-point sampling of the profile
+      2e-3);  // the 64-point sampling of the profile
   // Arriving with speed back towards the start: slower.
   model::ArmJoints back = model::ArmJoints::Zero();
   back[0] = 0.5;
