@@ -5,9 +5,12 @@
 //
 // Per control tick at time t, after the target's tick has cycled its masters at t:
 //   drivesStep(t)     the emulated robot steps its drives at t (a SYNC applies the RPDO that
-//                     arrived before it -- the one-SYNC latency -- and answers with TPDO1); a
-//                     newly applied target goes to the joint's servo; a drive not in "operation
-//                     enabled" (booting, quick stop, fault) holds its joint as a braked axis does;
+//                     arrived before it -- the one-SYNC latency of a synchronous RPDO -- and
+//                     answers with TPDO1); the target applied at this SYNC goes to the joint's
+//                     servo at once with command_latency_sync_periods 1 (the default), N - 1
+//                     further SYNCs of the joint's bus later with N > 1 (a drive whose command
+//                     path is slower); a drive not in "operation enabled" (booting, quick stop,
+//                     fault) holds its joint as a braked axis does;
 //   rig.advanceControlPeriod()
 //   publishActuals()  each servo's encoder position -> the drive's position actual.
 // Single-threaded and deterministic; no allocation.
@@ -24,9 +27,11 @@ namespace coverbal::sim {
 class DriveCoupling {
  public:
   // Both must outlive the coupling; build the robot in FollowMode::kExternal (in kIdeal its
-  // drives would report their targets instead of the plant). Throws SimConfigError on a joint
-  // count mismatch.
-  DriveCoupling(SimRig& rig, cia402::EmulatedRobot& robot);
+  // drives would report their targets instead of the plant). command_latency_sync_periods (the
+  // sim config's field, >= 1): SYNC periods from the SYNC a target was sent before to the SYNC
+  // at which it reaches the servo. Throws SimConfigError on a joint count mismatch or a latency
+  // below 1 (a synchronous RPDO cannot apply before the next SYNC) or above 100.
+  DriveCoupling(SimRig& rig, cia402::EmulatedRobot& robot, int command_latency_sync_periods = 1);
 
   // Holds every joint (drives not yet enabled) and publishes the encoders; call after
   // rig.reset() and before the first tick.
@@ -42,6 +47,13 @@ class DriveCoupling {
   cia402::EmulatedRobot& robot_;
   std::vector<std::uint64_t> last_sync_;
   std::vector<char> enabled_;
+  // The extra delay: delay_ = latency - 1 SYNCs. Per joint a ring of the targets its drive
+  // applied at its last delay_ SYNCs (rad; joint j's slots at j * delay_), the next slot to
+  // overwrite (the oldest) and how many are filled since start().
+  int delay_ = 0;
+  std::vector<double> applied_;
+  std::vector<int> head_;
+  std::vector<int> filled_;
 };
 
 }  // namespace coverbal::sim

@@ -54,8 +54,13 @@ struct SimConfig {
   bool use_friction = true;
 
   // Drives.
-  int command_latency_sync_periods = 1;  // synchronous RPDO: applied at the next SYNC
-  double velocity_filter_hz = 150.0;     // first-order filter on the encoder-difference velocity
+  // SYNC periods from the SYNC a target was sent before to the SYNC at which it reaches the
+  // joint's servo (a SYNC period is 1 / the bus's sync_rate_hz: 2 ms on the reference body).
+  // 1: a synchronous RPDO, applied at the next SYNC; N > 1 adds N - 1 SYNCs (a drive with a
+  // slower command path). 0 (applied within the SYNC it was sent for) only with the direct drive
+  // backend: a CiA 402 drive cannot, and the harness refuses it there.
+  int command_latency_sync_periods = 1;
+  double velocity_filter_hz = 150.0;  // first-order filter on the encoder-difference velocity
   ServoTuning arm{6.0, 1.0, 0.3, 1.0};
   ServoTuning hand{8.0, 1.0, 0.3, 1.0};
   ServoTuning head{6.0, 1.0, 0.3, 1.0};

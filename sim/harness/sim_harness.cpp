@@ -43,6 +43,12 @@ SimHarness::SimHarness(const SimSetup& setup)
     : setup_(setup),
       hw_(config::loadHardwareConfig(setup.hardware_path)),
       model_(config::loadRobot(setup.urdf_path, hw_)) {
+  if (setup.backend == DriveBackend::kCia402 && setup.config.command_latency_sync_periods < 1)
+    throw SimConfigError(
+        setup.config.source + ": drives.command_latency_sync_periods = " +
+        std::to_string(setup.config.command_latency_sync_periods) +
+        " cannot be realised by the CiA 402 drives: a synchronous RPDO is applied at the next "
+        "SYNC at the earliest, so set it to 1 or more (0 is only for the direct drive backend)");
   q_initial_ = config::restPose(model_, hw_);
   for (const auto& [name, q] : setup.config.initial_pose_rad) {
     const int j = model_.jointIndex(name);
@@ -60,7 +66,8 @@ SimHarness::SimHarness(const SimSetup& setup)
   if (setup.backend == DriveBackend::kCia402) {
     robot_ =
         std::make_unique<cia402::EmulatedRobot>(model_, hw_, robotOptions(setup.bus), q_initial_);
-    coupling_ = std::make_unique<DriveCoupling>(*rig_, *robot_);
+    coupling_ =
+        std::make_unique<DriveCoupling>(*rig_, *robot_, setup.config.command_latency_sync_periods);
     cia402_drives_ = std::make_unique<cia402::Cia402Drives>(model_, hw_, robot_->masterBuses());
   } else {
     direct_drives_ =

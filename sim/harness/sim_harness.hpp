@@ -110,7 +110,9 @@ struct SimRunResult {
 
 class SimHarness {
  public:
-  // Loads the hardware file, model and plant. Throws (config/model/plant errors) with messages.
+  // Loads the hardware file, model and plant. Throws (config/model/plant errors) with messages;
+  // SimConfigError for drives.command_latency_sync_periods = 0 with kCia402 (a synchronous RPDO
+  // takes at least one SYNC).
   explicit SimHarness(const SimSetup& setup);
   ~SimHarness();
 

@@ -111,6 +111,73 @@ TEST(SimHarness, TraceRecordsTheLagOfTheWristBehindTheReference) {
   std::filesystem::remove(path);
 }
 
+// drives.command_latency_sync_periods reaches the CiA 402 path through the harness: the same
+// commanded elbow move (the stand-in's velocity-limited ramp, from the same tick) moves the plant
+// exactly 2 SYNC periods (4 ms) later with 3 than with 1, and the same way.
+TEST(SimHarness, CommandLatencyDelaysTheCia402DrivesBySyncPeriods) {
+  std::vector<double> cmd[2], act[2];
+  const int latencies[2] = {1, 3};
+  std::int64_t sync_ticks = 0;
+  for (int r = 0; r < 2; ++r) {
+    SimSetup setup = referenceSetup();
+    setup.config.command_latency_sync_periods = latencies[r];
+    StandInRun run(setup);
+    const int elbow = run.harness.model().jointIndex("l_elbow");
+    run.controller.overrideJoint(elbow,
+                                 run.harness.initialPose()[static_cast<std::size_t>(elbow)] - 0.3);
+    sync_ticks = run.harness.rig().syncPeriod_ns(elbow) / run.harness.controlPeriod_ns();
+    const std::string path = tempPath("latency" + std::to_string(latencies[r]));
+    run.go(ReferenceMotion::Kind::kHold, 1.0, path);
+    const auto cols = readColumns(path);
+    cmd[r] = numbers(cols.at("cmd_l_elbow"));
+    act[r] = numbers(cols.at("act_l_elbow"));
+    std::filesystem::remove(path);
+  }
+  ASSERT_EQ(sync_ticks, 2);
+  // The master commanded the same ramp from the same tick in both runs.
+  auto onset = [](const std::vector<double>& v, double by) {
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (std::abs(v[k] - v[0]) > by) return static_cast<std::int64_t>(k);
+    return std::int64_t{-1};
+  };
+  ASSERT_GT(onset(cmd[0], 0.01), 0);
+  EXPECT_EQ(onset(cmd[0], 0.01), onset(cmd[1], 0.01));
+  // The shift (ticks) that best aligns the slow run's elbow with the fast one's over the move.
+  const std::int64_t from = onset(cmd[0], 0.01);
+  std::int64_t best = -1;
+  double best_err = 1e300;
+  for (std::int64_t shift = 0; shift <= 20; ++shift) {
+    double err = 0.0;
+    for (std::int64_t k = from; k < from + 300; ++k)
+      err += std::pow(
+          act[1][static_cast<std::size_t>(k + shift)] - act[0][static_cast<std::size_t>(k)], 2);
+    if (err < best_err) best_err = err, best = shift;
+  }
+  EXPECT_EQ(best, 2 * sync_ticks);
+  // The same move, only later: well under the 2.5 mrad the 2.5 rad/s ramp covers in one tick (what
+  // remains is the servos' integral action settling on its own clock, ~0.2 mrad).
+  EXPECT_LT(std::sqrt(best_err / 300.0), 1e-3);
+}
+
+// A synchronous RPDO takes at least one SYNC: latency 0 is refused on the CiA 402 backend, with
+// the config file and the field named; the direct drives take it.
+TEST(SimHarness, ZeroCommandLatencyIsRefusedOnTheCia402Backend) {
+  SimSetup setup = referenceSetup();
+  setup.config.source = "plants/instant.json";
+  setup.config.command_latency_sync_periods = 0;
+  try {
+    SimHarness h(setup);
+    FAIL() << "latency 0 was accepted on the CiA 402 backend";
+  } catch (const SimConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("plants/instant.json"), std::string::npos) << what;
+    EXPECT_NE(what.find("drives.command_latency_sync_periods = 0"), std::string::npos) << what;
+    EXPECT_NE(what.find("direct"), std::string::npos) << what;
+  }
+  setup.backend = DriveBackend::kDirect;
+  EXPECT_NO_THROW(SimHarness{setup});
+}
+
 }  // namespace
 }  // namespace coverbal::sim
 
