@@ -8,6 +8,10 @@ const std::vector<Command>& commands() {
        "perform a MURML utterance on the simulated robot (or a coverbal-target): speech, motion, "
        "plots, sync",
        runPerform},
+      {"calibrate",
+       "measure the forward model's servo lag and rest arrival on a robot (sim or "
+       "coverbal-target) and write its calibration file",
+       runCalibrate},
       {"robot", "load a URDF and hardware file and print the chains, limits and capsules",
        runRobot},
       {"check",

@@ -23,5 +23,6 @@ int runPlan(const std::vector<std::string>& args);     // host/scheduler/plan_co
 int runBuses(const std::vector<std::string>& args);    // host/hardware
 int runStudy(const std::vector<std::string>& args);    // host/study
 int runPerform(const std::vector<std::string>& args);  // host/perform/perform_command.cpp
+int runCalibrate(const std::vector<std::string>& args);  // host/calibrate/calibrate_command.cpp
 
 }  // namespace coverbal::cli

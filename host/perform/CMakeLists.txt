@@ -12,5 +12,5 @@ target_link_libraries(coverbal_perform
 
 add_library(coverbal_perform_cli OBJECT perform_command.cpp)
 target_include_directories(coverbal_perform_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_perform_cli PRIVATE coverbal_perform coverbal_flags)
+target_link_libraries(coverbal_perform_cli PRIVATE coverbal_perform coverbal_calibrate coverbal_flags)
 target_link_libraries(coverbal PRIVATE coverbal_perform_cli coverbal_perform)

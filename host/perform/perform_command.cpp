@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "host/calibrate/calibration_lookup.hpp"
 #include "host/cli/commands.hpp"
 #include "host/perform/perform_engine.hpp"
 #include "host/perform/perform_report.hpp"
@@ -47,6 +48,10 @@ void performUsage(std::FILE* out) {
       "  --utterance N          which utterance of FILE (default 1)\n"
       "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
       "  --sim-config FILE      sim config (default sim/config/default_sim.json)\n"
+      "  --calibration FILE|none  the robot's calibration (coverbal calibrate; default: the\n"
+      "                         one beside the sim config or the hardware file measured on\n"
+      "                         this robot and plant; a sim plant without one is calibrated\n"
+      "                         first and the file written there)\n"
       "  --controller target|stand-in  control loop in the sim (default target: target/rt)\n"
       "  --require-sync         exit 1 unless every stroke onset is within +-20 ms\n"
       "  --target               perform on a running coverbal-target over DDS instead, with\n"
@@ -63,7 +68,7 @@ int runPerform(const std::vector<std::string>& args) {
   perform::PerformOptions o;
   perform::TargetOptions target;
   bool as_json = false, quiet = false, use_target = false, require_sync = false;
-  std::string out_dir;
+  std::string out_dir, calibration_path;
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
@@ -127,6 +132,8 @@ int runPerform(const std::vector<std::string>& args) {
         o.hardware_path = next();
       } else if (a == "--sim-config") {
         o.sim_config_path = next();
+      } else if (a == "--calibration") {
+        calibration_path = next();
       } else if (a == "--controller") {
         const std::string& v = next();
         if (v == "target")
@@ -182,6 +189,22 @@ int runPerform(const std::vector<std::string>& args) {
       std::fflush(stderr);
     };
   try {
+    if (o.planner.use_forward_model) {
+      calibrate::CalibrationRequest rq;
+      rq.explicit_path = calibration_path;
+      rq.urdf_path = o.urdf_path;
+      rq.hardware_path = o.hardware_path;
+      rq.sim_config_path = o.sim_config_path;
+      rq.on_target = use_target;
+      rq.target = target;
+      calibrate::LogFn log;
+      if (!quiet) log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+      const calibrate::CalibrationChoice choice = calibrate::chooseCalibration(rq, log);
+      for (const auto& n : choice.notes) {
+        if (!quiet || n.rfind("warning", 0) == 0) std::fprintf(stderr, "%s\n", n.c_str());
+      }
+      calibrate::applyChoice(choice, o.planner.forward);
+    }
     if (use_target) {
       const perform::TargetRunResult t = perform::performOnTarget(o, target, progress);
       for (const auto& w : t.warnings) std::fprintf(stderr, "%s\n", w.c_str());

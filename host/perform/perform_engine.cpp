@@ -261,6 +261,7 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     out.hold_end_s = g.phases.hold_end_s;
     out.retraction_end_s = g.phases.retraction_end_s;
     out.retracts = g.phases.retracts;
+    out.arrives_at_rest = g.arrives_at_rest;
     // The planned stroke start: where the motor program's stroke begins (the preparation's
     // arrival, g.arrival_s after the onset in command time).
     motor::PlanSample at_stroke;
@@ -341,6 +342,17 @@ void summariseUtterance(const PerformOptions& o, const PreparedUtterance& prepar
   r.adaptations = adaptationLines(p);
   r.audio_s = p.speech.durationMs() / 1000.0;
   r.pause_s = p.timing.total_pause_s;
+  {
+    bool spoken = false;  // a word has been spoken before this chunk
+    for (std::size_t c = 0; c < p.chunks.size() && c < p.timing.chunks.size(); ++c) {
+      const double pause = p.timing.chunks[c].pause_before_s;
+      if (spoken)
+        r.max_pause_after_first_word_s = std::max(r.max_pause_after_first_word_s, pause);
+      else
+        r.pause_before_first_word_s += pause;
+      spoken = spoken || p.chunks[c].word_count > 0;
+    }
+  }
   r.plan_end_s = p.end_s;
   r.frames = p.frames.size();
   r.chunks = p.chunks.size();

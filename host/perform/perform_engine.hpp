@@ -76,6 +76,8 @@ struct GestureOutcome {
   double preparation_start_s = 0.0;
   double stroke_end_s = 0.0, hold_end_s = 0.0, retraction_end_s = 0.0;
   bool retracts = true;
+  // The preparation comes to rest in the stroke start (scheduler::PlannedGesture).
+  bool arrives_at_rest = false;
   std::vector<ArmOnset> arms;  // one per arm the gesture moves
   // The stroke has begun when every arm it moves is at its stroke start: the latest arm's onset.
   // nullopt: missed by some arm, or the gesture moves no arm (head only).
@@ -102,6 +104,9 @@ struct PerformResult {
   bool forward_model = true;
   std::string utterance_text;
   double audio_s = 0.0, pause_s = 0.0, plan_end_s = 0.0, sim_s = 0.0;
+  // Inserted silence before the first word (the robot lifts its arm before it speaks) and the
+  // longest single pause after it (s): the speech's fluency.
+  double pause_before_first_word_s = 0.0, max_pause_after_first_word_s = 0.0;
   double epoch_s = 0.0, command_lead_s = 0.0;
   double frame_lead_s = 0.0;  // frames handed to the controller this long before their time
   std::size_t frames = 0, chunks = 0, trace_rows = 0;

@@ -60,12 +60,13 @@ std::string summaryText(const PerformResult& r) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "performed %s (%s, %s) on %s\n"
-                "  speech %.3f s (%.3f s of inserted pauses), %zu chunks, %zu frames, simulated "
-                "%.3f s\n"
+                "  speech %.3f s (%.3f s of inserted pauses: %.3f s before the first word, "
+                "longest after it %.3f s), %zu chunks, %zu frames, simulated %.3f s\n"
                 "  controller: %s\n",
                 r.murml_path.c_str(), r.condition.c_str(),
                 r.forward_model ? "forward model" : "no forward model", r.robot.c_str(), r.audio_s,
-                r.pause_s, r.chunks, r.frames, r.sim_s, r.controller.c_str());
+                r.pause_s, r.pause_before_first_word_s, r.max_pause_after_first_word_s, r.chunks,
+                r.frames, r.sim_s, r.controller.c_str());
   o << b;
   if (r.gestures.empty())
     o << "  no gestures (speech only)\n";
@@ -134,6 +135,8 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"controller\": " << json::quote(r.controller)
     << ",\n  \"text\": " << json::quote(r.utterance_text) << ",\n  \"audio_s\": " << jnum(r.audio_s)
     << ",\n  \"inserted_pause_s\": " << jnum(r.pause_s)
+    << ",\n  \"pause_before_first_word_s\": " << jnum(r.pause_before_first_word_s)
+    << ",\n  \"max_pause_after_first_word_s\": " << jnum(r.max_pause_after_first_word_s)
     << ",\n  \"plan_end_s\": " << jnum(r.plan_end_s) << ",\n  \"simulated_s\": " << jnum(r.sim_s)
     << ",\n  \"epoch_s\": " << jnum(r.epoch_s)
     << ",\n  \"command_lead_ms\": " << jms(r.command_lead_s)
@@ -160,6 +163,7 @@ std::string summaryJson(const PerformResult& r) {
       << ", \"hold_end_ms\": " << jms(g.hold_end_s)
       << ", \"retraction_end_ms\": " << jms(g.retraction_end_s)
       << ", \"retracts\": " << (g.retracts ? "true" : "false")
+      << ", \"arrives_at_rest\": " << (g.arrives_at_rest ? "true" : "false")
       << ", \"note\": " << json::quote(g.note) << ",\n     \"arms\": [";
     for (std::size_t k = 0; k < g.arms.size(); ++k) {
       const auto& a = g.arms[k];

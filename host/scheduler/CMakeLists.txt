@@ -1,4 +1,4 @@
-add_library(coverbal_scheduler blackboard.cpp chunk_timing.cpp forward_model.cpp gesture_form.cpp
+add_library(coverbal_scheduler blackboard.cpp calibration.cpp chunk_timing.cpp forward_model.cpp gesture_form.cpp
             utterance_planner.cpp)
 target_include_directories(coverbal_scheduler PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_scheduler PUBLIC coverbal_model coverbal_config coverbal_murml coverbal_motor
@@ -7,5 +7,5 @@ target_link_libraries(coverbal_scheduler PUBLIC coverbal_model coverbal_config c
 # `coverbal plan`
 add_library(coverbal_scheduler_cli OBJECT plan_command.cpp)
 target_include_directories(coverbal_scheduler_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_scheduler_cli PRIVATE coverbal_scheduler coverbal_flags)
+target_link_libraries(coverbal_scheduler_cli PRIVATE coverbal_scheduler coverbal_calibrate coverbal_flags)
 target_link_libraries(coverbal PRIVATE coverbal_scheduler_cli coverbal_scheduler)

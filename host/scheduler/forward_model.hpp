@@ -15,20 +15,19 @@
 namespace coverbal::scheduler {
 
 struct ForwardModelConfig {
-  // Delay between a commanded and the executed wrist position on the plant (s). Calibrate with
-  // estimateServoLag() from a trace; the default is what the reference plant (the Simbody plant
-  // on its PID drives) shows: along the examples' joint-space preparations 9-20 ms (mean 14 ms),
-  // more where the arm decelerates into a stroke it enters at speed; 25 ms places those onsets
-  // on the affiliate (PerformForwardModel.ServoLagIsCalibratedOnThePlant checks the relation).
-  double servo_lag_s = 0.025;
-  // How much earlier (s) than the lagged command the plant's wrist comes within the onset radius
+  // What the URDF and hardware file cannot say, measured on the robot by `coverbal calibrate`
+  // (host/scheduler/calibration.hpp; applyCalibration fills these from the robot's calibration
+  // file). The defaults are the uncalibrated robot: no lag, no allowance.
+  //
+  // Delay between a commanded and the executed wrist where a preparation flows into a moving
+  // stroke (s): the commands lead the executed motion by this much.
+  double servo_lag_s = 0.0;
+  // How much earlier (s) than the lagged command the robot's wrist comes within the onset radius
   // of a stroke start where the preparation comes to rest (a static posture, a keyframe
-  // animation's first key): over the last centimetre the command creeps in (minimum jerk) and
-  // the drives' integral action and velocity feed-forward carry the arm a few millimetres ahead
-  // of it. On the reference plant 63-71 ms over the examples' rest arrivals (bathroom,
-  // pointing_first_word, wave_keyframes)
-  // (PerformForwardModel.RestArrivalIsCalibratedOnThePlant checks it).
-  double rest_arrival_early_s = 0.068;
+  // animation's first key): over the last centimetre the command creeps in (minimum jerk) while
+  // the servo's integral action and velocity feed-forward carry the arm ahead of it, or (a slow
+  // servo) behind it: then it is negative.
+  double rest_arrival_early_s = 0.0;
   // Planned preparations use bell-shaped (minimum-jerk) profiles; a joint moving d rad in T s
   // peaks at 1.875 d/T rad/s and 5.774 d/T² rad/s². `limit_fraction` of each limit is used so the
   // target's clamping never has to cut into a planned movement.

@@ -10,6 +10,7 @@
 #include "host/murml/parser.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
+#include "host/calibrate/calibration_lookup.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace coverbal::cli {
@@ -31,7 +32,12 @@ void planUsage(std::FILE* out) {
       "  --rate WPM             speech rate, words per minute (default 175)\n"
       "  --sampling 1|2|3       frame sampling strategy (default 3, adaptive)\n"
       "  --frame-rate HZ        frame sampling rate r (default 20)\n"
-      "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n");
+      "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
+      "  --calibration FILE|none  the robot's calibration (coverbal calibrate; default: the\n"
+      "                         one beside --sim-config or the hardware file)\n"
+      "  --sim-config FILE      the simulated plant to plan for (picks its calibration)\n"
+      "  --target               plan for a coverbal-target (its calibration, made with\n"
+      "                         coverbal calibrate --target)\n");
 }
 
 }  // namespace
@@ -42,6 +48,8 @@ int runPlan(const std::vector<std::string>& args) {
   scheduler::PlannerConfig cfg;
   speech::EspeakVoice voice;
   std::map<std::string, std::string> bindings;
+  calibrate::CalibrationRequest calibration;
+  calibration.calibrate_if_missing = false;  // planning runs nothing
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
@@ -74,6 +82,12 @@ int runPlan(const std::vector<std::string>& args) {
         if (eq == std::string::npos || eq == 0)
           throw std::invalid_argument("--bind takes NAME=VALUE");
         bindings[b.substr(0, eq)] = b.substr(eq + 1);
+      } else if (a == "--calibration") {
+        calibration.explicit_path = next();
+      } else if (a == "--sim-config") {
+        calibration.sim_config_path = next();
+      } else if (a == "--target") {
+        calibration.on_target = true;
       } else if (a == "--urdf") {
         urdf = next();
       } else if (a == "--hardware") {
@@ -111,6 +125,14 @@ int runPlan(const std::vector<std::string>& args) {
     }
     const config::HardwareConfig hw = config::loadHardwareConfig(hardware);
     const model::RobotModel robot = config::loadRobot(urdf, hw);
+    if (cfg.use_forward_model) {
+      calibration.urdf_path = urdf;
+      calibration.hardware_path = hardware;
+      const calibrate::CalibrationChoice choice = calibrate::chooseCalibration(calibration);
+      for (const auto& n : choice.notes)
+        if (n.rfind("warning", 0) == 0) std::fprintf(stderr, "%s\n", n.c_str());
+      calibrate::applyChoice(choice, cfg.forward);
+    }
     scheduler::UtterancePlanner planner(robot, hw, cfg);
     for (std::size_t k = 0; k < doc.utterances.size(); ++k) {
       const auto& u = doc.utterances[k];

@@ -19,6 +19,12 @@ namespace coverbal::scheduler {
 
 namespace {
 
+// Where the preparation comes to rest in its stroke start: a static posture (no stroke motion)
+// or a keyframe animation's first key.
+bool arrivesAtRest(const GestureForm& form) {
+  return form.spec.keyframes.has_value() || form.stroke_duration_s <= 0.0;
+}
+
 std::string at(const murml::SourceLocation& w) {
   return w.file + ":" + std::to_string(w.line) + ":" + std::to_string(w.column);
 }
@@ -510,8 +516,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       // Where the preparation comes to rest in the stroke's start (a posture, a keyframe
       // animation's first key), the plant's wrist enters the onset radius earlier than the
       // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much later.
-      const bool rests =
-          config_.use_forward_model && (form.spec.keyframes || form.stroke_duration_s <= 0.0);
+      const bool rests = config_.use_forward_model && arrivesAtRest(form);
       const double entry_target_c =
           onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
       motor::PlanSample at;
@@ -561,6 +566,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     pg.command_lead_s = lead;
     pg.preparation_s = ph.stroke_start_s - ph.preparation_start_s;
     pg.arrival_s = arrival[k];
+    pg.arrives_at_rest = arrivesAtRest(p.form);
     out.gestures.push_back(std::move(pg));
   }
   for (auto& ch : final_chunks)

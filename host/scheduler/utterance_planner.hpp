@@ -55,6 +55,9 @@ struct PlannedGesture {
   // to the motor program's stroke start, where the preparation arrives (s, ≥ 0). The motor
   // program's stroke begins at phases.stroke_start_s − command_lead_s + arrival_s.
   double arrival_s = 0.0;
+  // The preparation comes to rest in the stroke start (a posture, a keyframe animation's first
+  // key) rather than flowing into a moving stroke: the forward model's rest arrival applies.
+  bool arrives_at_rest = false;
 };
 
 struct PlannedUtterance {

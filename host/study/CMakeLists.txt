@@ -22,6 +22,6 @@ target_link_libraries(coverbal_study_session
 
 add_library(coverbal_study_cli OBJECT analyze_command.cpp study_command.cpp)
 target_include_directories(coverbal_study_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_study_cli PRIVATE coverbal_study coverbal_study_session coverbal_murml
+target_link_libraries(coverbal_study_cli PRIVATE coverbal_study coverbal_study_session coverbal_calibrate coverbal_murml
                       coverbal_config coverbal_flags)
 target_link_libraries(coverbal PRIVATE coverbal_study_cli coverbal_study_session coverbal_study)

@@ -12,8 +12,9 @@ namespace {
 
 class DdsPerformer final : public Performer {
  public:
-  DdsPerformer(std::string out_parent, const perform::TargetOptions& target)
-      : out_parent_(std::move(out_parent)), target_(target) {}
+  DdsPerformer(std::string out_parent, const perform::TargetOptions& target,
+               const scheduler::ForwardModelConfig& forward)
+      : out_parent_(std::move(out_parent)), target_(target), forward_(forward) {}
 
   std::string name() const override {
     const std::string partition =
@@ -23,7 +24,9 @@ class DdsPerformer final : public Performer {
 
   PerformResult perform(const PerformRequest& req, const std::atomic<bool>& abort) override {
     return performInFolder(
-        out_parent_, ++count_, req, [&](const perform::PerformOptions& o, PerformResult& out) {
+        out_parent_, ++count_, req, [&](const perform::PerformOptions& given, PerformResult& out) {
+          perform::PerformOptions o = given;
+          o.planner.forward = forward_;
           const perform::TargetRunResult t =
               perform::performOnTarget(o, target_, forwardProgress(req), &abort);
           // Aborted: measured up to the STOP (before START: nothing ran).
@@ -45,14 +48,16 @@ class DdsPerformer final : public Performer {
  private:
   std::string out_parent_;
   perform::TargetOptions target_;
+  scheduler::ForwardModelConfig forward_;
   int count_ = 0;
 };
 
 }  // namespace
 
 std::unique_ptr<Performer> makeDdsPerformer(const std::string& out_parent,
-                                            const perform::TargetOptions& target) {
-  return std::make_unique<DdsPerformer>(out_parent, target);
+                                            const perform::TargetOptions& target,
+                                            const scheduler::ForwardModelConfig& forward) {
+  return std::make_unique<DdsPerformer>(out_parent, target, forward);
 }
 
 }  // namespace coverbal::study

@@ -14,12 +14,15 @@
 #include <string>
 
 #include "host/perform/target_performer.hpp"
+#include "host/scheduler/forward_model.hpp"
 #include "host/study/performer.hpp"
 
 namespace coverbal::study {
 
-// out_parent: where each utterance's folder goes (created). The robot model is the reference one.
+// out_parent: where each utterance's folder goes (created). The robot model is the reference one;
+// `forward` its forward model's calibrated figures (calibrate::chooseCalibration).
 std::unique_ptr<Performer> makeDdsPerformer(const std::string& out_parent,
-                                            const perform::TargetOptions& target);
+                                            const perform::TargetOptions& target,
+                                            const scheduler::ForwardModelConfig& forward = {});
 
 }  // namespace coverbal::study

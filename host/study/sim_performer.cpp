@@ -13,13 +13,16 @@ struct Aborted {};  // thrown out of the engine's progress callback
 
 class SimPerformer final : public Performer {
  public:
-  explicit SimPerformer(std::string out_parent) : out_parent_(std::move(out_parent)) {}
+  SimPerformer(std::string out_parent, const scheduler::ForwardModelConfig& forward)
+      : out_parent_(std::move(out_parent)), forward_(forward) {}
 
   std::string name() const override { return "simulated robot (coverbal perform)"; }
 
   PerformResult perform(const PerformRequest& req, const std::atomic<bool>& abort) override {
     return performInFolder(
-        out_parent_, ++count_, req, [&](const perform::PerformOptions& o, PerformResult& out) {
+        out_parent_, ++count_, req, [&](const perform::PerformOptions& given, PerformResult& out) {
+          perform::PerformOptions o = given;
+          o.planner.forward = forward_;
           const perform::ProgressFn show = forwardProgress(req);
           try {
             const perform::PerformResult r =
@@ -39,13 +42,15 @@ class SimPerformer final : public Performer {
 
  private:
   std::string out_parent_;
+  scheduler::ForwardModelConfig forward_;
   int count_ = 0;
 };
 
 }  // namespace
 
-std::unique_ptr<Performer> makeSimPerformer(const std::string& out_parent) {
-  return std::make_unique<SimPerformer>(out_parent);
+std::unique_ptr<Performer> makeSimPerformer(const std::string& out_parent,
+                                            const scheduler::ForwardModelConfig& forward) {
+  return std::make_unique<SimPerformer>(out_parent, forward);
 }
 
 }  // namespace coverbal::study

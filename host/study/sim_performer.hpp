@@ -7,11 +7,14 @@
 #include <memory>
 #include <string>
 
+#include "host/scheduler/forward_model.hpp"
 #include "host/study/performer.hpp"
 
 namespace coverbal::study {
 
-// out_parent: where each utterance's folder goes (created). The robot is the reference one.
-std::unique_ptr<Performer> makeSimPerformer(const std::string& out_parent);
+// out_parent: where each utterance's folder goes (created). The robot is the reference one;
+// `forward` its forward model's calibrated figures (calibrate::chooseCalibration).
+std::unique_ptr<Performer> makeSimPerformer(const std::string& out_parent,
+                                            const scheduler::ForwardModelConfig& forward = {});
 
 }  // namespace coverbal::study

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "host/calibrate/calibration_lookup.hpp"
 #include "host/cli/commands.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/perform/target_performer.hpp"
@@ -40,6 +41,7 @@ void usage(std::FILE* out) {
       "       coverbal study run --condition C --participant P [--scenario FILE] [--log FILE]\n"
       "                          [--gestures ...| --seed N [--count K]]\n"
       "                          [--performer plan|sim|target [target options]]\n"
+      "                          [--calibration FILE|none]\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
@@ -56,6 +58,8 @@ void usage(std::FILE* out) {
       "       the speech played live, as `coverbal perform --target` does; abort sends the\n"
       "       target STOP (it brakes and holds) and cuts the audio. sim and target write each\n"
       "       utterance's output in P-performed/ beside the log and log the measured sync.\n"
+      "       --calibration: the robot's calibration (default: the one beside the hardware\n"
+      "       file measured on that plant or target; see coverbal calibrate).\n"
       "target options (--performer target):\n"
       "%s",
       kDefaultScenario, perform::kTargetOptionsHelp);
@@ -117,6 +121,7 @@ int runStudy(const std::vector<std::string>& args) {
     return 2;
   }
   std::string scenario_path = kDefaultScenario, out_dir, participant, log_path, performer = "plan";
+  std::string calibration_path;
   std::optional<study::Condition> condition;
   study::IncongruentSelection sel;
   bool have_seed = false, have_count = false;
@@ -143,6 +148,8 @@ int runStudy(const std::vector<std::string>& args) {
       participant = args[++i];
     } else if (sub == "run" && a == "--log" && has_value) {
       log_path = args[++i];
+    } else if (sub == "run" && a == "--calibration" && has_value) {
+      calibration_path = args[++i];
     } else if (sub == "run" && a == "--performer" && has_value) {
       performer = args[++i];
     } else if (sub == "run" && isTargetOption(args, i, target, sub)) {
@@ -215,11 +222,24 @@ int runStudy(const std::vector<std::string>& args) {
       const murml::TaskSpace ts(robot);
       const std::string performed =
           (std::filesystem::path(log_path).parent_path() / (participant + "-performed")).string();
+      // The forward model's figures: the reference robot's calibration on the plant or target
+      // it performs on (--calibration overrides), chosen once for the whole session.
+      scheduler::ForwardModelConfig forward;
+      if (performer != "plan") {
+        calibrate::CalibrationRequest rq;
+        rq.explicit_path = calibration_path;
+        rq.on_target = performer == "target";
+        rq.target = target;
+        const calibrate::CalibrationChoice choice = calibrate::chooseCalibration(
+            rq, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+        for (const auto& n : choice.notes) std::fprintf(stderr, "%s\n", n.c_str());
+        calibrate::applyChoice(choice, forward);
+      }
       std::unique_ptr<study::Performer> perf;
       if (performer == "sim")
-        perf = study::makeSimPerformer(performed);
+        perf = study::makeSimPerformer(performed, forward);
       else if (performer == "target")
-        perf = study::makeDdsPerformer(performed, target);
+        perf = study::makeDdsPerformer(performed, target, forward);
       else
         perf = study::makePlanOnlyPerformer(config::referenceUrdfPath(),
                                             config::referenceHardwarePath());

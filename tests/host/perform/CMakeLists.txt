@@ -34,7 +34,7 @@ perform_cli_test(perform_cli_json
                  "perform examples/beat.murml --json --quiet --out ${_out}/beat" 0
                  "\"stroke_onset_error_ms\": (-?[0-9]|null).*\"path_lag_ms\": -?[0-9]")
 # --help and exit codes of every subcommand.
-foreach(cmd robot check say buses analyze plan study perform)
+foreach(cmd robot check say buses analyze plan study perform calibrate)
   perform_cli_test(cli_help_${cmd} "${cmd} --help" 0 "usage: coverbal ${cmd}")
   perform_cli_test(cli_usage_${cmd} "${cmd} --no-such-option" 2 ".")
 endforeach()

@@ -16,7 +16,9 @@
 #include "host/perform/perform_plots.hpp"
 #include "host/perform/perform_report.hpp"
 #include "host/perform/trace_series.hpp"
+#include "host/scheduler/calibration.hpp"
 #include "host/scheduler/forward_model.hpp"
+#include "shared/config/hardware_config.hpp"
 #include "shared/util/json.hpp"
 
 namespace coverbal::perform {
@@ -24,9 +26,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The reference robot's calibration on the default plant, as `coverbal perform` reads it from
+// beside the hardware file (coverbal calibrate measured it: tests/host/calibrate checks that).
+const scheduler::ForwardCalibration& referenceCalibration() {
+  static const scheduler::ForwardCalibration c = scheduler::loadCalibration(
+      scheduler::defaultCalibrationPath(config::referenceHardwarePath()));
+  return c;
+}
+
 PerformOptions options(const std::string& example, const std::string& tag = "",
                        bool forward_model = true) {
   PerformOptions o;
+  scheduler::applyCalibration(referenceCalibration(), o.planner.forward);
   o.murml_path = "examples/" + example + ".murml";
   o.planner.use_forward_model = forward_model;
   o.out_dir =
@@ -226,9 +237,10 @@ TEST(PerformSync, PosturesAndKeyframesMeetTheBound) {
     expectWithinBound(run(example, true, "-sync"));
 }
 
-// The forward model's servo lag is what this plant shows: estimateServoLag over the
-// preparations of the examples that meet the bound (commands against the actual wrist).
-TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
+// The calibrated servo lag (coverbal calibrate, on its own test moves) agrees with another
+// estimator on other motions: estimateServoLag over the preparations of the examples (commands
+// against the actual wrist).
+TEST(PerformForwardModel, CalibratedServoLagAgreesWithTheExamplesPaths) {
   double sum_s = 0.0;
   int n = 0;
   for (const char* example : {"pointing_first_word", "iconic_path", "beat", "two_handed"}) {
@@ -260,10 +272,9 @@ TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
     }
   }
   ASSERT_GT(n, 0);
-  // The lag along the (joint-space) preparations is 9-20 ms here; the commands lead by more
-  // (25 ms), which is what places the onset of strokes entered at speed on the affiliate (the
-  // arm lags most where it decelerates into the stroke start). The lead covers the measured lag,
-  // and not by more than 15 ms.
+  // The lag along the (joint-space) preparations is 9-20 ms here; the commands lead by the
+  // calibrated lag of strokes entered at speed (the arm lags most where it decelerates into the
+  // stroke start), which covers the mean path lag, and not by more than 15 ms.
   const PerformResult any = run("iconic_path", true, "-lag");
   EXPECT_GE(any.command_lead_s, sum_s / n);
   EXPECT_LE(any.command_lead_s, sum_s / n + 0.015);
@@ -271,10 +282,12 @@ TEST(PerformForwardModel, ServoLagIsCalibratedOnThePlant) {
 
 // Where a preparation comes to rest in its stroke start (postures, keyframes), the plant's wrist
 // enters the onset radius before the lagged command: the allowance the scheduler makes for it
-// (rest_arrival_early_s) is what the plant shows. Measured with the allowance off: executed
-// onset minus planned onset, which the allowance must match to within 10 ms on each example.
-TEST(PerformForwardModel, RestArrivalIsCalibratedOnThePlant) {
-  const double allowance_s = scheduler::ForwardModelConfig{}.rest_arrival_early_s;
+// (rest_arrival_early_s) was measured by coverbal calibrate on its own test moves, none of
+// which is an example. Measured here with the allowance off on the examples' rest arrivals:
+// executed onset minus planned onset, which the calibrated allowance must match to within the
+// sync bound on each.
+TEST(PerformForwardModel, RestArrivalCalibrationHoldsOnTheExamples) {
+  const double allowance_s = referenceCalibration().rest_arrival_early_s;
   for (const char* example : {"bathroom", "pointing_first_word", "wave_keyframes"}) {
     PerformOptions o = options(example, "-rest");
     o.planner.forward.rest_arrival_early_s = 0.0;
@@ -284,7 +297,7 @@ TEST(PerformForwardModel, RestArrivalIsCalibratedOnThePlant) {
       const double early_s = g.planned_stroke_onset_s - *g.executed_stroke_onset_s;
       std::printf("%s: executed %.0f ms before the plan at the rest arrival\n", example,
                   1000.0 * early_s);
-      EXPECT_NEAR(early_s, allowance_s, 0.010) << example;
+      EXPECT_NEAR(early_s, allowance_s, 0.020) << example;
     }
   }
 }
