@@ -1,6 +1,7 @@
 #include "host/calibrate/calibrate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -11,6 +12,7 @@
 
 #include "host/murml/parser.hpp"
 #include "host/perform/perform_engine.hpp"
+#include "host/perform/trace_series.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "sim/config/sim_config.hpp"
 
@@ -47,6 +49,32 @@ std::string nowUtc() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
+}
+
+// The stretches of a run's trace in which the controller tracked a frame for the arm: command
+// (the reference the target tracked at the tick) against the executed wrist at that instant (a
+// row's actual values are those at the end of its tick: the previous row's are at its start).
+void appendSegments(const perform::TraceSeries& ts, std::vector<scheduler::ServoSegment>& out) {
+  for (int side = 0; side < 2; ++side) {
+    const auto s = static_cast<std::size_t>(side);
+    scheduler::ServoSegment seg;
+    auto flush = [&] {
+      if (seg.t_s.size() > 50) out.push_back(std::move(seg));
+      seg = {};
+    };
+    for (std::size_t i = 1; i < ts.t_s.size(); ++i) {
+      const bool tracked = ts.ref_valid[i] && ts.ref_active[s][i] && ts.p_ref_W[s][i].allFinite() &&
+                           ts.p_act_W[s][i - 1].allFinite();
+      if (!tracked) {
+        flush();
+        continue;
+      }
+      seg.t_s.push_back(ts.t_s[i]);
+      seg.command_W.push_back(ts.p_ref_W[s][i]);
+      seg.actual_W.push_back(ts.p_act_W[s][i - 1]);
+    }
+    flush();
+  }
 }
 
 std::size_t utteranceCount(const std::string& path) {
@@ -117,6 +145,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
   }
 
   double lag_s = 0.0, early_s = 0.0;
+  scheduler::ServoModel servo;  // none in pass 1
+  double bias_moving_s = 0.0, bias_rest_s = 0.0;  // executed − predicted entry
+  std::vector<scheduler::ServoSegment> segments;  // every run's, for the response model
   for (int pass = 1; pass <= o.passes; ++pass) {
     std::vector<double> moving, rest;
     int within = 0, strokes = 0;
@@ -130,6 +161,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       po.voice = o.voice;
       po.planner.forward.servo_lag_s = lag_s;
       po.planner.forward.rest_arrival_early_s = early_s;
+      po.planner.forward.servo = servo;
+      po.planner.forward.entry_bias_moving_s = bias_moving_s;
+      po.planner.forward.entry_bias_rest_s = bias_rest_s;
       po.out_dir = (fs::path(work) / ("pass" + std::to_string(pass)) /
                     ("utterance" + std::to_string(u + 1)))
                        .string();
@@ -144,6 +178,11 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
         pr = std::move(t.result);
       } else {
         pr = perform::perform(po);
+      }
+      if (pass == 1) {
+        const auto trace = pr.files.find(o.on_target ? "joint_states" : "trace");
+        if (!o.on_target && trace != pr.files.end())
+          appendSegments(perform::readTraceSeries(trace->second), segments);
       }
       for (const auto& g : pr.gestures) {
         if (g.arms.empty()) continue;  // head only: no wrist onset to time
@@ -180,11 +219,31 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       c.rest_raw = fr;
       lag_s = fm.median_s;
       early_s = fm.median_s - fr.median_s;
+      // The response model, from pass 1's runs (identified on the increments, so the lead the
+      // later passes plan with does not matter to it).
+      try {
+        const scheduler::ServoFit fit = scheduler::fitServoModel(segments);
+        servo = fit.model;
+        c.servo_fit_rms_m = fit.rms_m;
+      } catch (const std::invalid_argument& e) {
+        r.warnings.push_back(std::string("calibrate: ") + e.what() +
+                             "; the forward model keeps the constant lag");
+        servo = {};
+      }
     } else if (pass < o.passes) {
-      // error_rest = delay_rest − lag + early: a lag change dl moves it by −dl.
-      const double dl = fm.median_s;
-      lag_s += dl;
-      early_s += dl - fr.median_s;
+      if (servo.valid()) {
+        // The planner put each predicted entry on its affiliate: the residual is what the
+        // executed entry does beyond the model, per kind of arrival (at a rest arrival the last
+        // centimetre is crept through slowly, where a millimetre of static offset between the
+        // target's hold and the plan's is tens of ms).
+        bias_moving_s += fm.median_s;
+        bias_rest_s += fr.median_s;
+      } else {
+        // error_rest = delay_rest − lag + early: a lag change dl moves it by −dl.
+        const double dl = fm.median_s;
+        lag_s += dl;
+        early_s += dl - fr.median_s;
+      }
     } else {
       c.moving_residual = fm;
       c.rest_residual = fr;
@@ -197,6 +256,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
   }
   c.servo_lag_s = lag_s;
   c.rest_arrival_early_s = early_s;
+  c.servo = servo;
+  c.entry_bias_moving_s = bias_moving_s;
+  c.entry_bias_rest_s = bias_rest_s;
   if (temporary) {
     std::error_code ec;
     fs::remove_all(work, ec);
@@ -214,6 +276,20 @@ std::string calibrationReport(const CalibrateResult& r) {
   o << "robot " << c.robot << " on " << c.plant.substr(0, c.plant.find(' ')) << "\n";
   o << "servo lag (command lead)   " << fmtMs(c.servo_lag_s) << "\n";
   o << "rest arrival allowance     " << fmtMs(c.rest_arrival_early_s) << "\n";
+  if (c.servo.valid()) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "response model             ARX(%zu,%zu), dt %.0f ms, delay %d ms, fit %.3f mm "
+                  "per sample\n",
+                  c.servo.a.size(), c.servo.b.size(), c.servo.dt_s * 1e3,
+                  static_cast<int>(std::lround(c.servo.delay_samples * c.servo.dt_s * 1e3)),
+                  c.servo_fit_rms_m * 1e3);
+    o << buf;
+    o << "entry bias beyond the model moving " << fmtMs(c.entry_bias_moving_s) << ", rest "
+      << fmtMs(c.entry_bias_rest_s) << "\n";
+  } else {
+    o << "response model             none (the constant lag places the onsets)\n";
+  }
   o << "pass 1, planned without lead (raw arrival delays):\n";
   fig("moving arrivals", c.moving_raw);
   fig("rest arrivals  ", c.rest_raw);

@@ -8,9 +8,13 @@
 //            minus its planned onset is the raw arrival delay; the median over the moving
 //            arrivals is the servo lag, lag minus the median over the rest arrivals the rest
 //            allowance;
-//   pass k   planned with the figures so far: the residual errors' medians refine them (the
-//            executed motion is time-invariant, so one refinement is normally exact); the last
-//            pass only validates, and its residuals are what the file reports.
+//            From its traces (command against executed wrist) the robot's response model is
+//            identified (scheduler::ServoModel), with which the planner predicts each stroke's
+//            executed onset on its own motion;
+//   pass k   planned with the model: the residual errors' medians, per kind of arrival, are
+//            what the executed onset does beyond the model (its entry bias); the last pass
+//            only validates, and its residuals are what the file reports. Without a model (too
+//            little motion to identify one) the passes refine the constant lag and allowance.
 //
 // On the simulated plant (a given sim config) or a running coverbal-target (DDS), with the same
 // measurement. Configure-time host code; throws scheduler::CalibrationError.
@@ -34,7 +38,7 @@ struct CalibrateOptions {
   perform::TargetOptions target;
   std::string moves_path;  // the test moves (empty: host/calibrate/data/calibration.murml)
   std::string work_dir;    // each run's output folder goes here (empty: a temporary folder)
-  int passes = 2;          // >= 2: measure, then validate (each pass between refines)
+  int passes = 3;          // >= 2: measure, refine (each pass between), validate (the last)
   speech::EspeakVoice voice;
 };
 

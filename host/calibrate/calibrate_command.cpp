@@ -28,7 +28,7 @@ void calibrateUsage(std::FILE* out) {
       "                         --sim-config, else beside the hardware file: X.calibration.json)\n"
       "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
       "  --sim-config FILE      the simulated plant (default sim/config/default_sim.json)\n"
-      "  --passes N             measure, refine, validate (default 2: measure, validate)\n"
+      "  --passes N             measure, refine, validate (default 3)\n"
       "  --keep-runs DIR        keep every test run's output folder under DIR\n"
       "  --moves FILE           the test moves (default host/calibrate/data/calibration.murml)\n"
       "  --voice NAME           espeak-ng voice of the test utterances (default en)\n"

@@ -105,6 +105,8 @@ void applyChoice(const CalibrationChoice& choice, scheduler::ForwardModelConfig&
   } else {
     config.servo_lag_s = 0.0;
     config.rest_arrival_early_s = 0.0;
+    config.servo = scheduler::ServoModel{};
+    config.entry_bias_moving_s = config.entry_bias_rest_s = 0.0;
   }
 }
 

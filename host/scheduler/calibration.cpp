@@ -76,6 +76,26 @@ ForwardCalibration parseCalibration(const std::string& text, const std::string& 
     // would only move every stroke off its word.
     c.servo_lag_s = readSeconds(root, "servo_lag_s", 0.0, 1.0);
     c.rest_arrival_early_s = readSeconds(root, "rest_arrival_early_s", -0.5, 0.5);
+    if (const auto* m = root.find("servo_model")) {
+      if (!m->isObject()) throw json::Error(m->error("servo_model: expected an object"));
+      ServoModel sm;
+      sm.dt_s = m->at("dt_s").asNumber("servo_model.dt_s");
+      const auto d = m->at("delay_samples").asInt("servo_model.delay_samples");
+      if (d < 0 || d > 10000)
+        throw json::Error(m->at("delay_samples").error("servo_model.delay_samples: expected 0..10000"));
+      sm.delay_samples = static_cast<int>(d);
+      for (const auto& v : m->at("a").asArray("servo_model.a")) sm.a.push_back(v.asNumber("servo_model.a[]"));
+      for (const auto& v : m->at("b").asArray("servo_model.b")) sm.b.push_back(v.asNumber("servo_model.b[]"));
+      if (sm.a.size() > 8 || sm.b.size() > 8 || !(sm.dt_s > 0.0 && sm.dt_s <= 0.1) ||
+          !servoModelUsable(sm))
+        throw json::Error(m->error(
+            "servo_model: expected a stable unit-gain response model (at most 8 coefficients "
+            "each, dt in (0, 0.1] s) as coverbal calibrate writes it"));
+      c.servo = std::move(sm);
+      c.servo_fit_rms_m = root.numberOr("servo_fit_rms_m", 0.0);
+      c.entry_bias_moving_s = readSeconds(root, "entry_bias_moving_s", -0.5, 0.5);
+      c.entry_bias_rest_s = readSeconds(root, "entry_bias_rest_s", -0.5, 0.5);
+    }
     c.moving_raw = readFigures(root.find("moving_raw"), "moving_raw");
     c.rest_raw = readFigures(root.find("rest_raw"), "rest_raw");
     c.moving_residual = readFigures(root.find("moving_residual"), "moving_residual");
@@ -118,6 +138,11 @@ std::string calibrationJson(const ForwardCalibration& c) {
     << ",\n  \"measured_at_utc\": " << json::quote(c.measured_at_utc)
     << ",\n  \"servo_lag_s\": " << num(c.servo_lag_s)
     << ",\n  \"rest_arrival_early_s\": " << num(c.rest_arrival_early_s)
+    << (c.servo.valid() ? ",\n  \"servo_model\": " + servoModelJson(c.servo) +
+                              ",\n  \"servo_fit_rms_m\": " + num(c.servo_fit_rms_m) +
+                              ",\n  \"entry_bias_moving_s\": " + num(c.entry_bias_moving_s) +
+                              ",\n  \"entry_bias_rest_s\": " + num(c.entry_bias_rest_s)
+                        : std::string())
     << ",\n  \"moving_raw\": " << figuresJson(c.moving_raw)
     << ",\n  \"rest_raw\": " << figuresJson(c.rest_raw)
     << ",\n  \"moving_residual\": " << figuresJson(c.moving_residual)
@@ -148,6 +173,9 @@ void writeCalibration(const std::string& path, const ForwardCalibration& c) {
 void applyCalibration(const ForwardCalibration& c, ForwardModelConfig& config) {
   config.servo_lag_s = c.servo_lag_s;
   config.rest_arrival_early_s = c.rest_arrival_early_s;
+  config.servo = c.servo;
+  config.entry_bias_moving_s = c.entry_bias_moving_s;
+  config.entry_bias_rest_s = c.entry_bias_rest_s;
 }
 
 }  // namespace coverbal::scheduler

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "host/scheduler/forward_model.hpp"
+#include "host/scheduler/servo_model.hpp"
 
 namespace coverbal::scheduler {
 
@@ -37,6 +38,11 @@ struct ForwardCalibration {
   // The forward model's figures (ForwardModelConfig's fields of the same names, s).
   double servo_lag_s = 0.0;
   double rest_arrival_early_s = 0.0;
+  // The identified response of the executed wrist to its commands, and its free-run residual
+  // over the runs it was fitted on (m).
+  ServoModel servo;
+  double servo_fit_rms_m = 0.0;
+  double entry_bias_moving_s = 0.0, entry_bias_rest_s = 0.0;  // ForwardModelConfig's
   // How they were found: the raw arrivals (pass 1, planned with no lead) and the residual stroke
   // onset errors of the last pass, planned with the figures above.
   ArrivalFigures moving_raw, rest_raw, moving_residual, rest_residual;

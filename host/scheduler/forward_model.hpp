@@ -8,6 +8,7 @@
 #include <span>
 #include <utility>
 
+#include "host/scheduler/servo_model.hpp"
 #include "shared/ik/dls_ik.hpp"
 #include "shared/ik/tracking_config.hpp"
 #include "shared/model/robot_model.hpp"
@@ -28,6 +29,14 @@ struct ForwardModelConfig {
   // the servo's integral action and velocity feed-forward carry the arm ahead of it, or (a slow
   // servo) behind it: then it is negative.
   double rest_arrival_early_s = 0.0;
+  // The robot's identified response to its wrist commands (servo_model.hpp). Where it is valid the
+  // scheduler places each stroke onset where this model predicts the executed wrist enters the
+  // onset radius, on that gesture's own planned motion; servo_lag_s then only lays out the
+  // phases and rest_arrival_early_s is not used.
+  ServoModel servo;
+  // What the executed onset does beyond the model's prediction (s, + later), per kind of
+  // arrival: measured by coverbal calibrate as the median residual with the model in place.
+  double entry_bias_moving_s = 0.0, entry_bias_rest_s = 0.0;
   // Planned preparations use bell-shaped (minimum-jerk) profiles; a joint moving d rad in T s
   // peaks at 1.875 d/T rad/s and 5.774 d/T² rad/s². `limit_fraction` of each limit is used so the
   // target's clamping never has to cut into a planned movement.

@@ -19,6 +19,10 @@ namespace coverbal::scheduler {
 
 namespace {
 
+// How far past the planned stroke start the response model is asked where the executed wrist
+// enters the onset radius (s): the onset criterion's own window (perform::StrokeOnsetCriterion).
+constexpr double kPredictionWindow_s = 0.5;
+
 // Where the preparation comes to rest in its stroke start: a static posture (no stroke motion)
 // or a keyframe animation's first key.
 bool arrivesAtRest(const GestureForm& form) {
@@ -499,6 +503,34 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     }
     return to_s;
   };
+  // Where the robot's response model predicts the executed wrist enters the radius around p_W
+  // (plan time, s), after from_s, for the arm's planned commands from from_s − kPreroll_s (the
+  // response starts at rest there: a servo forgets its past within a few time constants, tens of
+  // ms) to to_s. Before the arm's first planned command it holds that command's pose.
+  const ServoModel& servo = forward_.config().servo;
+  const bool predict = config_.use_forward_model && servo.valid();
+  std::vector<Eigen::Vector3d> x_W;
+  auto predictedArrival = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W,
+                              double from_s, double to_s) -> std::optional<double> {
+    constexpr double kPreroll_s = 0.5;
+    const motor::MotorControlProgram& arm = m.arm(static_cast<model::Side>(side));
+    const double t0 = from_s - kPreroll_s;
+    const auto n = static_cast<std::size_t>(std::ceil((to_s - t0) / servo.dt_s)) + 1;
+    x_W.assign(n, Eigen::Vector3d::Constant(std::nan("")));
+    std::size_t first = n;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = t0 + static_cast<double>(k) * servo.dt_s;
+      if (arm.active(t)) {
+        x_W[k] = arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p;
+        if (first == n) first = k;
+      } else if (k > 0 && first < n) {
+        x_W[k] = x_W[k - 1];  // held
+      }
+    }
+    if (first == n) return std::nullopt;
+    for (std::size_t k = 0; k < first; ++k) x_W[k] = x_W[first];
+    return predictedEntry(servo, x_W, t0, from_s, p_W, config_.onset_radius_m);
+  };
   // The re-plans that place the arrival skip the feasibility check; the final plan takes it.
   out.motion = motor_->plan(request(), false);
   // Secant steps on error(arrival) (the plain step arrival += error assumes a slope of -1; the
@@ -522,14 +554,32 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       motor::PlanSample at;
       out.motion.evaluate(start_c, at);
       double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
-      for (int side = 0; side < 2; ++side) {
-        const unsigned bit = side == 0 ? kLeftArm : kRightArm;
-        if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
-        const double from = ph.preparation_start_s - lead;
-        error_s =
-            std::max(error_s, entry_target_c - entry(out.motion, side,
-                                                     at.arm[static_cast<std::size_t>(side)].p_WH,
-                                                     from, start_c + 1e-9));
+      if (predict) {
+        // The executed onset is the latest arm's predicted entry; it goes on the stroke onset.
+        std::optional<double> latest;
+        for (int side = 0; side < 2; ++side) {
+          const unsigned bit = side == 0 ? kLeftArm : kRightArm;
+          if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
+          const auto e = predictedArrival(out.motion, side,
+                                          at.arm[static_cast<std::size_t>(side)].p_WH,
+                                          ph.preparation_start_s - lead,
+                                          start_c + kPredictionWindow_s);
+          if (e && (!latest || *e > *latest)) latest = e;
+        }
+        if (latest)
+          error_s = ph.stroke_start_s -
+                    (*latest + (arrivesAtRest(form) ? forward_.config().entry_bias_rest_s
+                                                    : forward_.config().entry_bias_moving_s));
+      } else {
+        for (int side = 0; side < 2; ++side) {
+          const unsigned bit = side == 0 ? kLeftArm : kRightArm;
+          if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
+          const double from = ph.preparation_start_s - lead;
+          error_s =
+              std::max(error_s, entry_target_c - entry(out.motion, side,
+                                                       at.arm[static_cast<std::size_t>(side)].p_WH,
+                                                       from, start_c + 1e-9));
+        }
       }
       if (error_s == -1e300) continue;  // no arm: nothing arrives
       double step = error_s;

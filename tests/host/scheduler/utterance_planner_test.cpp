@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "host/murml/parser.hpp"
+#include "host/scheduler/calibration.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
 #include "shared/util/json.hpp"
 
@@ -12,6 +16,22 @@ namespace {
 struct Fixture {
   config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
   model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  ForwardCalibration calibration =
+      loadCalibration(defaultCalibrationPath(config::referenceHardwarePath()));
+  // The reference robot's calibrated figures without its response model: the constant lead and
+  // rest allowance place the onsets (the planner's path where no model was identified).
+  PlannerConfig scalar() const {
+    PlannerConfig c;
+    applyCalibration(calibration, c.forward);
+    c.forward.servo = {};
+    return c;
+  }
+  // With the response model: each onset where the model predicts the executed wrist enters.
+  PlannerConfig predicted() const {
+    PlannerConfig c;
+    applyCalibration(calibration, c.forward);
+    return c;
+  }
 };
 
 murml::Utterance parseUtterance(const std::string& xml) {
@@ -48,7 +68,7 @@ const char* kFirstWord = R"XML(<definition><utterance>
 
 TEST(UtterancePlanner, StrokeOnAffiliateOnThePlannedTimeline) {
   Fixture f;
-  UtterancePlanner planner(f.robot, f.hw);
+  UtterancePlanner planner(f.robot, f.hw, f.scalar());
   const murml::Utterance u = parseUtterance(kBathroom);
   const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
   ASSERT_EQ(p.gestures.size(), 1u);
@@ -84,7 +104,7 @@ TEST(UtterancePlanner, StrokeOnAffiliateOnThePlannedTimeline) {
 // speed: a few ms).
 TEST(UtterancePlanner, PlannedWristReachesTheStrokeStartAtTheOnset) {
   Fixture f;
-  UtterancePlanner planner(f.robot, f.hw);
+  UtterancePlanner planner(f.robot, f.hw, f.scalar());
   for (const char* xml : {kBathroom, kFirstWord}) {
     const murml::Utterance u = parseUtterance(xml);
     const PlannedUtterance p =
@@ -109,6 +129,59 @@ TEST(UtterancePlanner, PlannedWristReachesTheStrokeStartAtTheOnset) {
     // A posture's preparation comes to rest in it: the plant's wrist enters the radius earlier
     // than the command does, so the plan enters that much after the onset.
     EXPECT_NEAR(entry, onset_c + planner.forwardModel().config().rest_arrival_early_s, 1e-3);
+  }
+}
+
+// With the robot's response model the onset goes where the model predicts the executed wrist
+// enters the onset radius (plus the calibrated entry bias of the kind of arrival), on each
+// gesture's own planned motion: checked here by running the model over the planned wrist.
+TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
+  Fixture f;
+  ASSERT_TRUE(f.calibration.servo.valid());
+  const PlannerConfig config = f.predicted();
+  UtterancePlanner planner(f.robot, f.hw, config);
+  const char* kStroke = R"XML(<definition><utterance>
+    <specification>This is <time id="t1"/> really <time id="t2"/> important.</specification>
+    <behaviorspec><gesture id="g1" scope="right_arm">
+      <affiliate onset="t1" end="t2"/>
+      <constraints><parallel>
+        <static slot="HandShape" value="BSfist"/>
+        <dynamic slot="HandLocation"><dynamicElement type="linear">
+          <value type="start" name="LocChest LocCenterRight LocNorm"/>
+          <value type="direction" name="DirD"/><value type="distance" name="10"/>
+        </dynamicElement></dynamic>
+      </parallel></constraints>
+    </gesture></behaviorspec></utterance></definition>)XML";
+  for (const char* xml : {kBathroom, kStroke}) {
+    const murml::Utterance u = parseUtterance(xml);
+    const PlannedUtterance p =
+        planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+    ASSERT_EQ(p.gestures.size(), 1u);
+    const auto& g = p.gestures[0];
+    const double onset_c = g.phases.stroke_start_s - g.command_lead_s;
+    motor::PlanSample at;
+    p.motion.evaluate(onset_c + g.arrival_s, at);
+    ASSERT_TRUE(at.arm[1].active);
+    const ServoModel& m = config.forward.servo;
+    const double from = g.phases.preparation_start_s - g.command_lead_s;
+    const double t0 = from - 0.5;
+    std::vector<Eigen::Vector3d> x;
+    motor::PlanSample s;
+    Eigen::Vector3d last = Eigen::Vector3d::Constant(std::nan(""));
+    for (double t = t0; t <= onset_c + g.arrival_s + 0.5; t += m.dt_s) {
+      p.motion.evaluate(t, s);
+      if (s.arm[1].active) last = s.arm[1].p_WH;
+      x.push_back(last);
+    }
+    for (auto& v : x)
+      if (!v.allFinite()) v = *std::find_if(x.begin(), x.end(), [](const Eigen::Vector3d& y) {
+          return y.allFinite();
+        });
+    const auto entry = predictedEntry(m, x, t0, from, at.arm[1].p_WH, config.onset_radius_m);
+    ASSERT_TRUE(entry);
+    const double bias =
+        g.arrives_at_rest ? config.forward.entry_bias_rest_s : config.forward.entry_bias_moving_s;
+    EXPECT_NEAR(*entry + bias, g.phases.stroke_start_s, 1e-3) << g.id;
   }
 }
 
