@@ -219,8 +219,14 @@ std::string longText(const Tally& t) {
 std::string calibrationText(const CalibrationRow& c) {
   if (!c.calibration) return "failed: " + c.error;
   const scheduler::ForwardCalibration& k = *c.calibration;
+  std::string model = "no response model";
+  if (k.servo.valid())
+    model = "response model ARX(" + std::to_string(k.servo.a.size()) + "," +
+            std::to_string(k.servo.b.size()) + ") delay " +
+            ms(k.servo.delay_samples * k.servo.dt_s) + ", entry bias moving " +
+            signedMs(k.entry_bias_moving_s) + " / rest " + signedMs(k.entry_bias_rest_s);
   return "servo lag " + ms(k.servo_lag_s) + ", rest allowance " + ms(k.rest_arrival_early_s) +
-         ", last-pass residual median moving " + signedMs(k.moving_residual.median_s) +
+         ", " + model + ", last-pass residual median moving " + signedMs(k.moving_residual.median_s) +
          " / rest " + signedMs(k.rest_residual.median_s) + ", last pass within " +
          std::to_string(k.within_bound) + " / " + std::to_string(k.strokes) + " (" +
          std::to_string(k.passes) + " passes)";
