@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <unistd.h>
 
@@ -162,6 +163,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       po.planner.forward.servo_lag_s = lag_s;
       po.planner.forward.rest_arrival_early_s = early_s;
       po.planner.forward.servo = servo;
+      // The test moves are for timing, not fluency: speech waits as long as a preparation needs,
+      // so no stroke is planned late.
+      po.planner.max_speech_pause_s = std::numeric_limits<double>::infinity();
       po.planner.forward.entry_bias_moving_s = bias_moving_s;
       po.planner.forward.entry_bias_rest_s = bias_rest_s;
       po.out_dir = (fs::path(work) / ("pass" + std::to_string(pass)) /

@@ -44,6 +44,9 @@ void performUsage(std::FILE* out) {
       "                         (default 3)\n"
       "  --frame-rate HZ        frame sampling rate r (default 20)\n"
       "  --no-forward-model     schedule as ACE did on a virtual body (no robot lag)\n"
+      "  --max-speech-pause S   longest pause inserted after the first word (default 0.30 s;\n"
+      "                         what it cannot buy the gesture gives up: a shorter hold, a\n"
+      "                         faster preparation, else a late stroke, each reported)\n"
       "  --stroke-lead S        stroke onset S seconds before the affiliate (default 0)\n"
       "  --utterance N          which utterance of FILE (default 1)\n"
       "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
@@ -117,6 +120,10 @@ int runPerform(const std::vector<std::string>& args) {
           throw std::invalid_argument("--frame-rate must be positive");
       } else if (a == "--no-forward-model") {
         o.planner.use_forward_model = false;
+      } else if (a == "--max-speech-pause") {
+        o.planner.max_speech_pause_s = perform::parseNumberArg(a, next());
+        if (o.planner.max_speech_pause_s < 0.0)
+          throw std::invalid_argument("--max-speech-pause must be >= 0 s");
       } else if (a == "--stroke-lead") {
         o.planner.stroke_lead_s = perform::parseNumberArg(a, next());
         if (o.planner.stroke_lead_s < 0.0)

@@ -86,9 +86,11 @@ struct GestureOutcome {
   // the latest arm's velocity-alignment lag behind the plan, s.
   std::optional<double> path_lag_s;
   std::string note;  // why there is no executed onset, or what is special
+  // The sync error: executed stroke onset minus the affiliate's onset (s; + late). Where the
+  // scheduler had to plan the stroke late (a late_stroke adaptation) that lateness is in it.
   std::optional<double> errorS() const {
     if (!executed_stroke_onset_s) return std::nullopt;
-    return *executed_stroke_onset_s - planned_stroke_onset_s;
+    return *executed_stroke_onset_s - affiliate_onset_s;
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace coverbal::scheduler {
@@ -16,6 +17,10 @@ const char* toString(AdaptationKind k) {
       return "transition";
     case AdaptationKind::kLateStroke:
       return "late_stroke";
+    case AdaptationKind::kShortenedHold:
+      return "shortened_hold";
+    case AdaptationKind::kFasterPreparation:
+      return "faster_preparation";
   }
   return "?";
 }
@@ -28,6 +33,8 @@ void validate(std::span<const ChunkTimingInput> chunks, const TimingConfig& conf
   };
   if (!(config.stroke_lead_s >= 0.0)) throw std::invalid_argument("stroke lead must be >= 0 s");
   if (!(config.command_lead_s >= 0.0)) throw std::invalid_argument("command lead must be >= 0 s");
+  if (!(config.max_pause_after_first_word_s >= 0.0))
+    throw std::invalid_argument("the longest pause after the first word must be >= 0 s");
   double previous_end = 0.0;
   for (std::size_t i = 0; i < chunks.size(); ++i) {
     const auto& c = chunks[i];
@@ -56,6 +63,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
   // Per effector bit: the chunk of the last gesture that used it (-1 none).
   int last_on[3] = {-1, -1, -1};
   const double lead = config.command_lead_s;
+  bool spoken = false;  // a chunk with words lies before this one
 
   for (std::size_t i = 0; i < chunks.size(); ++i) {
     const ChunkTimingInput& in = chunks[i];
@@ -91,24 +99,74 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
       if (!config.allow_early_start && i > 0)
         earliest = std::max(earliest, in.speech_start_s + delay);
       double preparation_start = stroke_start_nominal - preparation;
-      double late = 0.0;  // stroke after its affiliate (only when no pause may be inserted)
-      if (preparation_start < earliest && !in.pause_allowed) {
-        late = earliest - preparation_start;
-        plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kLateStroke, late,
-                                    "preparation cannot fit and no pause can be inserted here; "
-                                    "the stroke follows its affiliate"});
-        preparation_start = earliest;
-      } else if (preparation_start < earliest) {
-        // Not even an early start can make it: delay this chunk's speech (pause at its
-        // intonation boundary) so the stroke still lands on the affiliate.
-        const double pause = earliest - preparation_start;
-        delay += pause;
-        out.pause_before_s = pause;
-        plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kSpeechDelay, pause,
-                                    "preparation needs " + std::to_string(preparation) +
-                                        " s but the effector is free only " +
-                                        std::to_string(stroke_start_nominal - earliest) +
-                                        " s before the stroke; speech waits"});
+      // What fits without help; then, where speech could not wait long enough (after the first
+      // word it may wait only briefly), in order what the gesture gives up.
+      const double bound = spoken ? config.max_pause_after_first_word_s
+                                  : std::numeric_limits<double>::infinity();
+      auto deficit = [&] { return earliest - preparation_start; };
+      // (Only beyond what speech may wait: a hold cut short moves the arm off a pose it was
+      // settling into, which costs the next onset more than a short pause costs the speech.)
+      const bool beyond_pause = deficit() > bound + 1e-9 || !in.pause_allowed;
+      if (beyond_pause && deficit() > 1e-9 && from_previous && prev_phases &&
+          prev_phases->hold_end_s > prev_phases->stroke_end_s) {
+        // 1. The previous gesture's post-stroke hold ends early: the transition starts as soon
+        // as it is needed (never before that stroke has ended).
+        const double new_hold_end =
+            std::max({prev_phases->stroke_end_s, preparation_start, lead});
+        if (new_hold_end < prev_phases->hold_end_s - 1e-9) {
+          plan.adaptations.push_back({prev, AdaptationKind::kShortenedHold,
+                                      prev_phases->hold_end_s - new_hold_end,
+                                      "post-stroke hold cut so the transition into chunk " +
+                                          std::to_string(i) + " starts in time"});
+          prev_phases->hold_end_s = new_hold_end;
+          prev_phases->retraction_end_s = new_hold_end;
+          earliest = std::max(lead, new_hold_end);
+          if (!config.allow_early_start && i > 0)
+            earliest = std::max(earliest, in.speech_start_s + delay);
+        }
+      }
+      if (deficit() > bound + 1e-9 || (deficit() > 1e-9 && !in.pause_allowed)) {
+        // 2. The preparation as fast as the joints may go.
+        const double fast = from_previous ? g.fast_preparation_from_previous_s
+                                          : g.fast_preparation_from_rest_s;
+        if (fast >= 0.0 && fast < preparation - 1e-9) {
+          plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kFasterPreparation,
+                                      preparation - fast,
+                                      "preparation at the fast joint limits (" +
+                                          std::to_string(fast) + " s instead of " +
+                                          std::to_string(preparation) + " s)"});
+          preparation = fast;
+          preparation_start = stroke_start_nominal - preparation;
+        }
+      }
+      double late = 0.0;  // stroke after its affiliate
+      if (deficit() > 1e-9) {
+        double pause = in.pause_allowed ? std::min(deficit(), bound) : 0.0;
+        if (pause > 1e-9) {
+          // 3. This chunk's speech waits (a pause at its intonation boundary), within the bound.
+          delay += pause;
+          out.pause_before_s = pause;
+          plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kSpeechDelay, pause,
+                                      "preparation needs " + std::to_string(preparation) +
+                                          " s but the effector is free only " +
+                                          std::to_string(stroke_start_nominal - earliest) +
+                                          " s before the stroke; speech waits"});
+          preparation_start += pause;
+        } else {
+          pause = 0.0;
+        }
+        if (deficit() > 1e-9) {
+          // 4. Last resort: the stroke follows its affiliate.
+          late = deficit();
+          plan.adaptations.push_back(
+              {static_cast<int>(i), AdaptationKind::kLateStroke, late,
+               !in.pause_allowed ? "preparation cannot fit and no pause can be inserted here; "
+                                   "the stroke follows its affiliate"
+                                 : "preparation cannot fit within the longest pause after the "
+                                   "first word (" +
+                                       std::to_string(bound) +
+                                       " s); the stroke follows its affiliate"});
+        }
         preparation_start = earliest;
       }
       // The chunk begins at its intonation boundary, before any pause inserted there: a
@@ -141,6 +199,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
     }
     out.speech_start_s = in.speech_start_s + delay;
     out.speech_end_s = in.speech_end_s + delay;
+    spoken = spoken || in.speech_end_s > in.speech_start_s;
   }
   plan.total_pause_s = delay;
   return plan;

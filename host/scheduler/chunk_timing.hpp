@@ -25,6 +25,11 @@ struct GestureTimingInput {
   double preparation_from_rest_s = 0.5;
   double preparation_from_previous_s = 0.5;
   double retraction_s = 0.5;  // stroke end → rest
+  // The same preparations at the most the planner may ask of the joints (forward model:
+  // PlannerConfig::fast_limit_fraction instead of limit_fraction); <= the nominal ones.
+  // Negative: none (the nominal ones are the fastest).
+  double fast_preparation_from_rest_s = -1.0;
+  double fast_preparation_from_previous_s = -1.0;
 };
 
 struct ChunkTimingInput {
@@ -45,6 +50,11 @@ struct TimingConfig {
   double command_lead_s = 0.0;
   // Whether preparations may start before their chunk's speech begins (into the previous chunk).
   bool allow_early_start = true;
+  // The longest silence (s) that may be inserted once the first word has been spoken (speech may
+  // wait as long as it must before it: the robot lifts its arm before it speaks). Infinite: no
+  // bound. What the pause cannot buy, the gesture gives up first: the previous gesture's
+  // post-stroke hold, then a faster preparation; the rest is a late stroke.
+  double max_pause_after_first_word_s = 0.30;
 };
 
 // Executed plan times (s) of one gesture's phases. The command stream for the robot is these
@@ -68,7 +78,14 @@ struct ChunkTiming {
   std::optional<GesturePhases> gesture;
 };
 
-enum class AdaptationKind { kEarlyStart, kSpeechDelay, kTransition, kLateStroke };
+enum class AdaptationKind {
+  kEarlyStart,
+  kSpeechDelay,
+  kTransition,
+  kLateStroke,
+  kShortenedHold,       // the previous gesture's post-stroke hold cut (amount: s cut)
+  kFasterPreparation,   // the preparation at the fast limits (amount: s saved)
+};
 const char* toString(AdaptationKind k);
 
 struct Adaptation {

@@ -41,6 +41,12 @@ struct ForwardModelConfig {
   // peaks at 1.875 d/T rad/s and 5.774 d/T² rad/s². `limit_fraction` of each limit is used so the
   // target's clamping never has to cut into a planned movement.
   double limit_fraction = 0.8;
+  // Where speech would otherwise wait after its first word, a preparation may ask this much of
+  // the limits (the target's limiter cuts at 1.0; the rest is the margin for the IK's joint path
+  // deviating from the planned one). A joint move's duration scales as 1/sqrt(fraction) where
+  // acceleration bounds it and 1/fraction where speed does: the fast preparation is taken as
+  // nominal * sqrt(limit_fraction / fast_limit_fraction), which never asks more than this.
+  double fast_limit_fraction = 0.95;
   double min_preparation_s = 0.2;  // even tiny preparations get this long (a natural minimum)
   // The target's tracking IK (position before orientation), whose joint path along the planned
   // wrist path trackedArmDuration() times.

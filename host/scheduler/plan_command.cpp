@@ -28,6 +28,7 @@ void planUsage(std::FILE* out) {
       "  --no-forward-model     plan as ACE did on a virtual body (no robot lag, nominal "
       "durations)\n"
       "  --stroke-lead S        stroke onset S seconds before the affiliate (default 0)\n"
+      "  --max-speech-pause S   longest pause inserted after the first word (default 0.30)\n"
       "  --voice NAME           espeak-ng voice (default en)\n"
       "  --rate WPM             speech rate, words per minute (default 175)\n"
       "  --sampling 1|2|3       frame sampling strategy (default 3, adaptive)\n"
@@ -64,6 +65,10 @@ int runPlan(const std::vector<std::string>& args) {
         as_json = true;
       } else if (a == "--no-forward-model") {
         cfg.use_forward_model = false;
+      } else if (a == "--max-speech-pause") {
+        cfg.max_speech_pause_s = std::stod(next());
+        if (!(cfg.max_speech_pause_s >= 0.0))
+          throw std::invalid_argument("--max-speech-pause must be >= 0 s");
       } else if (a == "--stroke-lead") {
         cfg.stroke_lead_s = std::stod(next());
       } else if (a == "--voice") {

@@ -363,6 +363,14 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     ch.word_count = 0;
     final_chunks.push_back(ch);
   }
+  // A preparation at the forward model's fast limits (ForwardModelConfig::fast_limit_fraction);
+  // none without the forward model (nothing is known of the robot's limits then).
+  auto fastPreparation = [this](double nominal_s) {
+    if (!config_.use_forward_model) return -1.0;
+    const ForwardModelConfig& f = forward_.config();
+    return std::max(f.min_preparation_s,
+                    nominal_s * std::sqrt(f.limit_fraction / f.fast_limit_fraction));
+  };
   // 3. Timing inputs from the forward model.
   const GestureForm* previous_on[3] = {nullptr, nullptr, nullptr};
   std::vector<std::function<void()>> estimates;
@@ -391,16 +399,21 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
         if ((p.form.effectors & (1u << b)) && previous_on[b]) prev = previous_on[b];
       // The durations are estimated below, all gestures' at once (independent jobs).
       const std::size_t at = timing_in.size();
-      estimates.emplace_back([this, &timing_in, at, form = &p.form, prev] {
+      estimates.emplace_back([this, &timing_in, at, form = &p.form, prev, fastPreparation] {
         GestureTimingInput& gi = *timing_in[at].gesture;
         gi.preparation_from_rest_s = preparationDuration(*form, false, nullptr);
-        if (!prev) gi.preparation_from_previous_s = gi.preparation_from_rest_s;
+        gi.fast_preparation_from_rest_s = fastPreparation(gi.preparation_from_rest_s);
+        if (!prev) {
+          gi.preparation_from_previous_s = gi.preparation_from_rest_s;
+          gi.fast_preparation_from_previous_s = gi.fast_preparation_from_rest_s;
+        }
         motor_->prefetchFromRest(form->spec);  // the plan's answers, off its critical path
       });
       if (prev)
-        estimates.emplace_back([this, &timing_in, at, form = &p.form, prev] {
-          timing_in[at].gesture->preparation_from_previous_s =
-              preparationDuration(*form, true, prev);
+        estimates.emplace_back([this, &timing_in, at, form = &p.form, prev, fastPreparation] {
+          GestureTimingInput& gi = *timing_in[at].gesture;
+          gi.preparation_from_previous_s = preparationDuration(*form, true, prev);
+          gi.fast_preparation_from_previous_s = fastPreparation(gi.preparation_from_previous_s);
         });
       estimates.emplace_back([this, &timing_in, at, form = &p.form] {
         timing_in[at].gesture->retraction_s = retractionDuration(*form);
@@ -416,6 +429,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
   tc.stroke_lead_s = config_.stroke_lead_s;
   tc.command_lead_s = config_.use_forward_model ? forward_.config().servo_lag_s : 0.0;
   tc.allow_early_start = config_.allow_early_start;
+  tc.max_pause_after_first_word_s = config_.max_speech_pause_s;
   out.timing = planTiming(timing_in, tc);
 
   // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The

@@ -28,6 +28,8 @@ struct PlannerConfig {
   double stroke_lead_s = 0.0;  // stroke onset before the affiliate onset (≥ 0)
   bool use_forward_model = true;
   bool allow_early_start = true;
+  // The longest pause inserted into the speech after its first word (s; TimingConfig).
+  double max_speech_pause_s = 0.30;
   // The stroke onset is the time the wrist is within this radius (m) of its stroke start
   // (perform::StrokeOnsetCriterion measures the executed onset the same way): the motor
   // program's stroke begins when the hand arrives, PlannedGesture::arrival_s later. 0: the

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -50,6 +51,14 @@ PerformOptions options(const std::string& example, const std::string& tag = "",
 PerformResult run(const std::string& example, bool forward_model = true,
                   const std::string& tag = "") {
   return perform(options(example, tag, forward_model));
+}
+
+// The forward model's timing on its own: speech may wait as long as a preparation needs (the
+// default bound on pauses after the first word trades sync for fluency: PerformFluency).
+PerformResult runUnboundedPause(const std::string& example, const std::string& tag) {
+  PerformOptions o = options(example, tag, true);
+  o.planner.max_speech_pause_s = std::numeric_limits<double>::infinity();
+  return perform(o);
 }
 
 std::string readFile(const std::string& path) {
@@ -121,7 +130,8 @@ void expectCleanRun(const PerformResult& r) {
   EXPECT_EQ(counters["ends"], "1");
   for (const auto& [k, v] : counters) EXPECT_NE(k.rfind("frames_rejected", 0), 0u) << k << "=" << v;
   for (const auto& g : r.gestures) {
-    EXPECT_NEAR(g.planned_stroke_onset_s, g.affiliate_onset_s, 1e-3) << g.id;
+    // On the affiliate unless the scheduler had to plan it late (reported as late_stroke).
+    EXPECT_GE(g.planned_stroke_onset_s, g.affiliate_onset_s - 1e-3) << g.id;
     ASSERT_FALSE(g.arms.empty()) << g.id;
     if (!g.executed_stroke_onset_s) {
       EXPECT_NE(g.note.find("MISSED"), std::string::npos) << g.id;
@@ -226,7 +236,7 @@ INSTANTIATE_TEST_SUITE_P(Examples, PerformExample, ::testing::ValuesIn(kExamples
 // simulated target two frame gaps ahead (its Hermite tangents need the next frame).
 TEST(PerformSync, ExamplesMeetTheBound) {
   for (const char* example : {"pointing_first_word", "beat", "two_handed"})
-    expectWithinBound(run(example, true, "-sync"));
+    expectWithinBound(runUnboundedPause(example, "-sync"));
 }
 
 // iconic_path's winding stroke is entered at ~0.23 m/s with the executed wrist 4-5 mm off the
@@ -236,7 +246,7 @@ TEST(PerformSync, ExamplesMeetTheBound) {
 // lead of before, which was fitted to these examples). Held to 30 ms until the forward model
 // predicts the IK's offsets too.
 TEST(PerformSync, IconicPathWithinItsKnownOffset) {
-  const PerformResult r = run("iconic_path", true, "-sync");
+  const PerformResult r = runUnboundedPause("iconic_path", "-sync");
   expectCleanRun(r);
   ASSERT_EQ(r.gestures.size(), 1u);
   ASSERT_TRUE(r.gestures[0].errorS()) << r.gestures[0].note;
@@ -248,7 +258,7 @@ TEST(PerformSync, IconicPathWithinItsKnownOffset) {
 // preparation timed on the first key's wrist pose, the speech waiting for it).
 TEST(PerformSync, PosturesAndKeyframesMeetTheBound) {
   for (const char* example : {"bathroom", "wave_keyframes"})
-    expectWithinBound(run(example, true, "-sync"));
+    expectWithinBound(runUnboundedPause(example, "-sync"));
 }
 
 // The calibrated servo lag (coverbal calibrate, on its own test moves) agrees with another
@@ -327,6 +337,26 @@ TEST(PerformForwardModel, SideBySide) {
     if (h.errorS()) {
       EXPECT_GT(std::abs(*h.errorS()), 0.020) << example;
     }
+  }
+}
+
+// Speech stays fluent: with the default bound no pause after the first word exceeds 0.30 s in
+// any kitchen instruction (unbounded, instruction 5 waited 2.29 s mid-sentence), and every
+// stroke the bound makes late is a reported adaptation, measured against its affiliate.
+TEST(PerformFluency, NoPauseAfterTheFirstWordExceedsTheBound) {
+  for (const char* file : {"instruction4", "instruction5"}) {
+    PerformOptions o = options(std::string("kitchen/") + file, "-fluent");
+    const PerformResult r = perform(o);
+    expectCleanRun(r);
+    EXPECT_LE(r.max_pause_after_first_word_s, 0.30 + 1e-9) << file;
+    bool late = false;
+    for (const auto& a : r.adaptations) late |= a.find("late_stroke") != std::string::npos;
+    for (const auto& g : r.gestures)
+      if (g.planned_stroke_onset_s > g.affiliate_onset_s + 1e-3) {
+        EXPECT_TRUE(late) << file << " " << g.id << ": late without a late_stroke adaptation";
+        ASSERT_TRUE(g.errorS()) << g.id;
+        EXPECT_GT(*g.errorS(), 0.0) << g.id;  // the error is against the affiliate
+      }
   }
 }
 

@@ -91,6 +91,7 @@ TEST(ChunkTiming, EarlyStartIntoPreviousChunk) {
   // Without early starts the same input delays speech instead.
   TimingConfig strict;
   strict.allow_early_start = false;
+  strict.max_pause_after_first_word_s = std::numeric_limits<double>::infinity();
   const TimingPlan q = planTiming(in, strict);
   ASSERT_EQ(q.adaptations.size(), 1u);
   EXPECT_EQ(q.adaptations[0].kind, AdaptationKind::kSpeechDelay);
@@ -120,6 +121,68 @@ TEST(ChunkTiming, CoarticulationOnlyWhenTheEffectorIsNeededAgainSoon) {
   p = planTiming(in, {});
   EXPECT_TRUE(p.chunks[0].gesture->retracts);
   EXPECT_FALSE(p.chunks[1].gesture->from_previous);
+}
+
+// After the first word speech waits at most max_pause_after_first_word_s; the gesture gives up
+// the rest, in order: the previous gesture's post-stroke hold, a faster preparation, and only
+// then the stroke's timing (late, reported). Before the first word speech may wait as needed.
+TEST(ChunkTiming, PauseAfterTheFirstWordIsBounded) {
+  // Same arm; chunk 1's transition (0.9 s from the previous pose) would need the effector from
+  // 1.2 s, but gesture 0 holds its posture to its affiliate's end at 1.5 s.
+  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.5, 0.6),
+                                      chunk(1.5, 3.0, 2.1, 2.4, 1.5)};
+  in[1].gesture->fast_preparation_from_previous_s = 0.8;
+  // Short of 0.3 s or less: speech waits that long (the hold is not disturbed).
+  TimingPlan p = planTiming(in, {});
+  EXPECT_NEAR(p.total_pause_s, 0.3, 1e-12);
+  EXPECT_NEAR(p.chunks[0].gesture->hold_end_s, 1.5, 1e-12);
+  // 1. 0.4 s short: the hold is cut to where the transition must begin (2.1 - 1.0 = 1.1 s, the
+  // stroke's end): no pause at all.
+  in[1].gesture->preparation_from_previous_s = 1.0;
+  p = planTiming(in, {});
+  EXPECT_EQ(p.total_pause_s, 0.0);
+  EXPECT_NEAR(p.chunks[0].gesture->hold_end_s, 1.1, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, 2.1, 1e-12);
+  bool shortened = false;
+  for (const auto& a : p.adaptations)
+    shortened |= a.kind == AdaptationKind::kShortenedHold && a.chunk == 0 &&
+                 std::abs(a.amount_s - 0.4) < 1e-12;
+  EXPECT_TRUE(shortened);
+
+  // A transition of 1.6 s: the hold gives up all it has (to the stroke's end at 1.1 s: free
+  // from 1.1 s, 0.6 s short); the fast preparation (1.2 s) saves 0.4 s; speech waits 0.2 s.
+  in[1].gesture->preparation_from_previous_s = 1.6;
+  in[1].gesture->fast_preparation_from_previous_s = 1.2;
+  p = planTiming(in, {});
+  EXPECT_NEAR(p.chunks[0].gesture->hold_end_s, 1.1, 1e-12);
+  EXPECT_NEAR(p.chunks[1].pause_before_s, 0.2, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, 2.3, 1e-12);  // on its (shifted) affiliate
+  EXPECT_NEAR(p.chunks[1].gesture->affiliate_onset_s, 2.3, 1e-12);
+
+  // 2.4 s even at the fast limits: the pause stops at the bound, the stroke is late by the rest.
+  in[1].gesture->preparation_from_previous_s = 2.6;
+  in[1].gesture->fast_preparation_from_previous_s = 2.4;
+  p = planTiming(in, {});
+  EXPECT_NEAR(p.chunks[1].pause_before_s, 0.30, 1e-12);
+  const auto& g = *p.chunks[1].gesture;
+  EXPECT_NEAR(g.affiliate_onset_s, 2.4, 1e-12);
+  EXPECT_NEAR(g.stroke_start_s, 1.1 + 2.4, 1e-12);  // from where the effector is free
+  bool late = false;
+  for (const auto& a : p.adaptations)
+    late |= a.kind == AdaptationKind::kLateStroke && std::abs(a.amount_s - 1.1) < 1e-12;
+  EXPECT_TRUE(late);
+  // Unbounded, speech waits for all of it (the hold still goes first; the nominal preparation).
+  TimingConfig unbounded;
+  unbounded.max_pause_after_first_word_s = std::numeric_limits<double>::infinity();
+  p = planTiming(in, unbounded);
+  EXPECT_NEAR(p.chunks[1].pause_before_s, 1.6, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, p.chunks[1].gesture->affiliate_onset_s, 1e-12);
+
+  // Before the first word there is no bound: the robot lifts its arm before it speaks.
+  const std::vector<ChunkTimingInput> first = {chunk(0.0, 1.5, 0.2, 0.5, 1.0)};
+  p = planTiming(first, {});
+  EXPECT_NEAR(p.chunks[0].pause_before_s, 0.8, 1e-12);
+  EXPECT_NEAR(p.chunks[0].gesture->stroke_start_s, 1.0, 1e-12);
 }
 
 TEST(ChunkTiming, RejectsInconsistentInput) {
