@@ -171,11 +171,12 @@ TEST(ChunkTiming, PauseAfterTheFirstWordIsBounded) {
   for (const auto& a : p.adaptations)
     late |= a.kind == AdaptationKind::kLateStroke && std::abs(a.amount_s - 1.1) < 1e-12;
   EXPECT_TRUE(late);
-  // Unbounded, speech waits for all of it (the hold still goes first; the nominal preparation).
+  // Unbounded, speech waits for all of it and the gesture gives up nothing.
   TimingConfig unbounded;
   unbounded.max_pause_after_first_word_s = std::numeric_limits<double>::infinity();
   p = planTiming(in, unbounded);
-  EXPECT_NEAR(p.chunks[1].pause_before_s, 1.6, 1e-12);
+  EXPECT_NEAR(p.chunks[1].pause_before_s, 2.0, 1e-12);
+  EXPECT_NEAR(p.chunks[0].gesture->hold_end_s, 1.5, 1e-12);
   EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, p.chunks[1].gesture->affiliate_onset_s, 1e-12);
 
   // Before the first word there is no bound: the robot lifts its arm before it speaks.
