@@ -138,6 +138,77 @@ std::string conditionedMurml(const PerformOptions& o) {
   return text;
 }
 
+// The utterance as the options' condition performs it: parsed after the condition's transform,
+// placeholders bound (the study's places where a scenario lists the file). Parser and binding
+// warnings go to `warnings` (may be null). Throws PerformError.
+murml::Utterance conditionedUtterance(const PerformOptions& o,
+                                      const scheduler::UtterancePlanner& planner,
+                                      std::vector<std::string>* warnings) {
+  auto warn = [&](std::string w) {
+    if (warnings) warnings->push_back(std::move(w));
+  };
+  murml::ParseResult parsed = murml::parse(conditionedMurml(o), o.murml_path);
+  std::string diagnostics;
+  for (const auto& d : parsed.diagnostics) {
+    if (d.severity == murml::Severity::kError)
+      diagnostics += (diagnostics.empty() ? "" : "\n") + d.str();
+    else
+      warn(d.str());
+  }
+  if (!parsed.ok()) throw PerformError(diagnostics);
+  murml::Document doc = std::move(*parsed.document);
+  {
+    std::map<std::string, std::string> bindings = o.bindings;
+    std::string utterance_id;
+    if (const auto s = findScenario(o, &utterance_id))  // the study's places
+      for (const auto& place : s->places)
+        if (!bindings.count(place.name))
+          bindings[place.name] = murml::format(
+              murml::ValueData(planner.taskSpace().locationOfPoint_W(place.p_W_m)));
+    std::string errors;
+    for (const auto& d : murml::bind(doc, bindings)) {
+      if (d.severity == murml::Severity::kError)
+        errors += (errors.empty() ? "" : "\n") + d.str();
+      else
+        warn(d.str());
+    }
+    if (!errors.empty()) throw PerformError(errors);
+  }
+  if (doc.utterances.empty())
+    throw PerformError(o.murml_path + ": error: the file holds no utterance");
+  if (o.utterance >= doc.utterances.size())
+    throw PerformError(o.murml_path + ": error: utterance " + std::to_string(o.utterance + 1) +
+                           " requested; the file holds " + std::to_string(doc.utterances.size()),
+                       true);
+  return std::move(doc.utterances[o.utterance]);
+}
+
+// The pauses every study condition of this utterance speaks (PerformOptions::
+// same_speech_across_conditions): per intonation phrase the longest any condition's own plan
+// inserts (congruent, and incongruent where a scenario names its variants; unimodal inserts
+// none). Empty where there is nothing to share.
+std::vector<double> sharedPhrasePauses(const PerformOptions& o,
+                                       const scheduler::UtterancePlanner& planner,
+                                       const murml::Utterance& u, const speech::Utterance& audio) {
+  if (!o.same_speech_across_conditions) return {};
+  std::string utterance_id;
+  const bool has_scenario = findScenario(o, &utterance_id).has_value();
+  std::vector<study::Condition> gesture_conditions = {study::Condition::kCongruent};
+  if (has_scenario) gesture_conditions.push_back(study::Condition::kIncongruent);
+  if (!has_scenario && o.condition == study::Condition::kCongruent) return {};
+  std::vector<double> shared;
+  for (const study::Condition c : gesture_conditions) {
+    PerformOptions oc = o;
+    oc.condition = c;
+    const scheduler::PlannedUtterance p =
+        planner.plan(c == o.condition ? u : conditionedUtterance(oc, planner, nullptr), audio);
+    if (shared.size() < p.phrase_pauses_s.size()) shared.resize(p.phrase_pauses_s.size(), 0.0);
+    for (std::size_t k = 0; k < p.phrase_pauses_s.size(); ++k)
+      shared[k] = std::max(shared[k], p.phrase_pauses_s[k]);
+  }
+  return shared;
+}
+
 PreparedUtterance prepareUtterance(const PerformOptions& o, const ProgressFn& progress) {
   return prepareUtterance(o, PreparedUtterance{}, progress);
 }
@@ -159,17 +230,6 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
     out.robot = std::move(reuse.robot);
     out.planner = std::move(reuse.planner);
   }
-  // 1. MURML, after the condition's transform; placeholders bound.
-  murml::ParseResult parsed = murml::parse(conditionedMurml(o), o.murml_path);
-  std::string diagnostics;
-  for (const auto& d : parsed.diagnostics) {
-    if (d.severity == murml::Severity::kError)
-      diagnostics += (diagnostics.empty() ? "" : "\n") + d.str();
-    else
-      out.warnings.push_back(d.str());
-  }
-  if (!parsed.ok()) throw PerformError(diagnostics);
-  murml::Document doc = std::move(*parsed.document);
   scheduler::PlannerConfig pc = o.planner;
   pc.sampling.utterance_id = 1;
   if (!out.planner) {
@@ -179,30 +239,9 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
     out.robot = std::make_unique<model::RobotModel>(config::loadRobot(out.urdf_path, out.hw));
     out.planner = std::make_unique<scheduler::UtterancePlanner>(*out.robot, out.hw, pc);
   }
-  {
-    std::map<std::string, std::string> bindings = o.bindings;
-    std::string utterance_id;
-    if (const auto s = findScenario(o, &utterance_id))  // the study's places
-      for (const auto& place : s->places)
-        if (!bindings.count(place.name))
-          bindings[place.name] = murml::format(
-              murml::ValueData(out.planner->taskSpace().locationOfPoint_W(place.p_W_m)));
-    std::string errors;
-    for (const auto& d : murml::bind(doc, bindings)) {
-      if (d.severity == murml::Severity::kError)
-        errors += (errors.empty() ? "" : "\n") + d.str();
-      else
-        out.warnings.push_back(d.str());
-    }
-    if (!errors.empty()) throw PerformError(errors);
-  }
-  if (doc.utterances.empty())
-    throw PerformError(o.murml_path + ": error: the file holds no utterance");
-  if (o.utterance >= doc.utterances.size())
-    throw PerformError(o.murml_path + ": error: utterance " + std::to_string(o.utterance + 1) +
-                           " requested; the file holds " + std::to_string(doc.utterances.size()),
-                       true);
-  const murml::Utterance& u = doc.utterances[o.utterance];
+  // 1. MURML, after the condition's transform; placeholders bound.
+  const murml::Utterance u = conditionedUtterance(o, *out.planner, &out.warnings);
+
 
   // 2. Speech and plan.
   report("speech");
@@ -216,7 +255,7 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
     }
   speech::Utterance audio = speech::synthesize(input, o.voice);
   report("plan");
-  out.plan = out.planner->plan(u, std::move(audio));
+  out.plan = out.planner->plan(u, audio, sharedPhrasePauses(o, *out.planner, u, audio));
   out.warnings.insert(out.warnings.end(), out.plan.warnings.begin(), out.plan.warnings.end());
   out.command_lead_s =
       pc.use_forward_model ? out.planner->forwardModel().config().servo_lag_s : 0.0;

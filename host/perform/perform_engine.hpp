@@ -59,6 +59,9 @@ struct PerformOptions {
   StrokeOnsetCriterion onset;
   double epoch_s = 0.5;   // plan time 0 this far into the simulation (drives boot and enable)
   double settle_s = 0.5;  // simulated after the utterance's last activity
+  // Every study condition of an utterance speaks the same audio: the speech takes the pauses the
+  // gesture conditions need (the unimodal one too), so a condition never changes the speech.
+  bool same_speech_across_conditions = true;
 };
 
 struct ArmOnset {

@@ -43,6 +43,8 @@ void validate(std::span<const ChunkTimingInput> chunks, const TimingConfig& conf
       bad(i, "speech interval must satisfy 0 <= start <= end");
     if (c.speech_start_s + 1e-9 < previous_end) bad(i, "starts before the previous chunk ends");
     previous_end = c.speech_end_s;
+    if (!(c.min_pause_s >= 0.0) || !std::isfinite(c.min_pause_s))
+      bad(i, "a required pause must be finite and >= 0 s");
     if (!c.gesture) continue;
     const auto& g = *c.gesture;
     if ((g.effectors & (kLeftArm | kRightArm | kHead)) == 0) bad(i, "gesture uses no effector");
@@ -68,6 +70,10 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
   for (std::size_t i = 0; i < chunks.size(); ++i) {
     const ChunkTimingInput& in = chunks[i];
     ChunkTiming& out = plan.chunks[i];
+    if (in.pause_allowed && in.min_pause_s > 0.0) {
+      delay += in.min_pause_s;
+      out.pause_before_s = in.min_pause_s;
+    }
     if (in.gesture) {
       const GestureTimingInput& g = *in.gesture;
       // The previous gesture sharing an effector with this one, if any.
@@ -106,7 +112,8 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
       auto deficit = [&] { return earliest - preparation_start; };
       // (Only beyond what speech may wait: a hold cut short moves the arm off a pose it was
       // settling into, which costs the next onset more than a short pause costs the speech.)
-      const bool beyond_pause = deficit() > bound + 1e-9 || !in.pause_allowed;
+      const bool beyond_pause =
+          deficit() > bound - out.pause_before_s + 1e-9 || !in.pause_allowed;
       if (beyond_pause && deficit() > 1e-9 && from_previous && prev_phases &&
           prev_phases->hold_end_s > prev_phases->stroke_end_s) {
         // 1. The previous gesture's post-stroke hold ends early: the transition starts as soon
@@ -125,7 +132,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
             earliest = std::max(earliest, in.speech_start_s + delay);
         }
       }
-      if (deficit() > bound + 1e-9 || (deficit() > 1e-9 && !in.pause_allowed)) {
+      if (deficit() > bound - out.pause_before_s + 1e-9 || (deficit() > 1e-9 && !in.pause_allowed)) {
         // 2. The preparation as fast as the joints may go.
         const double fast = from_previous ? g.fast_preparation_from_previous_s
                                           : g.fast_preparation_from_rest_s;
@@ -141,11 +148,13 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
       }
       double late = 0.0;  // stroke after its affiliate
       if (deficit() > 1e-9) {
-        double pause = in.pause_allowed ? std::min(deficit(), bound) : 0.0;
+        // (One pause per boundary: what is already inserted there counts against the bound.)
+        double pause =
+            in.pause_allowed ? std::min(deficit(), std::max(0.0, bound - out.pause_before_s)) : 0.0;
         if (pause > 1e-9) {
           // 3. This chunk's speech waits (a pause at its intonation boundary), within the bound.
           delay += pause;
-          out.pause_before_s = pause;
+          out.pause_before_s += pause;
           plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kSpeechDelay, pause,
                                       "preparation needs " + std::to_string(preparation) +
                                           " s but the effector is free only " +

@@ -40,6 +40,10 @@ struct ChunkTimingInput {
   // inside an intonation phrase, or has no speech): then a preparation that cannot fit makes the
   // stroke late instead, recorded as kLateStroke.
   bool pause_allowed = true;
+  // Silence (s) inserted before this chunk's speech whatever its own gesture needs (pause_allowed
+  // chunks only): the pauses another performance of the same speech needs, so that every study
+  // condition of an utterance speaks the same audio. The chunk's own needs come on top.
+  double min_pause_s = 0.0;
 };
 
 struct TimingConfig {

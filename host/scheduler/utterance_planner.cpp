@@ -239,6 +239,11 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
 
 PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
                                         speech::Utterance synthesized) const {
+  return plan(u, std::move(synthesized), {});
+}
+
+PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utterance synthesized,
+                                        const std::vector<double>& phrase_pauses_s) const {
   PlannedUtterance out;
   motor_->clearSettledCache();  // each utterance is planned from scratch (and timed so)
   out.speech = std::move(synthesized);
@@ -387,6 +392,8 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
       in.speech_end_s = in.speech_start_s;
     }
     in.pause_allowed = ch.starts_phrase && ch.word_count > 0;
+    if (in.pause_allowed && ch.first_phrase < phrase_pauses_s.size())
+      in.min_pause_s = phrase_pauses_s[ch.first_phrase];
     if (ch.gesture >= 0) {
       const Pending& p = pending[static_cast<std::size_t>(ch.gesture)];
       GestureTimingInput g;
@@ -440,9 +447,12 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
     out.speech.pcm.reserve(out.speech.pcm.size() +
                            static_cast<std::size_t>(std::ceil(total_s * rate)) + 16);
   }
+  out.phrase_pauses_s.assign(sp.phrases.size(), 0.0);
   for (std::size_t c = 0; c < final_chunks.size(); ++c) {
     const double pause = out.timing.chunks[c].pause_before_s;
     if (pause <= 0.0) continue;
+    if (final_chunks[c].first_phrase < out.phrase_pauses_s.size())
+      out.phrase_pauses_s[final_chunks[c].first_phrase] += pause;
     speech::insertPauseBeforePhrase(out.speech, final_chunks[c].first_phrase, pause * 1000.0);
   }
 

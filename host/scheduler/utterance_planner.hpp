@@ -73,6 +73,8 @@ struct PlannedUtterance {
   std::vector<Blackboard> blackboards;
   std::vector<std::string> warnings;
   double end_s = 0.0;  // last activity (speech or motion), plan time
+  // Silence inserted before each intonation phrase of the speech (s; index = phrase).
+  std::vector<double> phrase_pauses_s;
 };
 
 class UtterancePlanner {
@@ -95,6 +97,11 @@ class UtterancePlanner {
   // inserted into it. Throws std::runtime_error naming file:line for what cannot be planned
   // (an affiliate naming a marker the speech lacks, an unbound placeholder).
   PlannedUtterance plan(const murml::Utterance& u, speech::Utterance synthesized) const;
+  // The same with required pauses: phrase_pauses_s[k] (s) of silence before the speech's
+  // intonation phrase k at least (PlannedUtterance::phrase_pauses_s of other performances of the
+  // same speech: ChunkTimingInput::min_pause_s). Shorter or empty: none beyond.
+  PlannedUtterance plan(const murml::Utterance& u, speech::Utterance synthesized,
+                        const std::vector<double>& phrase_pauses_s) const;
 
   // The timeline (chunks, states, phases, words, adaptations) as JSON.
   static std::string timelineJson(const PlannedUtterance& p);

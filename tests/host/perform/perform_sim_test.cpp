@@ -383,6 +383,29 @@ TEST(PerformConditions, UnimodalStripsEveryGesture) {
   EXPECT_NE(svg.doc, nullptr);
 }
 
+// The study's three conditions of an utterance speak the same audio (the paper: speech
+// "identical across conditions"): the speech takes the pauses the gesture conditions need, the
+// unimodal one included, and no condition changes a sample of it.
+TEST(PerformConditions, EveryConditionSpeaksTheSameAudio) {
+  std::vector<std::string> wavs;
+  for (const auto c : {study::Condition::kUnimodal, study::Condition::kCongruent,
+                       study::Condition::kIncongruent}) {
+    PerformOptions o = options("kitchen/instruction5", std::string("-") + study::toString(c));
+    o.condition = c;
+    const PerformResult r = perform(o);
+    EXPECT_LE(r.max_pause_after_first_word_s, 0.30 + 1e-9);
+    wavs.push_back(readFile(r.files.at("speech")));
+  }
+  ASSERT_GT(wavs[0].size(), 1000u);
+  EXPECT_TRUE(wavs[0] == wavs[1]) << "unimodal and congruent speech differ";
+  EXPECT_TRUE(wavs[1] == wavs[2]) << "congruent and incongruent speech differ";
+  // Without the sharing the unimodal speech has no pause at all: the test can tell.
+  PerformOptions o = options("kitchen/instruction5", "-unimodal-own");
+  o.condition = study::Condition::kUnimodal;
+  o.same_speech_across_conditions = false;
+  EXPECT_FALSE(readFile(perform(o).files.at("speech")) == wavs[1]);
+}
+
 TEST(PerformErrors, BadInputNamesFileAndLine) {
   PerformOptions o;
   o.out_dir = (fs::path(COVERBAL_PERFORM_TEST_OUT) / "bad").string();

@@ -186,6 +186,23 @@ TEST(ChunkTiming, PauseAfterTheFirstWordIsBounded) {
   EXPECT_NEAR(p.chunks[0].gesture->stroke_start_s, 1.0, 1e-12);
 }
 
+// A required pause (another condition's, so that all speak the same audio) is inserted whatever
+// the chunk's own gesture needs, and what it needs comes on top within the bound.
+TEST(ChunkTiming, RequiredPausesAreInserted) {
+  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.1, 0.6), chunk(1.5, 3.0, 2.5, 2.8, 0.5)};
+  in[1].gesture.reset();
+  in[1].min_pause_s = 0.25;
+  TimingPlan p = planTiming(in, {});
+  EXPECT_NEAR(p.chunks[1].pause_before_s, 0.25, 1e-12);
+  EXPECT_NEAR(p.chunks[1].speech_start_s, 1.75, 1e-12);
+  EXPECT_NEAR(p.total_pause_s, 0.25, 1e-12);
+  in[1].pause_allowed = false;  // no boundary there: nothing can be inserted
+  p = planTiming(in, {});
+  EXPECT_EQ(p.total_pause_s, 0.0);
+  in[1].min_pause_s = -1.0;
+  EXPECT_THROW(planTiming(in, {}), std::invalid_argument);
+}
+
 TEST(ChunkTiming, RejectsInconsistentInput) {
   std::vector<ChunkTimingInput> in = {chunk(0.0, 1.0, 0.5, 0.4, 0.3)};
   EXPECT_THROW(planTiming(in, {}), std::invalid_argument);
