@@ -9,3 +9,5 @@ target_link_libraries(sync_bench PRIVATE coverbal_calibrate coverbal_perform cov
                       coverbal_model coverbal_flags)
 # The examples, kitchen files, plant and body fixtures and the 16-chunk utterance.
 target_compile_definitions(sync_bench PRIVATE COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME sync_bench_smoke COMMAND sync_bench --quick WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(sync_bench_smoke PROPERTIES LABELS "bench;no-sanitizer" TIMEOUT 300)
