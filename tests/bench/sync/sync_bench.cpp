@@ -477,15 +477,16 @@ int main(int argc, char** argv) {
     std::printf("   calibration (%.1f s): %s\n", cal.wall_s, calibrationText(cal).c_str());
     for (const auto& w : cal.warnings) std::printf("   calibration warning: %s\n", w.c_str());
 
+    // The 16-chunk utterance's places, for this body.
     std::map<std::string, std::string> bindings;
     bool bindings_ok = true;
-    for (const Input& in : inputs)
-      if (in.long_utterance && bindings_ok && bindings.empty()) try {
-          bindings = kitchenBindings(*c);
-        } catch (const std::exception& e) {
-          bindings_ok = false;
-          fail(c->name + ": the kitchen's place bindings: " + e.what());
-        }
+    if (std::any_of(inputs.begin(), inputs.end(), [](const Input& in) { return in.long_utterance; }))
+      try {
+        bindings = kitchenBindings(*c);
+      } catch (const std::exception& e) {
+        bindings_ok = false;
+        fail(c->name + ": the kitchen's place bindings: " + e.what());
+      }
 
     for (const bool fm : fms) {
       Row row;
