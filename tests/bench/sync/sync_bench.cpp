@@ -140,7 +140,7 @@ struct Tally {
     for (const perform::GestureOutcome& g : r.gestures) {
       if (g.arms.empty()) continue;  // head only: no wrist onset
       ++strokes;
-      const std::optional<double> e = g.errorS();
+      const std::optional<double> e = g.errorS();  // the sync error
       if (!e) {
         ++missed;
         continue;
@@ -252,8 +252,9 @@ std::string markdown(const std::vector<CalibrationRow>& cals, const std::vector<
     << " on the simulated robot with the forward model "
     << (fms.size() == 2 ? "on (calibrated) and off" : fms.front() ? "on (calibrated)" : "off")
     << ". A stroke is "
-    << "within when its executed onset is within ±20 ms of its affiliate (the planned onset); "
-    << "missed: no executed onset; head-only gestures are left out. The errors are over the "
+    << "within when its sync error (perform's `GestureOutcome::errorS()`: the executed stroke "
+    << "onset against its affiliate) is within ±20 ms; missed: no executed onset; head-only "
+    << "gestures are left out. The errors are over the "
     << "measured strokes; the pauses are the longest of any file. Goal per row (issue 20): ≥ 95 % "
     << "within, none missed, no inserted pause after the first word above 0.30 s. Deterministic "
     << "but for the wall time (informational). Measured " << date
