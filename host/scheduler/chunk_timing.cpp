@@ -21,6 +21,8 @@ const char* toString(AdaptationKind k) {
       return "shortened_hold";
     case AdaptationKind::kFasterPreparation:
       return "faster_preparation";
+    case AdaptationKind::kNearerPosture:
+      return "nearer_posture";
   }
   return "?";
 }

@@ -89,6 +89,7 @@ enum class AdaptationKind {
   kLateStroke,
   kShortenedHold,       // the previous gesture's post-stroke hold cut (amount: s cut)
   kFasterPreparation,   // the preparation at the fast limits (amount: s saved)
+  kNearerPosture,       // the stroke moved nearer to where its preparation starts (s saved)
 };
 const char* toString(AdaptationKind k);
 

@@ -1,6 +1,7 @@
 #include "host/scheduler/utterance_planner.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -22,6 +23,22 @@ namespace {
 // How far past the planned stroke start the response model is asked where the executed wrist
 // enters the onset radius (s): the onset criterion's own window (perform::StrokeOnsetCriterion).
 constexpr double kPredictionWindow_s = 0.5;
+
+// Moves one arm's whole part of a gesture (stroke start, every absolute point of its path) by
+// offset_W (W, m); relative features (directions, distances, curve shapes) are kept.
+void shiftArm(GestureForm& form, int side, const Eigen::Vector3d& offset_W) {
+  for (motor::ArmMovement& arm : form.spec.arms) {
+    if (model::index(arm.side) != side) continue;
+    arm.p_WH_start += offset_W;
+    for (motor::MovementSegment& seg : arm.segments) {
+      if (seg.p_W_end) *seg.p_W_end += offset_W;
+      for (Eigen::Vector3d& v : seg.via_W) v += offset_W;
+    }
+  }
+  const auto s = static_cast<std::size_t>(side);
+  if (form.p_start_W[s]) *form.p_start_W[s] += offset_W;
+  if (form.p_end_W[s]) *form.p_end_W[s] += offset_W;
+}
 
 // Where the preparation comes to rest in its stroke start: a static posture (no stroke motion)
 // or a keyframe animation's first key.
@@ -438,6 +455,76 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   tc.allow_early_start = config_.allow_early_start;
   tc.max_pause_after_first_word_s = config_.max_speech_pause_s;
   out.timing = planTiming(timing_in, tc);
+  // The last resort before a stroke follows its word (the pause bound reached, nothing else left
+  // to give): a nearer posture. The stroke moves towards where its preparation starts, by the
+  // fraction of the way that the time there is can cover: a joint move's duration grows as the
+  // square root of its amplitude where acceleration bounds it and linearly where speed does, so
+  // alpha = (available / needed)^2 always fits. Below kMinNearerFraction of the way the gesture
+  // would no longer be recognisably itself: it keeps that much and is late by the rest.
+  // Single-arm movements and postures only (a two-handed gesture's symmetry, a keyframe
+  // animation's timing are the form itself).
+  if (config_.use_forward_model) {
+    constexpr double kMinNearerFraction = 0.25;
+    std::vector<char> nearer(final_chunks.size(), 0);
+    std::vector<Adaptation> nearer_adaptations;
+    for (int pass = 0; pass < 4; ++pass) {
+      bool changed = false;
+      for (const Adaptation& a : out.timing.adaptations) {
+        const auto c = static_cast<std::size_t>(a.chunk);
+        if (a.kind != AdaptationKind::kLateStroke || nearer[c] || !timing_in[c].gesture ||
+            final_chunks[c].gesture < 0)
+          continue;
+        GestureForm& form = pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
+        if (form.spec.keyframes || form.spec.symmetry || form.spec.arms.size() != 1) continue;
+        const GesturePhases& ph = *out.timing.chunks[c].gesture;
+        const double used_s = ph.stroke_start_s - ph.preparation_start_s;
+        const double available_s = used_s - a.amount_s;
+        if (!(used_s > 0.0) || !(available_s > 0.0)) continue;
+        const double alpha =
+            std::max(kMinNearerFraction, (available_s / used_s) * (available_s / used_s));
+        const motor::ArmMovement& arm = form.spec.arms.front();
+        const int s = model::index(arm.side);
+        if (!form.p_start_W[static_cast<std::size_t>(s)]) continue;
+        // Where the preparation starts: the previous gesture's last pose on this arm, else rest.
+        Eigen::Vector3d p_from_W;
+        {
+          model::ArmData ad;
+          model::forwardKinematics(robot_.arm(arm.side), armJoints(robot_, arm.side, rest_q_), ad);
+          p_from_W = ad.X_WT.translation();
+        }
+        if (ph.from_previous)
+          for (std::size_t k = c; k-- > 0;) {
+            if (final_chunks[k].gesture < 0) continue;
+            const GestureForm& f = pending[static_cast<std::size_t>(final_chunks[k].gesture)].form;
+            if (f.p_end_W[static_cast<std::size_t>(s)]) {
+              p_from_W = *f.p_end_W[static_cast<std::size_t>(s)];
+              break;
+            }
+          }
+        const Eigen::Vector3d offset_W =
+            (alpha - 1.0) * (*form.p_start_W[static_cast<std::size_t>(s)] - p_from_W);
+        shiftArm(form, s, offset_W);
+        GestureTimingInput& g = *timing_in[c].gesture;
+        const double scale = std::sqrt(alpha);
+        for (double* d : {&g.preparation_from_rest_s, &g.preparation_from_previous_s,
+                          &g.fast_preparation_from_rest_s, &g.fast_preparation_from_previous_s})
+          if (*d > 0.0) *d = std::max(config_.forward.min_preparation_s, *d * scale);
+        char why[200];
+        std::snprintf(why, sizeof why,
+                      "stroke moved %.0f%% of the way nearer to where its preparation starts "
+                      "(%.0f mm) so it meets its word",
+                      100.0 * (1.0 - alpha), 1000.0 * offset_W.norm());
+        nearer_adaptations.push_back(
+            {static_cast<int>(c), AdaptationKind::kNearerPosture, used_s * (1.0 - scale), why});
+        nearer[c] = 1;
+        changed = true;
+      }
+      if (!changed) break;
+      out.timing = planTiming(timing_in, tc);
+    }
+    out.timing.adaptations.insert(out.timing.adaptations.end(), nearer_adaptations.begin(),
+                                  nearer_adaptations.end());
+  }
 
   // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The
   // audio grows once, not once per pause (each growth copies the whole utterance).

@@ -185,6 +185,51 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
   }
 }
 
+// Two postures of one arm far apart in consecutive short chunks: after the first word speech
+// may wait only 0.3 s, the hold and a faster preparation do not make up the rest, so the second
+// posture moves nearer to the first (reported), and its stroke stays on its word.
+TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw, f.predicted());
+  const char* kFar = R"XML(<definition><utterance>
+    <specification>Put it <time id="a1"/> here <time id="a2"/> now, <time id="cb" chunkborder="true"/> and <time id="b1"/> there <time id="b2"/> too.</specification>
+    <behaviorspec>
+      <gesture id="g1" scope="right_arm"><affiliate onset="a1" end="a2"/>
+        <constraints><parallel><static slot="HandShape" value="BSflat"/>
+          <static slot="HandLocation" value="LocUpperChest LocPeripheryRight LocFar"/>
+        </parallel></constraints></gesture>
+      <gesture id="g2" scope="right_arm"><affiliate onset="b1" end="b2"/>
+        <constraints><parallel><static slot="HandShape" value="BSflat"/>
+          <static slot="HandLocation" value="LocBelt LocCCenterLeft LocNear"/>
+        </parallel></constraints></gesture>
+    </behaviorspec></utterance></definition>)XML";
+  const murml::Utterance u = parseUtterance(kFar);
+  const speech::Utterance audio = speech::synthesize(UtterancePlanner::speechInput(u));
+  const PlannedUtterance p = planner.plan(u, audio);
+  ASSERT_EQ(p.gestures.size(), 2u);
+  bool nearer = false;
+  for (const auto& a : p.timing.adaptations) {
+    EXPECT_NE(a.kind, AdaptationKind::kLateStroke) << a.reason;
+    nearer |= a.kind == AdaptationKind::kNearerPosture && a.chunk == p.gestures[1].chunk;
+  }
+  EXPECT_TRUE(nearer);
+  for (std::size_t c = 1; c < p.timing.chunks.size(); ++c)
+    EXPECT_LE(p.timing.chunks[c].pause_before_s, 0.30 + 1e-9);
+  const auto& g1 = p.gestures[0];
+  const auto& g2 = p.gestures[1];
+  EXPECT_NEAR(g2.phases.stroke_start_s, g2.phases.affiliate_onset_s, 1e-9);
+  // Unbounded, the posture stays where it was asked, farther from the first.
+  PlannerConfig unbounded = f.predicted();
+  unbounded.max_speech_pause_s = 1e9;
+  UtterancePlanner patient(f.robot, f.hw, unbounded);
+  const PlannedUtterance q = patient.plan(u, audio);
+  ASSERT_EQ(q.gestures.size(), 2u);
+  const double near_m = (*g2.form.p_start_W[1] - *g1.form.p_end_W[1]).norm();
+  const double far_m = (*q.gestures[1].form.p_start_W[1] - *q.gestures[0].form.p_end_W[1]).norm();
+  EXPECT_LT(near_m, far_m - 0.05);
+  EXPECT_GT(near_m, 0.2 * far_m);  // still recognisably apart
+}
+
 TEST(UtterancePlanner, AffiliateOnFirstWordDelaysSpeech) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw);
