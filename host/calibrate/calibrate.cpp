@@ -105,8 +105,8 @@ std::string defaultMovesPath() {
 }
 
 std::string simPlantName(const std::string& sim_config_path) {
-  const sim::SimConfig c = sim::loadSimConfig(
-      sim_config_path.empty() ? sim::defaultSimConfigPath() : sim_config_path);
+  const sim::SimConfig c =
+      sim::loadSimConfig(sim_config_path.empty() ? sim::defaultSimConfigPath() : sim_config_path);
   // The effective parameters, not the file's name: two files that say the same are one plant.
   return "sim " + sim::describe(c);
 }
@@ -146,7 +146,7 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
   }
 
   double lag_s = 0.0, early_s = 0.0;
-  scheduler::ServoModel servo;  // none in pass 1
+  scheduler::ServoModel servo;                    // none in pass 1
   double bias_moving_s = 0.0, bias_rest_s = 0.0;  // executed − predicted entry
   std::vector<scheduler::ServoSegment> segments;  // every run's, for the response model
   for (int pass = 1; pass <= o.passes; ++pass) {
@@ -168,9 +168,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       po.planner.max_speech_pause_s = std::numeric_limits<double>::infinity();
       po.planner.forward.entry_bias_moving_s = bias_moving_s;
       po.planner.forward.entry_bias_rest_s = bias_rest_s;
-      po.out_dir = (fs::path(work) / ("pass" + std::to_string(pass)) /
-                    ("utterance" + std::to_string(u + 1)))
-                       .string();
+      po.out_dir =
+          (fs::path(work) / ("pass" + std::to_string(pass)) / ("utterance" + std::to_string(u + 1)))
+              .string();
       if (log)
         log("calibrate: pass " + std::to_string(pass) + " of " + std::to_string(o.passes) +
             ", test utterance " + std::to_string(u + 1) + " of " + std::to_string(utterances) +
@@ -211,8 +211,8 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
     }
     if (moving.size() < 2 || rest.size() < 2)
       throw CalibrationError(
-          "calibrate: pass " + std::to_string(pass) + " measured " +
-          std::to_string(moving.size()) + " moving and " + std::to_string(rest.size()) +
+          "calibrate: pass " + std::to_string(pass) + " measured " + std::to_string(moving.size()) +
+          " moving and " + std::to_string(rest.size()) +
           " rest arrivals; at least 2 of each are needed (the robot missed the others' stroke "
           "starts: see the warnings and the runs under " +
           work + ")");

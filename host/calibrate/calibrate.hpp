@@ -43,7 +43,7 @@ struct CalibrateOptions {
 };
 
 struct CalibrationStroke {
-  int pass = 0;            // 1-based
+  int pass = 0;  // 1-based
   std::size_t utterance = 0;
   std::string gesture;
   bool arrives_at_rest = false;

@@ -92,10 +92,9 @@ int runCalibrate(const std::vector<std::string>& args) {
     return 2;
   }
   if (out_path.empty())
-    out_path = calibrate::calibrationPathFor(o.on_target ? std::string() : o.sim_config_path,
-                                             o.hardware_path.empty()
-                                                 ? config::referenceHardwarePath()
-                                                 : o.hardware_path);
+    out_path = calibrate::calibrationPathFor(
+        o.on_target ? std::string() : o.sim_config_path,
+        o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path);
   try {
     calibrate::LogFn log;
     if (!quiet)

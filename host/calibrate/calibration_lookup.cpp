@@ -73,8 +73,7 @@ CalibrationChoice chooseCalibration(const CalibrationRequest& rq, const LogFn& l
   }
   if (rq.on_target || !rq.calibrate_if_missing) {
     out.notes.push_back("warning: no calibration of robot '" + robot + "' on this " +
-                        (rq.on_target ? "target" : "plant") +
-                        " (looked for " + candidates.front() +
+                        (rq.on_target ? "target" : "plant") + " (looked for " + candidates.front() +
                         "): the forward model runs uncalibrated; run coverbal calibrate" +
                         (rq.on_target ? " --target" : "") + " first");
     return out;
@@ -92,8 +91,8 @@ CalibrationChoice chooseCalibration(const CalibrationRequest& rq, const LogFn& l
     scheduler::writeCalibration(path, r.calibration);
     out.notes.push_back("calibration: measured now on this plant and written to " + path);
   } catch (const scheduler::CalibrationError& e) {
-    out.notes.push_back("calibration: measured now on this plant (not stored: " +
-                        std::string(e.what()) + ")");
+    out.notes.push_back(
+        "calibration: measured now on this plant (not stored: " + std::string(e.what()) + ")");
   }
   out.calibration = std::move(r.calibration);
   return out;

@@ -20,7 +20,7 @@ std::string calibrationPathFor(const std::string& sim_config_path,
                                const std::string& hardware_path);
 
 struct CalibrationRequest {
-  std::string explicit_path;  // --calibration: a file, "none", or empty (look for one)
+  std::string explicit_path;             // --calibration: a file, "none", or empty (look for one)
   std::string urdf_path, hardware_path;  // empty: the reference robot
   std::string sim_config_path;           // the sim run's plant (empty: the default plant)
   bool on_target = false;                // a coverbal-target: any "target" calibration fits
@@ -37,8 +37,7 @@ struct CalibrationChoice {
 
 // Throws CalibrationError for an explicit file that cannot be read or was measured on another
 // robot, and what calibrate() throws.
-CalibrationChoice chooseCalibration(const CalibrationRequest& request,
-                                    const LogFn& log = {});
+CalibrationChoice chooseCalibration(const CalibrationRequest& request, const LogFn& log = {});
 
 // Applies the choice to a forward model configuration (uncalibrated: zero lag and allowance).
 void applyChoice(const CalibrationChoice& choice, scheduler::ForwardModelConfig& config);

@@ -16,13 +16,13 @@ struct Command {
 const std::vector<Command>& commands();
 
 int runRobot(const std::vector<std::string>& args);
-int runCheck(const std::vector<std::string>& args);    // host/murml/check_command.cpp
-int runSay(const std::vector<std::string>& args);      // host/speech/say_command.cpp
-int runAnalyze(const std::vector<std::string>& args);  // host/study
-int runPlan(const std::vector<std::string>& args);     // host/scheduler/plan_command.cpp
-int runBuses(const std::vector<std::string>& args);    // host/hardware
-int runStudy(const std::vector<std::string>& args);    // host/study
-int runPerform(const std::vector<std::string>& args);  // host/perform/perform_command.cpp
+int runCheck(const std::vector<std::string>& args);      // host/murml/check_command.cpp
+int runSay(const std::vector<std::string>& args);        // host/speech/say_command.cpp
+int runAnalyze(const std::vector<std::string>& args);    // host/study
+int runPlan(const std::vector<std::string>& args);       // host/scheduler/plan_command.cpp
+int runBuses(const std::vector<std::string>& args);      // host/hardware
+int runStudy(const std::vector<std::string>& args);      // host/study
+int runPerform(const std::vector<std::string>& args);    // host/perform/perform_command.cpp
 int runCalibrate(const std::vector<std::string>& args);  // host/calibrate/calibrate_command.cpp
 
 }  // namespace coverbal::cli

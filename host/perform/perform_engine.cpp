@@ -163,8 +163,8 @@ murml::Utterance conditionedUtterance(const PerformOptions& o,
     if (const auto s = findScenario(o, &utterance_id))  // the study's places
       for (const auto& place : s->places)
         if (!bindings.count(place.name))
-          bindings[place.name] = murml::format(
-              murml::ValueData(planner.taskSpace().locationOfPoint_W(place.p_W_m)));
+          bindings[place.name] =
+              murml::format(murml::ValueData(planner.taskSpace().locationOfPoint_W(place.p_W_m)));
     std::string errors;
     for (const auto& d : murml::bind(doc, bindings)) {
       if (d.severity == murml::Severity::kError)
@@ -241,7 +241,6 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
   }
   // 1. MURML, after the condition's transform; placeholders bound.
   const murml::Utterance u = conditionedUtterance(o, *out.planner, &out.warnings);
-
 
   // 2. Speech and plan.
   report("speech");

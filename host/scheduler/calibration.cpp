@@ -63,8 +63,9 @@ ForwardCalibration parseCalibration(const std::string& text, const std::string& 
     if (!root.isObject()) throw json::Error(root.error("expected a calibration object"));
     const std::string format = root.stringOr("format", "");
     if (format != "coverbal-calibration-1")
-      throw json::Error(root.error(
-          "expected \"format\": \"coverbal-calibration-1\" (a file written by coverbal calibrate)"));
+      throw json::Error(
+          root.error("expected \"format\": \"coverbal-calibration-1\" (a file written by coverbal "
+                     "calibrate)"));
     ForwardCalibration c;
     c.source = source_name;
     c.robot = root.stringOr("robot", "");
@@ -82,10 +83,13 @@ ForwardCalibration parseCalibration(const std::string& text, const std::string& 
       sm.dt_s = m->at("dt_s").asNumber("servo_model.dt_s");
       const auto d = m->at("delay_samples").asInt("servo_model.delay_samples");
       if (d < 0 || d > 10000)
-        throw json::Error(m->at("delay_samples").error("servo_model.delay_samples: expected 0..10000"));
+        throw json::Error(
+            m->at("delay_samples").error("servo_model.delay_samples: expected 0..10000"));
       sm.delay_samples = static_cast<int>(d);
-      for (const auto& v : m->at("a").asArray("servo_model.a")) sm.a.push_back(v.asNumber("servo_model.a[]"));
-      for (const auto& v : m->at("b").asArray("servo_model.b")) sm.b.push_back(v.asNumber("servo_model.b[]"));
+      for (const auto& v : m->at("a").asArray("servo_model.a"))
+        sm.a.push_back(v.asNumber("servo_model.a[]"));
+      for (const auto& v : m->at("b").asArray("servo_model.b"))
+        sm.b.push_back(v.asNumber("servo_model.b[]"));
       if (sm.a.size() > 8 || sm.b.size() > 8 || !(sm.dt_s > 0.0 && sm.dt_s <= 0.1) ||
           !servoModelUsable(sm))
         throw json::Error(m->error(
@@ -146,9 +150,8 @@ std::string calibrationJson(const ForwardCalibration& c) {
     << ",\n  \"moving_raw\": " << figuresJson(c.moving_raw)
     << ",\n  \"rest_raw\": " << figuresJson(c.rest_raw)
     << ",\n  \"moving_residual\": " << figuresJson(c.moving_residual)
-    << ",\n  \"rest_residual\": " << figuresJson(c.rest_residual)
-    << ",\n  \"passes\": " << c.passes << ",\n  \"within_bound\": " << c.within_bound
-    << ",\n  \"strokes\": " << c.strokes << "\n}\n";
+    << ",\n  \"rest_residual\": " << figuresJson(c.rest_residual) << ",\n  \"passes\": " << c.passes
+    << ",\n  \"within_bound\": " << c.within_bound << ",\n  \"strokes\": " << c.strokes << "\n}\n";
   return o.str();
 }
 

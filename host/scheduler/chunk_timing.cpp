@@ -109,19 +109,17 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
       double preparation_start = stroke_start_nominal - preparation;
       // What fits without help; then, where speech could not wait long enough (after the first
       // word it may wait only briefly), in order what the gesture gives up.
-      const double bound = spoken ? config.max_pause_after_first_word_s
-                                  : std::numeric_limits<double>::infinity();
+      const double bound =
+          spoken ? config.max_pause_after_first_word_s : std::numeric_limits<double>::infinity();
       auto deficit = [&] { return earliest - preparation_start; };
       // (Only beyond what speech may wait: a hold cut short moves the arm off a pose it was
       // settling into, which costs the next onset more than a short pause costs the speech.)
-      const bool beyond_pause =
-          deficit() > bound - out.pause_before_s + 1e-9 || !in.pause_allowed;
+      const bool beyond_pause = deficit() > bound - out.pause_before_s + 1e-9 || !in.pause_allowed;
       if (beyond_pause && deficit() > 1e-9 && from_previous && prev_phases &&
           prev_phases->hold_end_s > prev_phases->stroke_end_s) {
         // 1. The previous gesture's post-stroke hold ends early: the transition starts as soon
         // as it is needed (never before that stroke has ended).
-        const double new_hold_end =
-            std::max({prev_phases->stroke_end_s, preparation_start, lead});
+        const double new_hold_end = std::max({prev_phases->stroke_end_s, preparation_start, lead});
         if (new_hold_end < prev_phases->hold_end_s - 1e-9) {
           plan.adaptations.push_back({prev, AdaptationKind::kShortenedHold,
                                       prev_phases->hold_end_s - new_hold_end,
@@ -134,16 +132,16 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
             earliest = std::max(earliest, in.speech_start_s + delay);
         }
       }
-      if (deficit() > bound - out.pause_before_s + 1e-9 || (deficit() > 1e-9 && !in.pause_allowed)) {
+      if (deficit() > bound - out.pause_before_s + 1e-9 ||
+          (deficit() > 1e-9 && !in.pause_allowed)) {
         // 2. The preparation as fast as the joints may go.
-        const double fast = from_previous ? g.fast_preparation_from_previous_s
-                                          : g.fast_preparation_from_rest_s;
+        const double fast =
+            from_previous ? g.fast_preparation_from_previous_s : g.fast_preparation_from_rest_s;
         if (fast >= 0.0 && fast < preparation - 1e-9) {
-          plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kFasterPreparation,
-                                      preparation - fast,
-                                      "preparation at the fast joint limits (" +
-                                          std::to_string(fast) + " s instead of " +
-                                          std::to_string(preparation) + " s)"});
+          plan.adaptations.push_back(
+              {static_cast<int>(i), AdaptationKind::kFasterPreparation, preparation - fast,
+               "preparation at the fast joint limits (" + std::to_string(fast) + " s instead of " +
+                   std::to_string(preparation) + " s)"});
           preparation = fast;
           preparation_start = stroke_start_nominal - preparation;
         }
@@ -171,12 +169,12 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
           late = deficit();
           plan.adaptations.push_back(
               {static_cast<int>(i), AdaptationKind::kLateStroke, late,
-               !in.pause_allowed ? "preparation cannot fit and no pause can be inserted here; "
-                                   "the stroke follows its affiliate"
-                                 : "preparation cannot fit within the longest pause after the "
-                                   "first word (" +
-                                       std::to_string(bound) +
-                                       " s); the stroke follows its affiliate"});
+               !in.pause_allowed
+                   ? "preparation cannot fit and no pause can be inserted here; "
+                     "the stroke follows its affiliate"
+                   : "preparation cannot fit within the longest pause after the "
+                     "first word (" +
+                         std::to_string(bound) + " s); the stroke follows its affiliate"});
         }
         preparation_start = earliest;
       }

@@ -87,9 +87,9 @@ enum class AdaptationKind {
   kSpeechDelay,
   kTransition,
   kLateStroke,
-  kShortenedHold,       // the previous gesture's post-stroke hold cut (amount: s cut)
-  kFasterPreparation,   // the preparation at the fast limits (amount: s saved)
-  kNearerPosture,       // the stroke moved nearer to where its preparation starts (s saved)
+  kShortenedHold,      // the previous gesture's post-stroke hold cut (amount: s cut)
+  kFasterPreparation,  // the preparation at the fast limits (amount: s saved)
+  kNearerPosture,      // the stroke moved nearer to where its preparation starts (s saved)
 };
 const char* toString(AdaptationKind k);
 

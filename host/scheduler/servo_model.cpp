@@ -63,7 +63,8 @@ void simulateServo(const ServoModel& m, std::span<const Eigen::Vector3d> x,
     for (int i = 1; i <= na; ++i)
       v += m.a[static_cast<std::size_t>(i - 1)] *
            (k - i >= 0 ? y[static_cast<std::size_t>(k - i)] : x[0]);
-    for (int j = 0; j < nb; ++j) v += m.b[static_cast<std::size_t>(j)] * xs(k - m.delay_samples - j);
+    for (int j = 0; j < nb; ++j)
+      v += m.b[static_cast<std::size_t>(j)] * xs(k - m.delay_samples - j);
     y[static_cast<std::size_t>(k)] = v;
   }
 }

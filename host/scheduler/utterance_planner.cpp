@@ -671,10 +671,9 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
         for (int side = 0; side < 2; ++side) {
           const unsigned bit = side == 0 ? kLeftArm : kRightArm;
           if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
-          const auto e = predictedArrival(out.motion, side,
-                                          at.arm[static_cast<std::size_t>(side)].p_WH,
-                                          ph.preparation_start_s - lead,
-                                          start_c + kPredictionWindow_s);
+          const auto e =
+              predictedArrival(out.motion, side, at.arm[static_cast<std::size_t>(side)].p_WH,
+                               ph.preparation_start_s - lead, start_c + kPredictionWindow_s);
           if (e && (!latest || *e > *latest)) latest = e;
         }
         if (latest)

@@ -32,12 +32,14 @@ std::string writeFile(const fs::path& p, const std::string& text) {
 // The reference plant with the arm's drives changed (sim config JSON, every other field default).
 std::string armVariant(const fs::path& dir, const std::string& name, const std::string& arm,
                        int latency_sync_periods = 1) {
-  return writeFile(dir / (name + ".json"),
-                   "{\"drives\": {\"command_latency_sync_periods\": " +
-                       std::to_string(latency_sync_periods) + ", \"arm\": " + arm + "}}");
+  return writeFile(dir / (name + ".json"), "{\"drives\": {\"command_latency_sync_periods\": " +
+                                               std::to_string(latency_sync_periods) +
+                                               ", \"arm\": " + arm + "}}");
 }
 
-void print(const CalibrateResult& r) { std::printf("%s", calibrationReport(r).c_str()); }
+void print(const CalibrateResult& r) {
+  std::printf("%s", calibrationReport(r).c_str());
+}
 
 // What the last pass shows: every test stroke measured, and (the point of it) on its affiliate.
 void expectValidated(const CalibrateResult& r) {
@@ -78,18 +80,18 @@ TEST(Calibrate, ShippedCalibrationIsWhatTheDefaultPlantMeasures) {
 // test strokes are on their affiliates again.
 TEST(Calibrate, ASlowerPlantMeasuresMoreLag) {
   const fs::path dir = outDir("slow");
-  const std::string slow = armVariant(
-      dir, "slow",
-      "{\"bandwidth_hz\": 3.0, \"damping_ratio\": 1.0, \"velocity_feedforward\": 0.0, "
-      "\"integral_hz\": 1.0, \"torque_limit_scale\": 1.0}",
-      5);
+  const std::string slow =
+      armVariant(dir, "slow",
+                 "{\"bandwidth_hz\": 3.0, \"damping_ratio\": 1.0, \"velocity_feedforward\": 0.0, "
+                 "\"integral_hz\": 1.0, \"torque_limit_scale\": 1.0}",
+                 5);
   CalibrateOptions o;
   o.sim_config_path = slow;
   o.work_dir = (dir / "runs").string();
   const CalibrateResult r = calibrate(o);
   print(r);
-  const scheduler::ForwardCalibration reference =
-      scheduler::loadCalibration(scheduler::defaultCalibrationPath(config::referenceHardwarePath()));
+  const scheduler::ForwardCalibration reference = scheduler::loadCalibration(
+      scheduler::defaultCalibrationPath(config::referenceHardwarePath()));
   // Following a ramp a critically damped servo without feed-forward lags 2 zeta / w_n: 106 ms at
   // 3 Hz, against ~37 ms at 6 Hz with 0.3 feed-forward; 4 more SYNC periods add 8 ms.
   EXPECT_GT(r.calibration.servo_lag_s, reference.servo_lag_s + 0.04);
@@ -106,10 +108,10 @@ TEST(Calibrate, ASlowerPlantMeasuresMoreLag) {
 TEST(CalibrationLookup, PicksTheFileOfThisRobotAndPlant) {
   const fs::path dir = outDir("lookup");
   const std::string plant_a = writeFile(dir / "plant_a.json", "{}");  // the default plant
-  const std::string plant_b = armVariant(
-      dir, "plant_b",
-      "{\"bandwidth_hz\": 4.0, \"damping_ratio\": 1.0, \"velocity_feedforward\": 0.3, "
-      "\"integral_hz\": 1.0, \"torque_limit_scale\": 1.0}");
+  const std::string plant_b =
+      armVariant(dir, "plant_b",
+                 "{\"bandwidth_hz\": 4.0, \"damping_ratio\": 1.0, \"velocity_feedforward\": 0.3, "
+                 "\"integral_hz\": 1.0, \"torque_limit_scale\": 1.0}");
   const std::string robot =
       config::loadRobot(config::referenceUrdfPath(),
                         config::loadHardwareConfig(config::referenceHardwarePath()))

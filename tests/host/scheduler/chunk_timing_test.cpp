@@ -189,7 +189,8 @@ TEST(ChunkTiming, PauseAfterTheFirstWordIsBounded) {
 // A required pause (another condition's, so that all speak the same audio) is inserted whatever
 // the chunk's own gesture needs, and what it needs comes on top within the bound.
 TEST(ChunkTiming, RequiredPausesAreInserted) {
-  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.1, 0.6), chunk(1.5, 3.0, 2.5, 2.8, 0.5)};
+  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.1, 0.6),
+                                      chunk(1.5, 3.0, 2.5, 2.8, 0.5)};
   in[1].gesture.reset();
   in[1].min_pause_s = 0.25;
   TimingPlan p = planTiming(in, {});

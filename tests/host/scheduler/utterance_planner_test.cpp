@@ -174,9 +174,9 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
       x.push_back(last);
     }
     for (auto& v : x)
-      if (!v.allFinite()) v = *std::find_if(x.begin(), x.end(), [](const Eigen::Vector3d& y) {
-          return y.allFinite();
-        });
+      if (!v.allFinite())
+        v = *std::find_if(x.begin(), x.end(),
+                          [](const Eigen::Vector3d& y) { return y.allFinite(); });
     const auto entry = predictedEntry(m, x, t0, from, at.arm[1].p_WH, config.onset_radius_m);
     ASSERT_TRUE(entry);
     const double bias =
