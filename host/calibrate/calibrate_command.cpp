@@ -24,8 +24,10 @@ void calibrateUsage(std::FILE* out) {
       "file that perform, plan and study read. By default on the simulated robot; --target on a\n"
       "running coverbal-target (the real robot, or coverbal-target --sim / --virtual-can).\n\n"
       "options:\n"
-      "  --out FILE             calibration file (default: beside the sim config given with\n"
-      "                         --sim-config, else beside the hardware file: X.calibration.json)\n"
+      "  --out FILE             calibration file (default: with --target the robot's own,\n"
+      "                         X.calibration.json beside its hardware file; with --sim-config\n"
+      "                         P.json, P.<robot>.calibration.json beside it; else\n"
+      "                         X.sim.calibration.json beside the hardware file)\n"
       "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
       "  --sim-config FILE      the simulated plant (default sim/config/default_sim.json)\n"
       "  --passes N             measure, refine, validate (default 3)\n"
@@ -91,10 +93,6 @@ int runCalibrate(const std::vector<std::string>& args) {
     calibrateUsage(stderr);
     return 2;
   }
-  if (out_path.empty())
-    out_path = calibrate::calibrationPathFor(
-        o.on_target ? std::string() : o.sim_config_path,
-        o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path);
   try {
     calibrate::LogFn log;
     if (!quiet)
@@ -104,6 +102,11 @@ int runCalibrate(const std::vector<std::string>& args) {
       };
     const calibrate::CalibrateResult r = calibrate::calibrate(o, log);
     for (const auto& w : r.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+    if (out_path.empty())
+      out_path = calibrate::calibrationPathFor(
+          o.on_target ? std::string() : o.sim_config_path,
+          o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path,
+          r.calibration.robot, o.on_target);
     scheduler::writeCalibration(out_path, r.calibration);
     std::fputs(calibrate::calibrationReport(r).c_str(), stdout);
     std::printf("wrote %s\n", out_path.c_str());

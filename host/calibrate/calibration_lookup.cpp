@@ -9,12 +9,14 @@ namespace coverbal::calibrate {
 namespace fs = std::filesystem;
 
 std::string calibrationPathFor(const std::string& sim_config_path,
-                               const std::string& hardware_path) {
+                               const std::string& hardware_path, const std::string& robot,
+                               bool on_target) {
+  if (on_target) return scheduler::defaultCalibrationPath(hardware_path);
   if (!sim_config_path.empty()) {
     const fs::path p(sim_config_path);
-    return (p.parent_path() / (p.stem().string() + ".calibration.json")).string();
+    return (p.parent_path() / (p.stem().string() + "." + robot + ".calibration.json")).string();
   }
-  return scheduler::defaultCalibrationPath(hardware_path);
+  return scheduler::simCalibrationPath(hardware_path);
 }
 
 namespace {
@@ -52,10 +54,11 @@ CalibrationChoice chooseCalibration(const CalibrationRequest& rq, const LogFn& l
     out.calibration = std::move(c);
     return out;
   }
-  std::vector<std::string> candidates;
+  std::vector<std::string> candidates = {
+      calibrationPathFor(rq.sim_config_path, hardware, robot, rq.on_target)};
+  // A sim config whose parameters are the default plant's is that plant.
   if (!rq.on_target && !rq.sim_config_path.empty())
-    candidates.push_back(calibrationPathFor(rq.sim_config_path, hardware));
-  candidates.push_back(scheduler::defaultCalibrationPath(hardware));
+    candidates.push_back(scheduler::simCalibrationPath(hardware));
   for (const auto& path : candidates) {
     std::error_code ec;
     if (!fs::exists(path, ec)) continue;
@@ -79,7 +82,7 @@ CalibrationChoice chooseCalibration(const CalibrationRequest& rq, const LogFn& l
     return out;
   }
   // The simulated plant is at hand and deterministic: calibrate it now, once.
-  const std::string path = calibrationPathFor(rq.sim_config_path, hardware);
+  const std::string path = calibrationPathFor(rq.sim_config_path, hardware, robot, false);
   if (log) log("calibrate: no calibration of this robot on this plant; calibrating it now");
   CalibrateOptions co;
   co.urdf_path = rq.urdf_path;

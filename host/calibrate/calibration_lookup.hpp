@@ -1,6 +1,6 @@
 // Which calibration a run uses. A calibration is for one robot (the URDF's name) and one plant
 // (ForwardCalibration::plant): a plant variant's sits beside its sim config, a robot's beside its
-// hardware file (scheduler::defaultCalibrationPath). `perform`, `plan` and `study` take
+// hardware file (calibrationPathFor). `perform`, `plan` and `study` take
 // --calibration FILE (that one), --calibration none (uncalibrated: no lag, no rest allowance) or
 // nothing: the first candidate measured on this robot and plant.
 #pragma once
@@ -14,10 +14,14 @@
 
 namespace coverbal::calibrate {
 
-// The default calibration file of a plant: beside the sim config (X.json → X.calibration.json)
-// when one is given, else beside the hardware file.
+// Where a calibration of `robot` (the URDF's name) is written and looked for: measured on a
+// coverbal-target, the robot's own file beside its hardware file (scheduler::
+// defaultCalibrationPath); on a simulated plant given as a sim config, beside that config
+// ("P.json" → "P.<robot>.calibration.json"); on the default simulated plant, beside the
+// hardware file as "X.sim.calibration.json". A sim calibration never overwrites a robot's own.
 std::string calibrationPathFor(const std::string& sim_config_path,
-                               const std::string& hardware_path);
+                               const std::string& hardware_path, const std::string& robot,
+                               bool on_target);
 
 struct CalibrationRequest {
   std::string explicit_path;             // --calibration: a file, "none", or empty (look for one)

@@ -57,6 +57,12 @@ std::string defaultCalibrationPath(const std::string& hardware_path) {
   return hardware_path + ".calibration.json";
 }
 
+std::string simCalibrationPath(const std::string& hardware_path) {
+  const std::string own = defaultCalibrationPath(hardware_path);
+  return own.substr(0, own.size() - std::string(".calibration.json").size()) +
+         ".sim.calibration.json";
+}
+
 ForwardCalibration parseCalibration(const std::string& text, const std::string& source_name) {
   try {
     const json::Value root = json::parse(text, source_name);

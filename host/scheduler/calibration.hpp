@@ -50,9 +50,12 @@ struct ForwardCalibration {
   int within_bound = 0, strokes = 0;  // last pass: strokes within ±20 ms of their affiliate
 };
 
-// The calibration file's path for a hardware file: beside it, "X.hardware.json" →
-// "X.calibration.json" (any other name: the name with ".calibration.json" appended).
+// The robot's own calibration (measured on it, a coverbal-target): beside its hardware file,
+// "X.hardware.json" → "X.calibration.json" (any other name: ".calibration.json" appended).
 std::string defaultCalibrationPath(const std::string& hardware_path);
+// The calibration of the robot's body on the simulated default plant, beside the hardware file
+// too but never in the robot's own file: "X.sim.calibration.json".
+std::string simCalibrationPath(const std::string& hardware_path);
 
 ForwardCalibration loadCalibration(const std::string& path);
 ForwardCalibration parseCalibration(const std::string& json_text, const std::string& source_name);

@@ -58,7 +58,7 @@ void expectValidated(const CalibrateResult& r) {
 // to the bit; a change of the plant, the drives or the planner that moves it fails here, and
 // `coverbal calibrate` writes the new one).
 TEST(Calibrate, ShippedCalibrationIsWhatTheDefaultPlantMeasures) {
-  const std::string shipped = scheduler::defaultCalibrationPath(config::referenceHardwarePath());
+  const std::string shipped = scheduler::simCalibrationPath(config::referenceHardwarePath());
   ASSERT_TRUE(fs::exists(shipped)) << shipped;
   const scheduler::ForwardCalibration file = scheduler::loadCalibration(shipped);
   CalibrateOptions o;
@@ -91,7 +91,7 @@ TEST(Calibrate, ASlowerPlantMeasuresMoreLag) {
   const CalibrateResult r = calibrate(o);
   print(r);
   const scheduler::ForwardCalibration reference = scheduler::loadCalibration(
-      scheduler::defaultCalibrationPath(config::referenceHardwarePath()));
+      scheduler::simCalibrationPath(config::referenceHardwarePath()));
   // Following a ramp a critically damped servo without feed-forward lags 2 zeta / w_n: 106 ms at
   // 3 Hz, against ~37 ms at 6 Hz with 0.3 feed-forward; 4 more SYNC periods add 8 ms.
   EXPECT_GT(r.calibration.servo_lag_s, reference.servo_lag_s + 0.04);
@@ -120,8 +120,8 @@ TEST(CalibrationLookup, PicksTheFileOfThisRobotAndPlant) {
   b.robot = robot;
   b.plant = simPlantName(plant_b);
   b.servo_lag_s = 0.077;
-  scheduler::writeCalibration(calibrationPathFor(plant_b, ""), b);
-  EXPECT_EQ(calibrationPathFor(plant_b, ""), (dir / "plant_b.calibration.json").string());
+  scheduler::writeCalibration(calibrationPathFor(plant_b, "", robot, false), b);
+  EXPECT_EQ(calibrationPathFor(plant_b, "", robot, false), (dir / ("plant_b." + robot + ".calibration.json")).string());
 
   CalibrationRequest rq;
   rq.calibrate_if_missing = false;
@@ -136,11 +136,11 @@ TEST(CalibrationLookup, PicksTheFileOfThisRobotAndPlant) {
   c = chooseCalibration(rq);
   ASSERT_TRUE(c.calibration);
   EXPECT_EQ(c.calibration->source,
-            scheduler::defaultCalibrationPath(config::referenceHardwarePath()));
+            scheduler::simCalibrationPath(config::referenceHardwarePath()));
 
   // A file measured on another plant is not taken for this one.
   b.plant = simPlantName(plant_a);
-  scheduler::writeCalibration(calibrationPathFor(plant_b, ""), b);
+  scheduler::writeCalibration(calibrationPathFor(plant_b, "", robot, false), b);
   rq.sim_config_path = plant_b;
   c = chooseCalibration(rq);
   EXPECT_FALSE(c.calibration);

@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 // beside the hardware file (coverbal calibrate measured it: tests/host/calibrate checks that).
 const scheduler::ForwardCalibration& referenceCalibration() {
   static const scheduler::ForwardCalibration c = scheduler::loadCalibration(
-      scheduler::defaultCalibrationPath(config::referenceHardwarePath()));
+      scheduler::simCalibrationPath(config::referenceHardwarePath()));
   return c;
 }
 

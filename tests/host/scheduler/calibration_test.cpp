@@ -103,6 +103,7 @@ TEST(Calibration, BadFilesAreRefusedWithTheirPosition) {
 TEST(Calibration, TheFileSitsBesideTheHardwareFile) {
   EXPECT_EQ(defaultCalibrationPath("/r/bot.hardware.json"), "/r/bot.calibration.json");
   EXPECT_EQ(defaultCalibrationPath("hw.json"), "hw.json.calibration.json");
+  EXPECT_EQ(simCalibrationPath("/r/bot.hardware.json"), "/r/bot.sim.calibration.json");
 }
 
 }  // namespace

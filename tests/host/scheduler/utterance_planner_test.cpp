@@ -17,7 +17,7 @@ struct Fixture {
   config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
   model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
   ForwardCalibration calibration =
-      loadCalibration(defaultCalibrationPath(config::referenceHardwarePath()));
+      loadCalibration(simCalibrationPath(config::referenceHardwarePath()));
   // The reference robot's calibrated figures without its response model: the constant lead and
   // rest allowance place the onsets (the planner's path where no model was identified).
   PlannerConfig scalar() const {
