@@ -8,9 +8,8 @@ namespace coverbal::calibrate {
 
 namespace fs = std::filesystem;
 
-std::string calibrationPathFor(const std::string& sim_config_path,
-                               const std::string& hardware_path, const std::string& robot,
-                               bool on_target) {
+std::string calibrationPathFor(const std::string& sim_config_path, const std::string& hardware_path,
+                               const std::string& robot, bool on_target) {
   if (on_target) return scheduler::defaultCalibrationPath(hardware_path);
   if (!sim_config_path.empty()) {
     const fs::path p(sim_config_path);

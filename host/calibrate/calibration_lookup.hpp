@@ -19,9 +19,8 @@ namespace coverbal::calibrate {
 // defaultCalibrationPath); on a simulated plant given as a sim config, beside that config
 // ("P.json" → "P.<robot>.calibration.json"); on the default simulated plant, beside the
 // hardware file as "X.sim.calibration.json". A sim calibration never overwrites a robot's own.
-std::string calibrationPathFor(const std::string& sim_config_path,
-                               const std::string& hardware_path, const std::string& robot,
-                               bool on_target);
+std::string calibrationPathFor(const std::string& sim_config_path, const std::string& hardware_path,
+                               const std::string& robot, bool on_target);
 
 struct CalibrationRequest {
   std::string explicit_path;             // --calibration: a file, "none", or empty (look for one)

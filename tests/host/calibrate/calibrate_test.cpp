@@ -90,8 +90,8 @@ TEST(Calibrate, ASlowerPlantMeasuresMoreLag) {
   o.work_dir = (dir / "runs").string();
   const CalibrateResult r = calibrate(o);
   print(r);
-  const scheduler::ForwardCalibration reference = scheduler::loadCalibration(
-      scheduler::simCalibrationPath(config::referenceHardwarePath()));
+  const scheduler::ForwardCalibration reference =
+      scheduler::loadCalibration(scheduler::simCalibrationPath(config::referenceHardwarePath()));
   // Following a ramp a critically damped servo without feed-forward lags 2 zeta / w_n: 106 ms at
   // 3 Hz, against ~37 ms at 6 Hz with 0.3 feed-forward; 4 more SYNC periods add 8 ms.
   EXPECT_GT(r.calibration.servo_lag_s, reference.servo_lag_s + 0.04);
@@ -121,7 +121,8 @@ TEST(CalibrationLookup, PicksTheFileOfThisRobotAndPlant) {
   b.plant = simPlantName(plant_b);
   b.servo_lag_s = 0.077;
   scheduler::writeCalibration(calibrationPathFor(plant_b, "", robot, false), b);
-  EXPECT_EQ(calibrationPathFor(plant_b, "", robot, false), (dir / ("plant_b." + robot + ".calibration.json")).string());
+  EXPECT_EQ(calibrationPathFor(plant_b, "", robot, false),
+            (dir / ("plant_b." + robot + ".calibration.json")).string());
 
   CalibrationRequest rq;
   rq.calibrate_if_missing = false;
@@ -135,8 +136,7 @@ TEST(CalibrationLookup, PicksTheFileOfThisRobotAndPlant) {
   rq.sim_config_path = plant_a;
   c = chooseCalibration(rq);
   ASSERT_TRUE(c.calibration);
-  EXPECT_EQ(c.calibration->source,
-            scheduler::simCalibrationPath(config::referenceHardwarePath()));
+  EXPECT_EQ(c.calibration->source, scheduler::simCalibrationPath(config::referenceHardwarePath()));
 
   // A file measured on another plant is not taken for this one.
   b.plant = simPlantName(plant_a);

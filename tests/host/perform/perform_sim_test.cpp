@@ -30,8 +30,8 @@ namespace fs = std::filesystem;
 // The reference robot's calibration on the default plant, as `coverbal perform` reads it from
 // beside the hardware file (coverbal calibrate measured it: tests/host/calibrate checks that).
 const scheduler::ForwardCalibration& referenceCalibration() {
-  static const scheduler::ForwardCalibration c = scheduler::loadCalibration(
-      scheduler::simCalibrationPath(config::referenceHardwarePath()));
+  static const scheduler::ForwardCalibration c =
+      scheduler::loadCalibration(scheduler::simCalibrationPath(config::referenceHardwarePath()));
   return c;
 }
 
