@@ -560,9 +560,10 @@ int main(int argc, char** argv) {
       fs::path log = sync;
       log.replace_extension(".log");
       const std::string last = fs::exists(log) ? lastLine(log) : "";
-      sync_fragment = "## Sync across plants and bodies (issue 20 item 5)\n\nNot available: "
-                      "tests/bench/sync/sync_bench produced no results" +
-                      (last.empty() ? std::string() : " (" + last + ")") + ".";
+      sync_fragment =
+          "## Sync across plants and bodies (issue 20 item 5)\n\nNot available: "
+          "tests/bench/sync/sync_bench produced no results" +
+          (last.empty() ? std::string() : " (" + last + ")") + ".";
       broken = true;
     }
   }
@@ -600,10 +601,10 @@ int main(int argc, char** argv) {
     if (!sync_fragment.empty()) {
       // First generation: right after the suite's section.
       const auto suite_end = text.find(kEnd);
-      replaceSection(text, kSyncBegin, kSyncEnd,
-                     std::string(kSyncBegin) + "\n" + sync_fragment + "\n" + kSyncEnd,
-                     suite_end == std::string::npos ? text.size()
-                                                    : suite_end + std::string(kEnd).size() + 2);
+      replaceSection(
+          text, kSyncBegin, kSyncEnd,
+          std::string(kSyncBegin) + "\n" + sync_fragment + "\n" + kSyncEnd,
+          suite_end == std::string::npos ? text.size() : suite_end + std::string(kEnd).size() + 2);
     }
     std::ofstream out(doc);
     out << text;

@@ -109,9 +109,8 @@ std::vector<Input> allInputs() {
       if (n.rfind("examples/", 0) == 0) n = n.substr(9);
       out.push_back({p.string(), n, false});
     }
-  out.push_back(
-      {(kSource / "tests/fixtures/utterances/kitchen_16_chunks.murml").string(), "kitchen_16_chunks",
-       true});
+  out.push_back({(kSource / "tests/fixtures/utterances/kitchen_16_chunks.murml").string(),
+                 "kitchen_16_chunks", true});
   return out;
 }
 
@@ -226,15 +225,15 @@ std::string calibrationText(const CalibrationRow& c) {
             ms(k.servo.delay_samples * k.servo.dt_s) + ", entry bias moving " +
             signedMs(k.entry_bias_moving_s) + " / rest " + signedMs(k.entry_bias_rest_s);
   return "servo lag " + ms(k.servo_lag_s) + ", rest allowance " + ms(k.rest_arrival_early_s) +
-         ", " + model + ", last-pass residual median moving " + signedMs(k.moving_residual.median_s) +
-         " / rest " + signedMs(k.rest_residual.median_s) + ", last pass within " +
-         std::to_string(k.within_bound) + " / " + std::to_string(k.strokes) + " (" +
-         std::to_string(k.passes) + " passes)";
+         ", " + model + ", last-pass residual median moving " +
+         signedMs(k.moving_residual.median_s) + " / rest " + signedMs(k.rest_residual.median_s) +
+         ", last pass within " + std::to_string(k.within_bound) + " / " +
+         std::to_string(k.strokes) + " (" + std::to_string(k.passes) + " passes)";
 }
 
 std::string markdown(const std::vector<CalibrationRow>& cals, const std::vector<Row>& rows,
-                     const std::vector<Input>& inputs, const std::vector<bool>& fms,
-                     bool quick, const std::string& label, double total_wall_s,
+                     const std::vector<Input>& inputs, const std::vector<bool>& fms, bool quick,
+                     const std::string& label, double total_wall_s,
                      const std::vector<std::string>& failures) {
   std::ostringstream o;
   int files = 0, long_n = 0;
@@ -246,11 +245,14 @@ std::string markdown(const std::vector<CalibrationRow>& cals, const std::vector<
     << "`tests/bench/sync/sync_bench" << (quick ? " --quick" : "")
     << "` (run by `tests/bench/run`; generated, do not edit by hand) calibrates the robot on "
     << "each configuration (`calibrate::calibrate`, as `coverbal calibrate` does), then performs "
-    << files << " MURML files" << (quick ? "" : " (every one of `examples/` and `examples/kitchen/`)")
+    << files << " MURML files"
+    << (quick ? "" : " (every one of `examples/` and `examples/kitchen/`)")
     << (long_n ? " and the 16-chunk utterance `tests/fixtures/utterances/kitchen_16_chunks.murml`"
                : "")
     << " on the simulated robot with the forward model "
-    << (fms.size() == 2 ? "on (calibrated) and off" : fms.front() ? "on (calibrated)" : "off")
+    << (fms.size() == 2 ? "on (calibrated) and off"
+        : fms.front()   ? "on (calibrated)"
+                        : "off")
     << ". A stroke is "
     << "within when its sync error (perform's `GestureOutcome::errorS()`: the executed stroke "
     << "onset against its affiliate) is within ±20 ms; missed: no executed onset; head-only "
@@ -277,8 +279,7 @@ std::string markdown(const std::vector<CalibrationRow>& cals, const std::vector<
       << (t.pause_after_where.empty() || t.pause_after_s <= 0.0
               ? ""
               : " (" + escapeCell(t.pause_after_where) + ")")
-      << " | " << fmt("%.2f s", t.pause_before_s) << " | "
-      << (t.goalMet() ? "**yes**" : "**no**")
+      << " | " << fmt("%.2f s", t.pause_before_s) << " | " << (t.goalMet() ? "**yes**" : "**no**")
       << (t.failed ? " (" + std::to_string(t.failed) + " failed)" : "") << " | "
       << fmt("%.0f s", t.wall_s) << " |\n";
   }
@@ -301,29 +302,30 @@ std::string shellQuote(const std::string& s) {
 }
 
 void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR]\n"
-               "                  [--keep-all] [--markdown FILE] [--label TEXT] [--list]\n"
-               "                  [--print-bindings]\n"
-               "Calibrates each configuration (plant x body) and performs every example and\n"
-               "kitchen file and the 16-chunk utterance on the simulated robot, forward model on\n"
-               "and off; prints strokes within +-20 ms, missed, worst and mean |onset error|,\n"
-               "the longest pauses before and after the first word, and the wall time.\n"
-               "  --quick           the default configuration, forward model on, three files\n"
-               "                    (a smoke run)\n"
-               "  --configs LIST    configurations by name (--list names them)\n"
-               "  --fm on|off|both  forward model (default both; --quick: on)\n"
-               "  --out DIR         the perform output folders go under DIR (default: a temporary\n"
-               "                    folder, removed at the end)\n"
-               "  --keep-all        keep each run's trace.csv and speech.wav (default: removed,\n"
-               "                    ~16 MB a run)\n"
-               "  --markdown FILE   write the result tables as a Markdown fragment\n"
-               "  --label TEXT      what was measured, for the fragment (\"commit abc1234\")\n"
-               "  --list            print the configurations and exit\n"
-               "  --print-bindings  print the --bind options with which `coverbal perform` binds\n"
-               "                    the 16-chunk utterance's places for the (first) configuration's\n"
-               "                    body, and exit\n"
-               "exit: 0 everything ran, 1 a calibration or perform failed, 2 usage\n");
+  std::fprintf(
+      out,
+      "usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR]\n"
+      "                  [--keep-all] [--markdown FILE] [--label TEXT] [--list]\n"
+      "                  [--print-bindings]\n"
+      "Calibrates each configuration (plant x body) and performs every example and\n"
+      "kitchen file and the 16-chunk utterance on the simulated robot, forward model on\n"
+      "and off; prints strokes within +-20 ms, missed, worst and mean |onset error|,\n"
+      "the longest pauses before and after the first word, and the wall time.\n"
+      "  --quick           the default configuration, forward model on, three files\n"
+      "                    (a smoke run)\n"
+      "  --configs LIST    configurations by name (--list names them)\n"
+      "  --fm on|off|both  forward model (default both; --quick: on)\n"
+      "  --out DIR         the perform output folders go under DIR (default: a temporary\n"
+      "                    folder, removed at the end)\n"
+      "  --keep-all        keep each run's trace.csv and speech.wav (default: removed,\n"
+      "                    ~16 MB a run)\n"
+      "  --markdown FILE   write the result tables as a Markdown fragment\n"
+      "  --label TEXT      what was measured, for the fragment (\"commit abc1234\")\n"
+      "  --list            print the configurations and exit\n"
+      "  --print-bindings  print the --bind options with which `coverbal perform` binds\n"
+      "                    the 16-chunk utterance's places for the (first) configuration's\n"
+      "                    body, and exit\n"
+      "exit: 0 everything ran, 1 a calibration or perform failed, 2 usage\n");
 }
 
 }  // namespace
@@ -481,7 +483,8 @@ int main(int argc, char** argv) {
     // The 16-chunk utterance's places, for this body.
     std::map<std::string, std::string> bindings;
     bool bindings_ok = true;
-    if (std::any_of(inputs.begin(), inputs.end(), [](const Input& in) { return in.long_utterance; }))
+    if (std::any_of(inputs.begin(), inputs.end(),
+                    [](const Input& in) { return in.long_utterance; }))
       try {
         bindings = kitchenBindings(*c);
       } catch (const std::exception& e) {
@@ -525,11 +528,12 @@ int main(int argc, char** argv) {
               t->add(r, in.name);
               t->wall_s += wall;
             }
-          std::printf("     %-26s %2d strokes %2d within %d missed  worst %8s  pauses before %.2f s, "
-                      "after %.2f s  (%.1f s)\n",
-                      in.name.c_str(), one.strokes, one.within, one.missed,
-                      one.measured() ? ms(one.worst_abs_s).c_str() : "—",
-                      r.pause_before_first_word_s, r.max_pause_after_first_word_s, wall);
+          std::printf(
+              "     %-26s %2d strokes %2d within %d missed  worst %8s  pauses before %.2f s, "
+              "after %.2f s  (%.1f s)\n",
+              in.name.c_str(), one.strokes, one.within, one.missed,
+              one.measured() ? ms(one.worst_abs_s).c_str() : "—", r.pause_before_first_word_s,
+              r.max_pause_after_first_word_s, wall);
           if (!keep_all) {
             std::error_code ec;
             for (const char* role : {"trace", "speech"})
