@@ -40,6 +40,23 @@ void shiftArm(GestureForm& form, int side, const Eigen::Vector3d& offset_W) {
   if (form.p_end_W[s]) *form.p_end_W[s] += offset_W;
 }
 
+// The points that fix where an arm's stroke goes (W): its start and each segment's end (a
+// linear segment without an end: start + direction * distance; a chop's and a curve's shape
+// between stay relative to them).
+std::vector<Eigen::Vector3d> strokePoints(const motor::ArmMovement& arm) {
+  std::vector<Eigen::Vector3d> points = {arm.p_WH_start};
+  Eigen::Vector3d at = arm.p_WH_start;
+  for (const motor::MovementSegment& seg : arm.segments) {
+    if (seg.p_W_end)
+      at = *seg.p_W_end;
+    else if (seg.kind == motor::MovementSegment::Kind::kLinear)
+      at = at + seg.direction_W.normalized() * seg.distance_m;
+    for (const Eigen::Vector3d& v : seg.via_W) points.push_back(v);
+    points.push_back(at);
+  }
+  return points;
+}
+
 // Where the preparation comes to rest in its stroke start: a static posture (no stroke motion)
 // or a keyframe animation's first key.
 bool arrivesAtRest(const GestureForm& form) {
@@ -501,11 +518,34 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
               break;
             }
           }
-        const Eigen::Vector3d offset_W =
-            (alpha - 1.0) * (*form.p_start_W[static_cast<std::size_t>(s)] - p_from_W);
+        // The nearer stroke must be one the arm can make: its start and every end point of its
+        // path reachable and out of self-collision (position only) as far as the stroke asked
+        // for was. Else the shift is halved towards the asked stroke, three times at most.
+        const Eigen::Vector3d to_start_W = *form.p_start_W[static_cast<std::size_t>(s)] - p_from_W;
+        auto worstError = [&](const GestureForm& f) {
+          double worst = 0.0;
+          for (const Eigen::Vector3d& p_W : strokePoints(f.spec.arms.front())) {
+            const motor::FeasibilityResult r = motor_->checker().check(
+                arm.side, p_W, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+            if (!r.feasible && !r.position_reachable) worst = std::max(worst, r.position_error_m);
+          }
+          return worst;
+        };
+        const double asked_error_m = worstError(form);
+        double fraction = alpha;
+        bool fits = false;
+        for (int tries = 0; tries < 4 && !fits; ++tries) {
+          GestureForm shifted = form;
+          shiftArm(shifted, s, (fraction - 1.0) * to_start_W);
+          fits = worstError(shifted) <= asked_error_m + 1e-3;
+          if (!fits) fraction = 0.5 * (fraction + 1.0);
+        }
+        if (!fits) continue;  // no nearer stroke the arm can make: it stays late
+        const double alpha_used = fraction;
+        const Eigen::Vector3d offset_W = (alpha_used - 1.0) * to_start_W;
         shiftArm(form, s, offset_W);
         GestureTimingInput& g = *timing_in[c].gesture;
-        const double scale = std::sqrt(alpha);
+        const double scale = std::sqrt(alpha_used);
         for (double* d : {&g.preparation_from_rest_s, &g.preparation_from_previous_s,
                           &g.fast_preparation_from_rest_s, &g.fast_preparation_from_previous_s})
           if (*d > 0.0) *d = std::max(config_.forward.min_preparation_s, *d * scale);
@@ -513,7 +553,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
         std::snprintf(why, sizeof why,
                       "stroke moved %.0f%% of the way nearer to where its preparation starts "
                       "(%.0f mm) so it meets its word",
-                      100.0 * (1.0 - alpha), 1000.0 * offset_W.norm());
+                      100.0 * (1.0 - alpha_used), 1000.0 * offset_W.norm());
         nearer_adaptations.push_back(
             {static_cast<int>(c), AdaptationKind::kNearerPosture, used_s * (1.0 - scale), why});
         nearer[c] = 1;

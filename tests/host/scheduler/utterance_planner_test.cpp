@@ -187,7 +187,8 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
 
 // Two postures of one arm far apart in consecutive short chunks: after the first word speech
 // may wait only 0.3 s, the hold and a faster preparation do not make up the rest, so the second
-// posture moves nearer to the first (reported), and its stroke stays on its word.
+// posture moves nearer to the first (reported; only as far as the arm can still make it), and
+// its stroke stays on its word.
 TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw, f.predicted());
@@ -196,11 +197,11 @@ TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
     <behaviorspec>
       <gesture id="g1" scope="right_arm"><affiliate onset="a1" end="a2"/>
         <constraints><parallel><static slot="HandShape" value="BSflat"/>
-          <static slot="HandLocation" value="LocUpperChest LocPeripheryRight LocFar"/>
+          <static slot="HandLocation" value="LocShoulder LocPeripheryRight LocFar"/>
         </parallel></constraints></gesture>
       <gesture id="g2" scope="right_arm"><affiliate onset="b1" end="b2"/>
         <constraints><parallel><static slot="HandShape" value="BSflat"/>
-          <static slot="HandLocation" value="LocBelt LocCCenterLeft LocNear"/>
+          <static slot="HandLocation" value="LocBelt LocCenterRight LocNorm"/>
         </parallel></constraints></gesture>
     </behaviorspec></utterance></definition>)XML";
   const murml::Utterance u = parseUtterance(kFar);
@@ -228,6 +229,37 @@ TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
   const double far_m = (*q.gestures[1].form.p_start_W[1] - *q.gestures[0].form.p_end_W[1]).norm();
   EXPECT_LT(near_m, far_m - 0.05);
   EXPECT_GT(near_m, 0.2 * far_m);  // still recognisably apart
+}
+
+// A nearer posture the arm cannot make is not taken: between these two postures every nearer
+// one lies too close to the shoulder or in self-collision, so the stroke stays where it was
+// asked and follows its word (late_stroke, reported).
+TEST(UtterancePlanner, NoNearerPostureTheArmCannotMake) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw, f.predicted());
+  const char* kAcross = R"XML(<definition><utterance>
+    <specification>Put it <time id="a1"/> here <time id="a2"/> now, <time id="cb" chunkborder="true"/> and <time id="b1"/> there <time id="b2"/> too.</specification>
+    <behaviorspec>
+      <gesture id="g1" scope="right_arm"><affiliate onset="a1" end="a2"/>
+        <constraints><parallel><static slot="HandShape" value="BSflat"/>
+          <static slot="HandLocation" value="LocUpperChest LocPeripheryRight LocFar"/>
+        </parallel></constraints></gesture>
+      <gesture id="g2" scope="right_arm"><affiliate onset="b1" end="b2"/>
+        <constraints><parallel><static slot="HandShape" value="BSflat"/>
+          <static slot="HandLocation" value="LocBelt LocCCenterLeft LocNear"/>
+        </parallel></constraints></gesture>
+    </behaviorspec></utterance></definition>)XML";
+  const murml::Utterance u = parseUtterance(kAcross);
+  const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+  ASSERT_EQ(p.gestures.size(), 2u);
+  bool late = false, nearer = false;
+  for (const auto& a : p.timing.adaptations) {
+    late |= a.kind == AdaptationKind::kLateStroke;
+    nearer |= a.kind == AdaptationKind::kNearerPosture;
+  }
+  EXPECT_TRUE(late);
+  EXPECT_FALSE(nearer);
+  EXPECT_GT(p.gestures[1].phases.stroke_start_s, p.gestures[1].phases.affiliate_onset_s + 0.1);
 }
 
 TEST(UtterancePlanner, AffiliateOnFirstWordDelaysSpeech) {
