@@ -13,6 +13,7 @@
 
 #include "host/murml/parser.hpp"
 #include "host/perform/perform_engine.hpp"
+#include "host/perform/perform_report.hpp"
 #include "host/perform/trace_series.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "sim/config/sim_config.hpp"
@@ -145,10 +146,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
     temporary = true;
   }
 
-  double lag_s = 0.0, early_s = 0.0;
-  scheduler::ServoModel servo;                    // none in pass 1
-  double bias_moving_s = 0.0, bias_rest_s = 0.0;  // executed − predicted entry
-  std::vector<scheduler::ServoSegment> segments;  // every run's, for the response model
+  // The figures so far live in `c` (pass 1 plans with none of them) and every pass plans with
+  // them as perform will (scheduler::applyCalibration).
+  std::vector<scheduler::ServoSegment> segments;  // pass 1's runs, for the response model
   for (int pass = 1; pass <= o.passes; ++pass) {
     std::vector<double> moving, rest;
     int within = 0, strokes = 0;
@@ -160,21 +160,18 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       po.hardware_path = o.hardware_path;
       po.sim_config_path = o.sim_config_path;
       po.voice = o.voice;
-      po.planner.forward.servo_lag_s = lag_s;
-      po.planner.forward.rest_arrival_early_s = early_s;
-      po.planner.forward.servo = servo;
+      scheduler::applyCalibration(c, po.planner.forward);
       // The test moves are for timing, not fluency: speech waits as long as a preparation needs,
       // so no stroke is planned late.
       po.planner.max_speech_pause_s = std::numeric_limits<double>::infinity();
-      po.planner.forward.entry_bias_moving_s = bias_moving_s;
-      po.planner.forward.entry_bias_rest_s = bias_rest_s;
       po.out_dir =
           (fs::path(work) / ("pass" + std::to_string(pass)) / ("utterance" + std::to_string(u + 1)))
               .string();
       if (log)
         log("calibrate: pass " + std::to_string(pass) + " of " + std::to_string(o.passes) +
             ", test utterance " + std::to_string(u + 1) + " of " + std::to_string(utterances) +
-            " (lead " + fmtMs(lag_s) + ", rest allowance " + fmtMs(early_s) + ")");
+            " (lead " + fmtMs(c.servo_lag_s) + ", rest allowance " + fmtMs(c.rest_arrival_early_s) +
+            ")");
       perform::PerformResult pr;
       if (o.on_target) {
         perform::TargetRunResult t = perform::performOnTarget(po, o.target);
@@ -183,11 +180,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       } else {
         pr = perform::perform(po);
       }
-      if (pass == 1) {
-        const auto trace = pr.files.find(o.on_target ? "joint_states" : "trace");
-        if (!o.on_target && trace != pr.files.end())
-          appendSegments(perform::readTraceSeries(trace->second), segments);
-      }
+      // (A target's joint states hold no command to identify a model against.)
+      if (pass == 1 && !o.on_target)
+        appendSegments(perform::readTraceSeries(pr.files.at("trace")), segments);
       for (const auto& g : pr.gestures) {
         if (g.arms.empty()) continue;  // head only: no wrist onset to time
         CalibrationStroke s;
@@ -195,13 +190,13 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
         s.utterance = u;
         s.gesture = g.id;
         s.arrives_at_rest = g.arrives_at_rest;
-        s.command_lead_s = lag_s;
-        s.rest_allowance_s = early_s;
+        s.command_lead_s = c.servo_lag_s;
+        s.rest_allowance_s = c.rest_arrival_early_s;
         s.error_s = g.errorS();
         ++strokes;
         if (s.error_s) {
           (g.arrives_at_rest ? rest : moving).push_back(*s.error_s);
-          if (std::abs(*s.error_s) <= 0.020) ++within;
+          if (std::abs(*s.error_s) <= perform::kStrokeOnsetBound_s) ++within;
         } else {
           r.warnings.push_back("calibrate: pass " + std::to_string(pass) + ": " + g.id +
                                " missed its stroke start (" + g.note + "); left out");
@@ -221,32 +216,32 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       // Planned without lead: the error is the arrival's delay itself.
       c.moving_raw = fm;
       c.rest_raw = fr;
-      lag_s = fm.median_s;
-      early_s = fm.median_s - fr.median_s;
+      c.servo_lag_s = fm.median_s;
+      c.rest_arrival_early_s = fm.median_s - fr.median_s;
       // The response model, from pass 1's runs (identified on the increments, so the lead the
       // later passes plan with does not matter to it).
       try {
         const scheduler::ServoFit fit = scheduler::fitServoModel(segments);
-        servo = fit.model;
+        c.servo = fit.model;
         c.servo_fit_rms_m = fit.rms_m;
       } catch (const std::invalid_argument& e) {
         r.warnings.push_back(std::string("calibrate: ") + e.what() +
                              "; the forward model keeps the constant lag");
-        servo = {};
+        c.servo = {};
       }
     } else if (pass < o.passes) {
-      if (servo.valid()) {
+      if (c.servo.valid()) {
         // The planner put each predicted entry on its affiliate: the residual is what the
         // executed entry does beyond the model, per kind of arrival (at a rest arrival the last
         // centimetre is crept through slowly, where a millimetre of static offset between the
         // target's hold and the plan's is tens of ms).
-        bias_moving_s += fm.median_s;
-        bias_rest_s += fr.median_s;
+        c.entry_bias_moving_s += fm.median_s;
+        c.entry_bias_rest_s += fr.median_s;
       } else {
         // error_rest = delay_rest − lag + early: a lag change dl moves it by −dl.
         const double dl = fm.median_s;
-        lag_s += dl;
-        early_s += dl - fr.median_s;
+        c.servo_lag_s += dl;
+        c.rest_arrival_early_s += dl - fr.median_s;
       }
     } else {
       c.moving_residual = fm;
@@ -255,14 +250,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       c.strokes = strokes;
     }
     // A servo cannot lead its command: a negative lag is measurement noise around zero.
-    lag_s = std::clamp(lag_s, 0.0, 1.0);
-    early_s = std::clamp(early_s, -0.5, 0.5);
+    c.servo_lag_s = std::clamp(c.servo_lag_s, 0.0, 1.0);
+    c.rest_arrival_early_s = std::clamp(c.rest_arrival_early_s, -0.5, 0.5);
   }
-  c.servo_lag_s = lag_s;
-  c.rest_arrival_early_s = early_s;
-  c.servo = servo;
-  c.entry_bias_moving_s = bias_moving_s;
-  c.entry_bias_rest_s = bias_rest_s;
   if (temporary) {
     std::error_code ec;
     fs::remove_all(work, ec);

@@ -19,6 +19,16 @@ std::string num(double v) {
   return buf;
 }
 
+// The response model as the file holds it (read back in parseCalibration).
+std::string servoModelJson(const ServoModel& m) {
+  std::string s = "{\"dt_s\": " + num(m.dt_s) +
+                  ", \"delay_samples\": " + std::to_string(m.delay_samples) + ", \"a\": [";
+  for (std::size_t i = 0; i < m.a.size(); ++i) s += (i ? ", " : "") + num(m.a[i]);
+  s += "], \"b\": [";
+  for (std::size_t i = 0; i < m.b.size(); ++i) s += (i ? ", " : "") + num(m.b[i]);
+  return s + "]}";
+}
+
 std::string figuresJson(const ArrivalFigures& f) {
   return "{\"samples\": " + std::to_string(f.samples) + ", \"median_s\": " + num(f.median_s) +
          ", \"min_s\": " + num(f.min_s) + ", \"max_s\": " + num(f.max_s) + "}";

@@ -3,7 +3,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -185,20 +184,6 @@ std::optional<double> predictedEntry(const ServoModel& m, std::span<const Eigen:
     previous = d;
   }
   return std::nullopt;
-}
-
-std::string servoModelJson(const ServoModel& m) {
-  auto num = [](double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return std::string(buf);
-  };
-  std::string s = "{\"dt_s\": " + num(m.dt_s) +
-                  ", \"delay_samples\": " + std::to_string(m.delay_samples) + ", \"a\": [";
-  for (std::size_t i = 0; i < m.a.size(); ++i) s += (i ? ", " : "") + num(m.a[i]);
-  s += "], \"b\": [";
-  for (std::size_t i = 0; i < m.b.size(); ++i) s += (i ? ", " : "") + num(m.b[i]);
-  return s + "]}";
 }
 
 }  // namespace coverbal::scheduler

@@ -61,8 +61,6 @@ std::optional<double> predictedEntry(const ServoModel& m, std::span<const Eigen:
                                      double t0_s, double from_s, const Eigen::Vector3d& p_W,
                                      double radius_m);
 
-// JSON object text of the model (read back by calibration.cpp).
-std::string servoModelJson(const ServoModel& m);
 // Whether the model is usable: finite coefficients, a delay >= 0, a stable response (its free
 // run to a unit step settles at 1).
 bool servoModelUsable(const ServoModel& m);
