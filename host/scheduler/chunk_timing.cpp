@@ -84,38 +84,47 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
         if (g.effectors & (1u << b)) prev = std::max(prev, last_on[b]);
       GesturePhases* prev_phases =
           prev >= 0 ? &*plan.chunks[static_cast<std::size_t>(prev)].gesture : nullptr;
-      // Earliest executed preparation start from the effector's availability. Commands cannot
-      // precede plan time 0, so executed motion cannot start before `lead`.
       const double stroke_start_nominal = g.affiliate_onset_s + delay - config.stroke_lead_s;
+      // The earliest executed preparation start once the effector is free at free_s. Commands
+      // cannot precede plan time 0, so executed motion cannot start before `lead`; without early
+      // starts a preparation may not begin before its own chunk's speech.
+      auto startOnceFree = [&](double free_s) {
+        double e = std::max(lead, free_s);
+        if (!config.allow_early_start && i > 0) e = std::max(e, in.speech_start_s + delay);
+        return e;
+      };
       bool from_previous = false;
       double preparation = g.preparation_from_rest_s;
-      double earliest = lead;
+      double free_s = lead;
       if (prev_phases) {
         // Retract fully and prepare from rest only if both fit before the stroke; otherwise the
         // retraction becomes a transition straight into this preparation.
         const double retract_done =
             prev_phases->hold_end_s + chunks[static_cast<std::size_t>(prev)].gesture->retraction_s;
         if (retract_done + g.preparation_from_rest_s <= stroke_start_nominal) {
-          earliest = std::max(earliest, retract_done);
+          free_s = retract_done;
         } else {
           from_previous = true;
           preparation = g.preparation_from_previous_s;
-          earliest = std::max(earliest, prev_phases->hold_end_s);
+          free_s = prev_phases->hold_end_s;
         }
       }
-      // Without early starts a preparation may not begin before its own chunk's speech.
-      if (!config.allow_early_start && i > 0)
-        earliest = std::max(earliest, in.speech_start_s + delay);
+      double earliest = startOnceFree(free_s);
       double preparation_start = stroke_start_nominal - preparation;
       // What fits without help; then, where speech could not wait long enough (after the first
       // word it may wait only briefly), in order what the gesture gives up.
       const double bound =
           spoken ? config.max_pause_after_first_word_s : std::numeric_limits<double>::infinity();
       auto deficit = [&] { return earliest - preparation_start; };
-      // (Only beyond what speech may wait: a hold cut short moves the arm off a pose it was
-      // settling into, which costs the next onset more than a short pause costs the speech.)
-      const bool beyond_pause = deficit() > bound - out.pause_before_s + 1e-9 || !in.pause_allowed;
-      if (beyond_pause && deficit() > 1e-9 && from_previous && prev_phases &&
+      // Short by more than a pause here may buy (the bound, less what is already inserted at
+      // this boundary; nothing where no pause may be inserted). Only then does the gesture give
+      // anything up: a hold cut short moves the arm off a pose it was settling into, which costs
+      // the next onset more than a short pause costs the speech.
+      auto beyondPause = [&] {
+        return deficit() > 1e-9 &&
+               (!in.pause_allowed || deficit() > bound - out.pause_before_s + 1e-9);
+      };
+      if (beyondPause() && from_previous && prev_phases &&
           prev_phases->hold_end_s > prev_phases->stroke_end_s) {
         // 1. The previous gesture's post-stroke hold ends early: the transition starts as soon
         // as it is needed (never before that stroke has ended).
@@ -127,13 +136,10 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
                                           std::to_string(i) + " starts in time"});
           prev_phases->hold_end_s = new_hold_end;
           prev_phases->retraction_end_s = new_hold_end;
-          earliest = std::max(lead, new_hold_end);
-          if (!config.allow_early_start && i > 0)
-            earliest = std::max(earliest, in.speech_start_s + delay);
+          earliest = startOnceFree(new_hold_end);
         }
       }
-      if (deficit() > bound - out.pause_before_s + 1e-9 ||
-          (deficit() > 1e-9 && !in.pause_allowed)) {
+      if (beyondPause()) {
         // 2. The preparation as fast as the joints may go.
         const double fast =
             from_previous ? g.fast_preparation_from_previous_s : g.fast_preparation_from_rest_s;
@@ -149,7 +155,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
       double late = 0.0;  // stroke after its affiliate
       if (deficit() > 1e-9) {
         // (One pause per boundary: what is already inserted there counts against the bound.)
-        double pause =
+        const double pause =
             in.pause_allowed ? std::min(deficit(), std::max(0.0, bound - out.pause_before_s)) : 0.0;
         if (pause > 1e-9) {
           // 3. This chunk's speech waits (a pause at its intonation boundary), within the bound.
@@ -161,8 +167,6 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
                                           std::to_string(stroke_start_nominal - earliest) +
                                           " s before the stroke; speech waits"});
           preparation_start += pause;
-        } else {
-          pause = 0.0;
         }
         if (deficit() > 1e-9) {
           // 4. Last resort: the stroke follows its affiliate.
