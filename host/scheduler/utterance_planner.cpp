@@ -271,6 +271,100 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
   return std::max(duration, 0.3);
 }
 
+void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
+                                           const std::vector<GestureForm*>& forms,
+                                           const TimingConfig& tc, TimingPlan& timing) const {
+  // The last resort before a stroke follows its word (the pause bound reached, nothing else left
+  // to give): a nearer posture. The stroke moves towards where its preparation starts, by the
+  // fraction of the way that the time there is can cover: a joint move's duration grows as the
+  // square root of its amplitude where acceleration bounds it and linearly where speed does, so
+  // alpha = (available / needed)^2 always fits. Below kMinNearerFraction of the way the gesture
+  // would no longer be recognisably itself: it keeps that much and is late by the rest.
+  // Single-arm movements and postures only (a two-handed gesture's symmetry, a keyframe
+  // animation's timing are the form itself).
+  if (!config_.use_forward_model) return;
+  constexpr double kMinNearerFraction = 0.25;
+  std::vector<char> nearer(forms.size(), 0);
+  std::vector<Adaptation> nearer_adaptations;
+  for (int pass = 0; pass < 4; ++pass) {
+    bool changed = false;
+    for (const Adaptation& a : timing.adaptations) {
+      const auto c = static_cast<std::size_t>(a.chunk);
+      if (a.kind != AdaptationKind::kLateStroke || nearer[c] || !timing_in[c].gesture || !forms[c])
+        continue;
+      GestureForm& form = *forms[c];
+      if (form.spec.keyframes || form.spec.symmetry || form.spec.arms.size() != 1) continue;
+      const GesturePhases& ph = *timing.chunks[c].gesture;
+      const double used_s = ph.stroke_start_s - ph.preparation_start_s;
+      const double available_s = used_s - a.amount_s;
+      if (!(used_s > 0.0) || !(available_s > 0.0)) continue;
+      const double alpha =
+          std::max(kMinNearerFraction, (available_s / used_s) * (available_s / used_s));
+      const motor::ArmMovement& arm = form.spec.arms.front();
+      const int s = model::index(arm.side);
+      if (!form.p_start_W[static_cast<std::size_t>(s)]) continue;
+      // Where the preparation starts: the previous gesture's last pose on this arm, else rest.
+      Eigen::Vector3d p_from_W;
+      {
+        model::ArmData ad;
+        model::forwardKinematics(robot_.arm(arm.side), armJoints(robot_, arm.side, rest_q_), ad);
+        p_from_W = ad.X_WT.translation();
+      }
+      if (ph.from_previous)
+        for (std::size_t k = c; k-- > 0;) {
+          if (forms[k] && forms[k]->p_end_W[static_cast<std::size_t>(s)]) {
+            p_from_W = *forms[k]->p_end_W[static_cast<std::size_t>(s)];
+            break;
+          }
+        }
+      // The nearer stroke must be one the arm can make: its start and every end point of its
+      // path reachable and out of self-collision (position only) as far as the stroke asked
+      // for was. Else the shift is halved towards the asked stroke, three times at most.
+      const Eigen::Vector3d to_start_W = *form.p_start_W[static_cast<std::size_t>(s)] - p_from_W;
+      auto worstError = [&](const GestureForm& f) {
+        double worst = 0.0;
+        for (const Eigen::Vector3d& p_W : strokePoints(f.spec.arms.front())) {
+          const motor::FeasibilityResult r = motor_->checker().check(
+              arm.side, p_W, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+          if (!r.feasible && !r.position_reachable) worst = std::max(worst, r.position_error_m);
+        }
+        return worst;
+      };
+      const double asked_error_m = worstError(form);
+      double fraction = alpha;
+      bool fits = false;
+      for (int tries = 0; tries < 4 && !fits; ++tries) {
+        GestureForm shifted = form;
+        shiftArm(shifted, s, (fraction - 1.0) * to_start_W);
+        fits = worstError(shifted) <= asked_error_m + 1e-3;
+        if (!fits) fraction = 0.5 * (fraction + 1.0);
+      }
+      if (!fits) continue;  // no nearer stroke the arm can make: it stays late
+      const double alpha_used = fraction;
+      const Eigen::Vector3d offset_W = (alpha_used - 1.0) * to_start_W;
+      shiftArm(form, s, offset_W);
+      GestureTimingInput& g = *timing_in[c].gesture;
+      const double scale = std::sqrt(alpha_used);
+      for (double* d : {&g.preparation_from_rest_s, &g.preparation_from_previous_s,
+                        &g.fast_preparation_from_rest_s, &g.fast_preparation_from_previous_s})
+        if (*d > 0.0) *d = std::max(config_.forward.min_preparation_s, *d * scale);
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "stroke moved %.0f%% of the way nearer to where its preparation starts "
+                    "(%.0f mm) so it meets its word",
+                    100.0 * (1.0 - alpha_used), 1000.0 * offset_W.norm());
+      nearer_adaptations.push_back(
+          {static_cast<int>(c), AdaptationKind::kNearerPosture, used_s * (1.0 - scale), why});
+      nearer[c] = 1;
+      changed = true;
+    }
+    if (!changed) break;
+    timing = planTiming(timing_in, tc);
+  }
+  timing.adaptations.insert(timing.adaptations.end(), nearer_adaptations.begin(),
+                            nearer_adaptations.end());
+}
+
 PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
                                         speech::Utterance synthesized) const {
   return plan(u, std::move(synthesized), {});
@@ -472,98 +566,12 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   tc.allow_early_start = config_.allow_early_start;
   tc.max_pause_after_first_word_s = config_.max_speech_pause_s;
   out.timing = planTiming(timing_in, tc);
-  // The last resort before a stroke follows its word (the pause bound reached, nothing else left
-  // to give): a nearer posture. The stroke moves towards where its preparation starts, by the
-  // fraction of the way that the time there is can cover: a joint move's duration grows as the
-  // square root of its amplitude where acceleration bounds it and linearly where speed does, so
-  // alpha = (available / needed)^2 always fits. Below kMinNearerFraction of the way the gesture
-  // would no longer be recognisably itself: it keeps that much and is late by the rest.
-  // Single-arm movements and postures only (a two-handed gesture's symmetry, a keyframe
-  // animation's timing are the form itself).
-  if (config_.use_forward_model) {
-    constexpr double kMinNearerFraction = 0.25;
-    std::vector<char> nearer(final_chunks.size(), 0);
-    std::vector<Adaptation> nearer_adaptations;
-    for (int pass = 0; pass < 4; ++pass) {
-      bool changed = false;
-      for (const Adaptation& a : out.timing.adaptations) {
-        const auto c = static_cast<std::size_t>(a.chunk);
-        if (a.kind != AdaptationKind::kLateStroke || nearer[c] || !timing_in[c].gesture ||
-            final_chunks[c].gesture < 0)
-          continue;
-        GestureForm& form = pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
-        if (form.spec.keyframes || form.spec.symmetry || form.spec.arms.size() != 1) continue;
-        const GesturePhases& ph = *out.timing.chunks[c].gesture;
-        const double used_s = ph.stroke_start_s - ph.preparation_start_s;
-        const double available_s = used_s - a.amount_s;
-        if (!(used_s > 0.0) || !(available_s > 0.0)) continue;
-        const double alpha =
-            std::max(kMinNearerFraction, (available_s / used_s) * (available_s / used_s));
-        const motor::ArmMovement& arm = form.spec.arms.front();
-        const int s = model::index(arm.side);
-        if (!form.p_start_W[static_cast<std::size_t>(s)]) continue;
-        // Where the preparation starts: the previous gesture's last pose on this arm, else rest.
-        Eigen::Vector3d p_from_W;
-        {
-          model::ArmData ad;
-          model::forwardKinematics(robot_.arm(arm.side), armJoints(robot_, arm.side, rest_q_), ad);
-          p_from_W = ad.X_WT.translation();
-        }
-        if (ph.from_previous)
-          for (std::size_t k = c; k-- > 0;) {
-            if (final_chunks[k].gesture < 0) continue;
-            const GestureForm& f = pending[static_cast<std::size_t>(final_chunks[k].gesture)].form;
-            if (f.p_end_W[static_cast<std::size_t>(s)]) {
-              p_from_W = *f.p_end_W[static_cast<std::size_t>(s)];
-              break;
-            }
-          }
-        // The nearer stroke must be one the arm can make: its start and every end point of its
-        // path reachable and out of self-collision (position only) as far as the stroke asked
-        // for was. Else the shift is halved towards the asked stroke, three times at most.
-        const Eigen::Vector3d to_start_W = *form.p_start_W[static_cast<std::size_t>(s)] - p_from_W;
-        auto worstError = [&](const GestureForm& f) {
-          double worst = 0.0;
-          for (const Eigen::Vector3d& p_W : strokePoints(f.spec.arms.front())) {
-            const motor::FeasibilityResult r = motor_->checker().check(
-                arm.side, p_W, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
-            if (!r.feasible && !r.position_reachable) worst = std::max(worst, r.position_error_m);
-          }
-          return worst;
-        };
-        const double asked_error_m = worstError(form);
-        double fraction = alpha;
-        bool fits = false;
-        for (int tries = 0; tries < 4 && !fits; ++tries) {
-          GestureForm shifted = form;
-          shiftArm(shifted, s, (fraction - 1.0) * to_start_W);
-          fits = worstError(shifted) <= asked_error_m + 1e-3;
-          if (!fits) fraction = 0.5 * (fraction + 1.0);
-        }
-        if (!fits) continue;  // no nearer stroke the arm can make: it stays late
-        const double alpha_used = fraction;
-        const Eigen::Vector3d offset_W = (alpha_used - 1.0) * to_start_W;
-        shiftArm(form, s, offset_W);
-        GestureTimingInput& g = *timing_in[c].gesture;
-        const double scale = std::sqrt(alpha_used);
-        for (double* d : {&g.preparation_from_rest_s, &g.preparation_from_previous_s,
-                          &g.fast_preparation_from_rest_s, &g.fast_preparation_from_previous_s})
-          if (*d > 0.0) *d = std::max(config_.forward.min_preparation_s, *d * scale);
-        char why[200];
-        std::snprintf(why, sizeof why,
-                      "stroke moved %.0f%% of the way nearer to where its preparation starts "
-                      "(%.0f mm) so it meets its word",
-                      100.0 * (1.0 - alpha_used), 1000.0 * offset_W.norm());
-        nearer_adaptations.push_back(
-            {static_cast<int>(c), AdaptationKind::kNearerPosture, used_s * (1.0 - scale), why});
-        nearer[c] = 1;
-        changed = true;
-      }
-      if (!changed) break;
-      out.timing = planTiming(timing_in, tc);
-    }
-    out.timing.adaptations.insert(out.timing.adaptations.end(), nearer_adaptations.begin(),
-                                  nearer_adaptations.end());
+  {
+    std::vector<GestureForm*> forms(final_chunks.size(), nullptr);
+    for (std::size_t c = 0; c < final_chunks.size(); ++c)
+      if (final_chunks[c].gesture >= 0)
+        forms[c] = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
+    placeNearerPostures(timing_in, forms, tc, out.timing);
   }
 
   // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The

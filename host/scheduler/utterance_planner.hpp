@@ -121,6 +121,12 @@ class UtterancePlanner {
   double preparationDuration(const GestureForm& form, bool from_previous,
                              const GestureForm* previous) const;
   double retractionDuration(const GestureForm& form) const;
+  // The last resort before a late stroke: one-armed strokes moved nearer to where their
+  // preparation starts (forms[c]: chunk c's gesture, null where it has none; moved in place),
+  // with their preparations re-timed in timing_in and `timing` planned again.
+  void placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
+                           const std::vector<GestureForm*>& forms, const TimingConfig& tc,
+                           TimingPlan& timing) const;
 
   model::RobotModel robot_;
   config::HardwareConfig hardware_;
