@@ -77,6 +77,39 @@ std::optional<study::Scenario> findScenario(const PerformOptions& o, std::string
   return std::nullopt;
 }
 
+// What every condition of one utterance is made from, read once when first needed: the MURML
+// file's text and the study scenario that lists it (findScenario). The conditions differ only
+// in the transform, so one source serves all of them; the reads happen where they did before
+// (the same error first for the same bad input).
+class UtteranceSource {
+ public:
+  explicit UtteranceSource(const PerformOptions& o) : o_(o) {}
+  const std::string& text() {
+    if (!text_) text_ = readText(o_.murml_path);
+    return *text_;
+  }
+  // The scenario listing the file (nullopt: none); *utterance_id its id there.
+  const std::optional<study::Scenario>& scenario(std::string* utterance_id = nullptr) {
+    if (!looked_up_) {
+      scenario_ = findScenario(o_, &utterance_id_);
+      looked_up_ = true;
+    }
+    if (utterance_id) *utterance_id = utterance_id_;
+    return scenario_;
+  }
+
+ private:
+  const PerformOptions& o_;
+  std::optional<std::string> text_;
+  bool looked_up_ = false;
+  std::optional<study::Scenario> scenario_;
+  std::string utterance_id_;
+};
+
+// conditionedMurml() for `condition`, from a source read once.
+std::string conditionedMurml(const PerformOptions& o, study::Condition condition,
+                             UtteranceSource& source);
+
 std::string effectorsText(unsigned e) {
   std::string arms = (e & scheduler::kLeftArm) && (e & scheduler::kRightArm) ? "both arms"
                      : (e & scheduler::kLeftArm)                             ? "left arm"
@@ -109,8 +142,16 @@ std::string defaultOutDir(const std::string& parent, const std::string& murml_pa
 }
 
 std::string conditionedMurml(const PerformOptions& o) {
-  const std::string text = readText(o.murml_path);
-  switch (o.condition) {
+  UtteranceSource source(o);
+  return conditionedMurml(o, o.condition, source);
+}
+
+namespace {
+
+std::string conditionedMurml(const PerformOptions& o, study::Condition condition,
+                             UtteranceSource& source) {
+  const std::string& text = source.text();
+  switch (condition) {
     case study::Condition::kCongruent:
       return text;
     case study::Condition::kUnimodal: {
@@ -124,7 +165,7 @@ std::string conditionedMurml(const PerformOptions& o) {
     }
     case study::Condition::kIncongruent: {
       std::string utterance_id;
-      const auto s = findScenario(o, &utterance_id);
+      const auto& s = source.scenario(&utterance_id);
       if (!s)
         throw PerformError(
             "--condition incongruent needs the study scenario that names each gesture's "
@@ -141,13 +182,14 @@ std::string conditionedMurml(const PerformOptions& o) {
 // The utterance as the options' condition performs it: parsed after the condition's transform,
 // placeholders bound (the study's places where a scenario lists the file). Parser and binding
 // warnings go to `warnings` (may be null). Throws PerformError.
-murml::Utterance conditionedUtterance(const PerformOptions& o,
+murml::Utterance conditionedUtterance(const PerformOptions& o, study::Condition condition,
+                                      UtteranceSource& source,
                                       const scheduler::UtterancePlanner& planner,
                                       std::vector<std::string>* warnings) {
   auto warn = [&](std::string w) {
     if (warnings) warnings->push_back(std::move(w));
   };
-  murml::ParseResult parsed = murml::parse(conditionedMurml(o), o.murml_path);
+  murml::ParseResult parsed = murml::parse(conditionedMurml(o, condition, source), o.murml_path);
   std::string diagnostics;
   for (const auto& d : parsed.diagnostics) {
     if (d.severity == murml::Severity::kError)
@@ -159,8 +201,7 @@ murml::Utterance conditionedUtterance(const PerformOptions& o,
   murml::Document doc = std::move(*parsed.document);
   {
     std::map<std::string, std::string> bindings = o.bindings;
-    std::string utterance_id;
-    if (const auto s = findScenario(o, &utterance_id))  // the study's places
+    if (const auto& s = source.scenario())  // the study's places
       for (const auto& place : s->places)
         if (!bindings.count(place.name))
           bindings[place.name] =
@@ -187,27 +228,26 @@ murml::Utterance conditionedUtterance(const PerformOptions& o,
 // same_speech_across_conditions): per intonation phrase the longest any condition's own plan
 // inserts (congruent, and incongruent where a scenario names its variants; unimodal inserts
 // none). Empty where there is nothing to share.
-std::vector<double> sharedPhrasePauses(const PerformOptions& o,
+std::vector<double> sharedPhrasePauses(const PerformOptions& o, UtteranceSource& source,
                                        const scheduler::UtterancePlanner& planner,
                                        const murml::Utterance& u, const speech::Utterance& audio) {
   if (!o.same_speech_across_conditions) return {};
-  std::string utterance_id;
-  const bool has_scenario = findScenario(o, &utterance_id).has_value();
+  const bool has_scenario = source.scenario().has_value();
   std::vector<study::Condition> gesture_conditions = {study::Condition::kCongruent};
   if (has_scenario) gesture_conditions.push_back(study::Condition::kIncongruent);
   if (!has_scenario && o.condition == study::Condition::kCongruent) return {};
   std::vector<double> shared;
   for (const study::Condition c : gesture_conditions) {
-    PerformOptions oc = o;
-    oc.condition = c;
-    const scheduler::PlannedUtterance p =
-        planner.plan(c == o.condition ? u : conditionedUtterance(oc, planner, nullptr), audio);
+    const scheduler::PlannedUtterance p = planner.plan(
+        c == o.condition ? u : conditionedUtterance(o, c, source, planner, nullptr), audio);
     if (shared.size() < p.phrase_pauses_s.size()) shared.resize(p.phrase_pauses_s.size(), 0.0);
     for (std::size_t k = 0; k < p.phrase_pauses_s.size(); ++k)
       shared[k] = std::max(shared[k], p.phrase_pauses_s[k]);
   }
   return shared;
 }
+
+}  // namespace
 
 PreparedUtterance prepareUtterance(const PerformOptions& o, const ProgressFn& progress) {
   return prepareUtterance(o, PreparedUtterance{}, progress);
@@ -240,7 +280,9 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
     out.planner = std::make_unique<scheduler::UtterancePlanner>(*out.robot, out.hw, pc);
   }
   // 1. MURML, after the condition's transform; placeholders bound.
-  const murml::Utterance u = conditionedUtterance(o, *out.planner, &out.warnings);
+  UtteranceSource source(o);
+  const murml::Utterance u =
+      conditionedUtterance(o, o.condition, source, *out.planner, &out.warnings);
 
   // 2. Speech and plan.
   report("speech");
@@ -254,7 +296,7 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
     }
   speech::Utterance audio = speech::synthesize(input, o.voice);
   report("plan");
-  out.plan = out.planner->plan(u, audio, sharedPhrasePauses(o, *out.planner, u, audio));
+  out.plan = out.planner->plan(u, audio, sharedPhrasePauses(o, source, *out.planner, u, audio));
   out.warnings.insert(out.warnings.end(), out.plan.warnings.begin(), out.plan.warnings.end());
   out.command_lead_s =
       pc.use_forward_model ? out.planner->forwardModel().config().servo_lag_s : 0.0;
