@@ -9,9 +9,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "host/calibrate/calibration_lookup.hpp"
+#include "tests/host/calibrate/calibrate_test_support.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace coverbal::calibrate {
@@ -19,29 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path outDir(const std::string& name) {
-  const fs::path d = fs::path(COVERBAL_CALIBRATE_TEST_OUT) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-  return p.string();
-}
-
-// The reference plant with the arm's drives changed (sim config JSON, every other field default).
-std::string armVariant(const fs::path& dir, const std::string& name, const std::string& arm,
-                       int latency_sync_periods = 1) {
-  return writeFile(dir / (name + ".json"), "{\"drives\": {\"command_latency_sync_periods\": " +
-                                               std::to_string(latency_sync_periods) +
-                                               ", \"arm\": " + arm + "}}");
-}
-
-void print(const CalibrateResult& r) {
-  std::printf("%s", calibrationReport(r).c_str());
-}
+using testing::armVariant;
+using testing::outDir;
+using testing::print;
+using testing::writeFile;
 
 // What the last pass shows: every test stroke measured, and (the point of it) on its affiliate.
 void expectValidated(const CalibrateResult& r) {

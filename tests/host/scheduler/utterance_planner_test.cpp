@@ -185,6 +185,25 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
   }
 }
 
+// Two right-arm postures at the given locations in consecutive short chunks, one on each chunk's
+// second word.
+std::string twoPostures(const std::string& first, const std::string& second) {
+  return R"XML(<definition><utterance>
+    <specification>Put it <time id="a1"/> here <time id="a2"/> now, <time id="cb" chunkborder="true"/> and <time id="b1"/> there <time id="b2"/> too.</specification>
+    <behaviorspec>
+      <gesture id="g1" scope="right_arm"><affiliate onset="a1" end="a2"/>
+        <constraints><parallel><static slot="HandShape" value="BSflat"/>
+          <static slot="HandLocation" value=")XML" +
+         first + R"XML("/>
+        </parallel></constraints></gesture>
+      <gesture id="g2" scope="right_arm"><affiliate onset="b1" end="b2"/>
+        <constraints><parallel><static slot="HandShape" value="BSflat"/>
+          <static slot="HandLocation" value=")XML" +
+         second + R"XML("/>
+        </parallel></constraints></gesture>
+    </behaviorspec></utterance></definition>)XML";
+}
+
 // Two postures of one arm far apart in consecutive short chunks: after the first word speech
 // may wait only 0.3 s, the hold and a faster preparation do not make up the rest, so the second
 // posture moves nearer to the first (reported; only as far as the arm can still make it), and
@@ -192,19 +211,8 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
 TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw, f.predicted());
-  const char* kFar = R"XML(<definition><utterance>
-    <specification>Put it <time id="a1"/> here <time id="a2"/> now, <time id="cb" chunkborder="true"/> and <time id="b1"/> there <time id="b2"/> too.</specification>
-    <behaviorspec>
-      <gesture id="g1" scope="right_arm"><affiliate onset="a1" end="a2"/>
-        <constraints><parallel><static slot="HandShape" value="BSflat"/>
-          <static slot="HandLocation" value="LocShoulder LocPeripheryRight LocFar"/>
-        </parallel></constraints></gesture>
-      <gesture id="g2" scope="right_arm"><affiliate onset="b1" end="b2"/>
-        <constraints><parallel><static slot="HandShape" value="BSflat"/>
-          <static slot="HandLocation" value="LocBelt LocCenterRight LocNorm"/>
-        </parallel></constraints></gesture>
-    </behaviorspec></utterance></definition>)XML";
-  const murml::Utterance u = parseUtterance(kFar);
+  const murml::Utterance u = parseUtterance(
+      twoPostures("LocShoulder LocPeripheryRight LocFar", "LocBelt LocCenterRight LocNorm"));
   const speech::Utterance audio = speech::synthesize(UtterancePlanner::speechInput(u));
   const PlannedUtterance p = planner.plan(u, audio);
   ASSERT_EQ(p.gestures.size(), 2u);
@@ -237,19 +245,8 @@ TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
 TEST(UtterancePlanner, NoNearerPostureTheArmCannotMake) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw, f.predicted());
-  const char* kAcross = R"XML(<definition><utterance>
-    <specification>Put it <time id="a1"/> here <time id="a2"/> now, <time id="cb" chunkborder="true"/> and <time id="b1"/> there <time id="b2"/> too.</specification>
-    <behaviorspec>
-      <gesture id="g1" scope="right_arm"><affiliate onset="a1" end="a2"/>
-        <constraints><parallel><static slot="HandShape" value="BSflat"/>
-          <static slot="HandLocation" value="LocUpperChest LocPeripheryRight LocFar"/>
-        </parallel></constraints></gesture>
-      <gesture id="g2" scope="right_arm"><affiliate onset="b1" end="b2"/>
-        <constraints><parallel><static slot="HandShape" value="BSflat"/>
-          <static slot="HandLocation" value="LocBelt LocCCenterLeft LocNear"/>
-        </parallel></constraints></gesture>
-    </behaviorspec></utterance></definition>)XML";
-  const murml::Utterance u = parseUtterance(kAcross);
+  const murml::Utterance u = parseUtterance(
+      twoPostures("LocUpperChest LocPeripheryRight LocFar", "LocBelt LocCCenterLeft LocNear"));
   const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
   ASSERT_EQ(p.gestures.size(), 2u);
   bool late = false, nearer = false;
