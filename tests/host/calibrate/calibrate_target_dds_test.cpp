@@ -47,5 +47,23 @@ TEST(CalibrateTarget, MeasuresTheTargetOverDds) {
   EXPECT_EQ(done.exit_code, 0) << done.out;
 }
 
+// No coverbal-target answers on the partition: calibrate stops with exit 1 and says so, and
+// writes no calibration file.
+TEST(CalibrateTarget, NoTargetIsAnErrorAndWritesNothing) {
+  msgs::DdsSettings settings = testing::uniqueDdsSettings();
+  const auto env = testing::peerEnvironment(settings);
+  const std::string out = std::string(COVERBAL_CALIBRATE_TEST_OUT) + "/no-target";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  const std::string file = out + "/robot.calibration.json";
+  const auto r = testing::runProcess(
+      {COVERBAL_BIN, "calibrate", "--target", "--no-audio", "--wait", "1", "--passes", "2",
+       "--moves", "tests/host/calibrate/fixtures/two_moves.murml", "--out", file},
+      env, std::chrono::seconds(120), true);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("no coverbal-target"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(file));
+}
+
 }  // namespace
 }  // namespace coverbal::calibrate

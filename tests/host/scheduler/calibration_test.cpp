@@ -100,6 +100,33 @@ TEST(Calibration, BadFilesAreRefusedWithTheirPosition) {
   }
 }
 
+// A response model that is not one (unstable, no gain of 1, a negative delay) is refused with
+// its position; one that is comes back exactly.
+TEST(Calibration, BadResponseModelsAreRefused) {
+  ForwardCalibration c = sample();
+  c.servo.dt_s = 0.005;
+  c.servo.delay_samples = 2;
+  c.servo.a = {1.5, -0.6};
+  c.servo.b = {0.1, 0.0, 0.0};  // 1 − Σa = 0.1: unit gain, stable poles
+  ASSERT_TRUE(servoModelUsable(c.servo));
+  const std::string good = calibrationJson(c);
+  const ForwardCalibration back = parseCalibration(good, "cal.json");
+  EXPECT_EQ(back.servo.a, c.servo.a);
+  EXPECT_EQ(back.servo.b, c.servo.b);
+  EXPECT_EQ(back.servo.delay_samples, 2);
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    s.replace(at, from.size(), to);
+    return s;
+  };
+  expectRefused(with("\"a\": [1.5, -0.59999999999999998]", "\"a\": [2.5, -0.5]"),
+                "stable unit-gain response model");  // unstable (and not of unit gain)
+  expectRefused(with("\"delay_samples\": 2", "\"delay_samples\": -1"), "delay_samples");
+  expectRefused(with("\"dt_s\": 0.0050000000000000001", "\"dt_s\": 0"), "servo_model");
+}
+
 TEST(Calibration, TheFileSitsBesideTheHardwareFile) {
   EXPECT_EQ(defaultCalibrationPath("/r/bot.hardware.json"), "/r/bot.calibration.json");
   EXPECT_EQ(defaultCalibrationPath("hw.json"), "hw.json.calibration.json");
