@@ -770,6 +770,13 @@ void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& t
   const Eigen::Vector3d target = g.gaze->p_WG;
   if (!target.allFinite()) fail(g, "gaze target is not finite");
   if (!std::isfinite(t_prep)) t_prep = tm.stroke_start_s - options_.gaze_shift_s;
+  // An earlier gesture on the other arm may still hold the head (the scheduler hands the head
+  // over rather than hold this gesture's arm back): its gaze stays as long as this one's shift
+  // can still start in time.
+  const std::vector<LocalMotorProgram>& held = mcp.programs(Channel::kGaze);
+  if (!held.empty() && held.back().end() > t_prep)
+    t_prep =
+        std::max(t_prep, std::min(held.back().end(), tm.stroke_start_s - options_.gaze_shift_s));
   // The shift must be slow enough for the head: start earlier where the arm's preparation is too
   // short (two fixed-point steps: where the gaze is then depends on when it starts).
   for (int k = 0; k < 2; ++k) {

@@ -23,6 +23,8 @@ const char* toString(AdaptationKind k) {
       return "faster_preparation";
     case AdaptationKind::kNearerPosture:
       return "nearer_posture";
+    case AdaptationKind::kHeadHandOver:
+      return "head_handover";
   }
   return "?";
 }
@@ -78,10 +80,14 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
     }
     if (in.gesture) {
       const GestureTimingInput& g = *in.gesture;
-      // The previous gesture sharing an effector with this one, if any.
+      // The previous gesture sharing an arm with this one, if any (a gaze-only gesture: sharing
+      // the head). The head alone does not chain two gestures: a gaze shift takes a few hundred
+      // ms at most, so the head is handed over (below) instead of holding the arms back.
+      const unsigned arms = g.effectors & (kLeftArm | kRightArm);
+      const unsigned chained = arms != 0 ? arms : g.effectors;
       int prev = -1;
       for (int b = 0; b < 3; ++b)
-        if (g.effectors & (1u << b)) prev = std::max(prev, last_on[b]);
+        if (chained & (1u << b)) prev = std::max(prev, last_on[b]);
       GesturePhases* prev_phases =
           prev >= 0 ? &*plan.chunks[static_cast<std::size_t>(prev)].gesture : nullptr;
       const double stroke_start_nominal = g.affiliate_onset_s + delay - config.stroke_lead_s;
@@ -196,6 +202,19 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
         plan.adaptations.push_back(
             {prev, AdaptationKind::kTransition, 0.0,
              "retraction replaced by a transition into chunk " + std::to_string(i)});
+      }
+      // The head turns to this gesture while another gesture (on the other arm) still holds
+      // it: that gesture's gaze ends where this one's preparation begins.
+      const int head_prev = last_on[2];
+      if ((g.effectors & kHead) && head_prev >= 0 && head_prev != prev) {
+        const GesturePhases& hp = *plan.chunks[static_cast<std::size_t>(head_prev)].gesture;
+        const double head_free_s = hp.retracts ? hp.retraction_end_s : hp.hold_end_s;
+        if (head_free_s > preparation_start + 1e-9)
+          plan.adaptations.push_back(
+              {static_cast<int>(i), AdaptationKind::kHeadHandOver,
+               head_free_s - std::max(preparation_start, hp.stroke_start_s),
+               "the head turns from chunk " + std::to_string(head_prev) +
+                   "'s gaze to this gesture before that gesture ends (its arm is not needed)"});
       }
       GesturePhases ph;
       ph.from_previous = from_previous;

@@ -90,6 +90,7 @@ enum class AdaptationKind {
   kShortenedHold,      // the previous gesture's post-stroke hold cut (amount: s cut)
   kFasterPreparation,  // the preparation at the fast limits (amount: s saved)
   kNearerPosture,      // the stroke moved nearer to where its preparation starts (s saved)
+  kHeadHandOver,       // the head leaves an earlier gesture (other arm) for this one (s cut)
 };
 const char* toString(AdaptationKind k);
 

@@ -529,8 +529,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       g.affiliate_onset_s = std::max(p.onset_s, in.speech_start_s);
       g.affiliate_end_s = std::max(p.end_s, g.affiliate_onset_s);
       g.stroke_duration_s = p.form.stroke_duration_s;
+      // The previous gesture on one of its arms (the chain planTiming makes: the head alone is
+      // handed over, it does not chain two gestures).
       const GestureForm* prev = nullptr;
-      for (int b = 0; b < 3; ++b)
+      for (int b = 0; b < 2; ++b)
         if ((p.form.effectors & (1u << b)) && previous_on[b]) prev = previous_on[b];
       // The durations are estimated below, all gestures' at once (independent jobs).
       const std::size_t at = timing_in.size();

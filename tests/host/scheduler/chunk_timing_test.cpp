@@ -204,6 +204,40 @@ TEST(ChunkTiming, RequiredPausesAreInserted) {
   EXPECT_THROW(planTiming(in, {}), std::invalid_argument);
 }
 
+// Two gestures on different arms that both turn the head: the second arm is free, so its
+// preparation does not wait for the first gesture's long stroke; the head is handed over, and
+// the hand-over is reported. The same two gestures on one arm still chain (a transition).
+TEST(ChunkTiming, TheHeadAloneDoesNotChainGesturesOnDifferentArms) {
+  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.1, 0.6, kRightArm | kHead),
+                                      chunk(1.5, 3.0, 2.0, 2.8, 1.0, kLeftArm | kHead)};
+  in[0].gesture->stroke_duration_s = 2.5;  // runs to 3.3 s, past the second affiliate
+  TimingConfig cfg;
+  cfg.max_pause_after_first_word_s = 0.3;
+  TimingPlan p = planTiming(in, cfg);
+  const GesturePhases& second = *p.chunks[1].gesture;
+  EXPECT_FALSE(second.from_previous);
+  EXPECT_NEAR(second.stroke_start_s, 2.0, 1e-12);  // on its word: no pause, nothing late
+  EXPECT_NEAR(second.preparation_start_s, 1.0, 1e-12);
+  EXPECT_EQ(p.total_pause_s, 0.0);
+  bool handover = false;
+  for (const Adaptation& a : p.adaptations) {
+    EXPECT_NE(a.kind, AdaptationKind::kLateStroke);
+    if (a.kind == AdaptationKind::kHeadHandOver) {
+      handover = true;
+      EXPECT_EQ(a.chunk, 1);
+      EXPECT_NEAR(a.amount_s, (0.8 + 2.5 + 0.5) - 1.0, 1e-12);  // first gaze's rest end − prep
+    }
+  }
+  EXPECT_TRUE(handover);
+  EXPECT_STREQ(toString(AdaptationKind::kHeadHandOver), "head_handover");
+
+  in[1].gesture->effectors = kRightArm | kHead;
+  p = planTiming(in, cfg);
+  EXPECT_TRUE(p.chunks[1].gesture->from_previous);
+  for (const Adaptation& a : p.adaptations) EXPECT_NE(a.kind, AdaptationKind::kHeadHandOver);
+  EXPECT_GT(p.chunks[1].gesture->stroke_start_s, 2.0 + 0.3);  // waits for the same arm's stroke
+}
+
 TEST(ChunkTiming, RejectsInconsistentInput) {
   std::vector<ChunkTimingInput> in = {chunk(0.0, 1.0, 0.5, 0.4, 0.3)};
   EXPECT_THROW(planTiming(in, {}), std::invalid_argument);
