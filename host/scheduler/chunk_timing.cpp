@@ -1,6 +1,7 @@
 #include "host/scheduler/chunk_timing.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -25,6 +26,8 @@ const char* toString(AdaptationKind k) {
       return "nearer_posture";
     case AdaptationKind::kHeadHandOver:
       return "head_handover";
+    case AdaptationKind::kFasterStroke:
+      return "faster_stroke";
   }
   return "?";
 }
@@ -145,8 +148,32 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
           earliest = startOnceFree(new_hold_end);
         }
       }
+      const GestureTimingInput* prev_in =
+          prev >= 0 ? &*chunks[static_cast<std::size_t>(prev)].gesture : nullptr;
+      if (beyondPause() && from_previous && prev_phases && prev_in->fastest_stroke_s >= 0.0) {
+        // 2. The previous stroke, where it outlasts its affiliate, sped up within the joints'
+        // limits as far as needed (never ending before that affiliate does).
+        const double floor_s = std::max(prev_phases->stroke_start_s + prev_in->fastest_stroke_s,
+                                        prev_phases->affiliate_end_s);
+        const double new_end = std::max({floor_s, preparation_start, lead});
+        const double old_end = prev_phases->stroke_end_s;
+        if (new_end < old_end - 1e-9 && prev_phases->hold_end_s <= old_end + 1e-9) {
+          char why[160];
+          std::snprintf(why, sizeof why,
+                        "stroke sped up %.2fx within the joints' limits so the transition into "
+                        "chunk %zu starts in time",
+                        (old_end - prev_phases->stroke_start_s) /
+                            std::max(1e-9, new_end - prev_phases->stroke_start_s),
+                        i);
+          plan.adaptations.push_back({prev, AdaptationKind::kFasterStroke, old_end - new_end, why});
+          prev_phases->stroke_end_s = new_end;
+          prev_phases->hold_end_s = new_end;
+          prev_phases->retraction_end_s = new_end;
+          earliest = startOnceFree(new_end);
+        }
+      }
       if (beyondPause()) {
-        // 2. The preparation as fast as the joints may go.
+        // 3. The preparation as fast as the joints may go.
         const double fast =
             from_previous ? g.fast_preparation_from_previous_s : g.fast_preparation_from_rest_s;
         if (fast >= 0.0 && fast < preparation - 1e-9) {
@@ -164,7 +191,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
         const double pause =
             in.pause_allowed ? std::min(deficit(), std::max(0.0, bound - out.pause_before_s)) : 0.0;
         if (pause > 1e-9) {
-          // 3. This chunk's speech waits (a pause at its intonation boundary), within the bound.
+          // 4. This chunk's speech waits (a pause at its intonation boundary), within the bound.
           delay += pause;
           out.pause_before_s += pause;
           plan.adaptations.push_back({static_cast<int>(i), AdaptationKind::kSpeechDelay, pause,
@@ -175,7 +202,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
           preparation_start += pause;
         }
         if (deficit() > 1e-9) {
-          // 4. Last resort: the stroke follows its affiliate.
+          // 5. Last resort: the stroke follows its affiliate.
           late = deficit();
           plan.adaptations.push_back(
               {static_cast<int>(i), AdaptationKind::kLateStroke, late,

@@ -30,6 +30,10 @@ struct GestureTimingInput {
   // Negative: none (the nominal ones are the fastest).
   double fast_preparation_from_rest_s = -1.0;
   double fast_preparation_from_previous_s = -1.0;
+  // The shortest the stroke may take at the same fast limits (its path time-scaled); negative:
+  // it cannot be sped up. Where the next gesture on its arm needs the arm earlier, the stroke is
+  // sped up towards this, never ending before its affiliate does.
+  double fastest_stroke_s = -1.0;
 };
 
 struct ChunkTimingInput {
@@ -91,6 +95,7 @@ enum class AdaptationKind {
   kFasterPreparation,  // the preparation at the fast limits (amount: s saved)
   kNearerPosture,      // the stroke moved nearer to where its preparation starts (s saved)
   kHeadHandOver,       // the head leaves an earlier gesture (other arm) for this one (s cut)
+  kFasterStroke,       // the stroke time-scaled within the joints' limits (amount: s saved)
 };
 const char* toString(AdaptationKind k);
 

@@ -1,6 +1,7 @@
 #include "host/scheduler/forward_model.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -81,6 +82,57 @@ double ForwardModel::trackedArmDuration(const ArmMove& m, const model::ArmJoints
     }
   }
   return std::min(T, config_.max_preparation_s);
+}
+
+double ForwardModel::pathSpeedMargin(model::Side side, std::span<const Eigen::Vector3d> p_W,
+                                     std::span<const Eigen::Quaterniond> R_W,
+                                     const Eigen::Vector3d& w_orientation_H,
+                                     const model::ArmJoints& q_start,
+                                     const model::ArmJoints& other_q, double duration_s,
+                                     double fraction) const {
+  const std::size_t n = p_W.size();
+  if (n < 3 || R_W.size() != n || !(duration_s > 0.0) || !(fraction > 0.0))
+    throw std::invalid_argument(
+        "pathSpeedMargin: needs >= 3 poses with orientations, a duration > 0 and a fraction > 0");
+  const ik::IkSolver& solver = *tracking_;
+  const std::size_t su = static_cast<std::size_t>(model::index(side));
+  ik::IkData data(*model_);
+  data.q_arm[su] = q_start;
+  data.q_arm[1 - su] = other_q;
+  std::vector<model::ArmJoints> q(n);
+  ik::ArmTarget t;
+  t.w_orientation_H = w_orientation_H;
+  for (std::size_t i = 0; i < n; ++i) {
+    t.p_WH = p_W[i];
+    t.R_WH = R_W[i];
+    solver.updateKinematics(data);
+    solver.solveArm(side, t, data);  // from the previous sample's solution
+    q[i] = data.q_arm[su];
+  }
+  // Differences over a stride of samples at least kMinStencilFraction of the path apart: the
+  // IK's per-sample convergence residual (~1e-4 rad) over a 5 ms step would read as tens of
+  // rad/s² of acceleration that no joint makes.
+  constexpr double kMinStencilFraction = 1.0 / 30.0;
+  const std::size_t m = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(kMinStencilFraction * static_cast<double>(n - 1))));
+  if (n < 2 * m + 1) throw std::invalid_argument("pathSpeedMargin: too few poses for the stencil");
+  const double h = duration_s / static_cast<double>(n - 1) * static_cast<double>(m);
+  double k = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < model::kArmDof; ++j) {
+    const model::JointLimits& lim =
+        model_
+            ->joints()[static_cast<std::size_t>(
+                model_->arm(side).joint_index[static_cast<std::size_t>(j)])]
+            .limits;
+    const double v_max = fraction * lim.velocity_rad_s, a_max = fraction * lim.acceleration_rad_s2;
+    for (std::size_t i = m; i + m < n; ++i) {
+      const double dq = std::abs(q[i + m][j] - q[i - m][j]) / (2.0 * h);
+      const double ddq = std::abs(q[i + m][j] - 2.0 * q[i][j] + q[i - m][j]) / (h * h);
+      if (v_max > 0.0 && dq > 0.0) k = std::min(k, v_max / dq);
+      if (a_max > 0.0 && ddq > 0.0) k = std::min(k, std::sqrt(a_max / ddq));
+    }
+  }
+  return k;
 }
 
 double ForwardModel::jointMoveDuration(model::Side side, const model::ArmJoints& q_from,

@@ -104,6 +104,18 @@ class ForwardModel {
   double trackedArmDuration(const ArmMove& move, const model::ArmJoints& other_q,
                             double at_least_s) const;
 
+  // How much faster than planned (a factor >= 0) an arm may go along a planned wrist path: the
+  // path's poses p_W, R_W (W; uniform samples over duration_s, >= 3 of them, the time law
+  // included) tracked by the target's IK from q_start (continuation, the other arm at other_q),
+  // and the joint path's speed and acceleration compared with `fraction` of each joint's limits
+  // (time-scaling by k multiplies speeds by k, accelerations by k²; differences over a stencil of
+  // at least 1/30 of the path, so the IK's per-sample residual does not read as acceleration).
+  // Below 1: the path is already too fast for the joints. Infinite: no joint moves.
+  double pathSpeedMargin(model::Side side, std::span<const Eigen::Vector3d> p_W,
+                         std::span<const Eigen::Quaterniond> R_W,
+                         const Eigen::Vector3d& w_orientation_H, const model::ArmJoints& q_start,
+                         const model::ArmJoints& other_q, double duration_s, double fraction) const;
+
  private:
   // limit_fraction of arm joint j's velocity (rad/s) and acceleration (rad/s²) limits.
   std::pair<double, double> usableLimits(model::Side side, int j) const;

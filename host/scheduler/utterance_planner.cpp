@@ -10,6 +10,7 @@
 
 #include "host/motor/hand_orientation.hpp"
 #include "host/motor/joint_move.hpp"
+#include "host/motor/motor_error.hpp"
 #include "host/motor/time_law.hpp"
 #include "host/motor/virtual_human.hpp"
 #include "host/speech/pause_insertion.hpp"
@@ -269,6 +270,53 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
     }
   }
   return std::max(duration, 0.3);
+}
+
+double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
+  if (!config_.use_forward_model || form.spec.keyframes || !(form.stroke_duration_s > 0.0))
+    return -1.0;
+  bool moves = false;
+  for (const motor::ArmMovement& a : form.spec.arms) moves |= !a.segments.empty();
+  if (!moves) return -1.0;
+  // The stroke alone, prepared from rest well before it (its path does not depend on when).
+  constexpr double kStrokeStart_s = 10.0;
+  motor::MotorRequest r;
+  r.gestures.push_back(form.spec);
+  motor::PhaseTimes& tm = r.gestures.back().timing;
+  tm = motor::PhaseTimes{};
+  tm.stroke_start_s = kStrokeStart_s;
+  tm.retract = false;
+  motor::MotorPlan plan;
+  try {
+    plan = motor_->plan(r, false);
+  } catch (const coverbal::motor::MotorError&) {
+    return -1.0;  // plan() reports it with the gesture's name
+  }
+  const double T = form.stroke_duration_s;
+  const int n = std::max(8, config_.forward.path_samples);
+  double k = std::numeric_limits<double>::infinity();
+  for (model::Side side : {model::Side::kLeft, model::Side::kRight}) {
+    std::vector<Eigen::Vector3d> p_W;
+    std::vector<Eigen::Quaterniond> R_W;
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    motor::PlanSample ps;
+    for (int i = 0; i <= n; ++i) {
+      plan.evaluate(kStrokeStart_s + T * i / n, ps, false);
+      const motor::ArmSample& a = ps.arm[static_cast<std::size_t>(model::index(side))];
+      if (!a.active) break;
+      p_W.push_back(a.p_WH);
+      R_W.push_back(a.R_WH);
+      w = a.w_orientation_H;
+    }
+    if (p_W.size() != static_cast<std::size_t>(n) + 1) continue;  // this arm has no stroke
+    const model::ArmJoints q_start =
+        motor_->settledJoints(side, motor_->restJoints(side), p_W.front(), R_W.front(), w);
+    const model::Side other = side == model::Side::kLeft ? model::Side::kRight : model::Side::kLeft;
+    k = std::min(k, forward_.pathSpeedMargin(side, p_W, R_W, w, q_start, motor_->restJoints(other),
+                                             T, forward_.config().fast_limit_fraction));
+  }
+  if (!(k > 1.0)) return -1.0;
+  return std::isfinite(k) ? T / k : -1.0;
 }
 
 void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
@@ -560,6 +608,22 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
         if (p.form.effectors & (1u << b)) previous_on[b] = &p.form;
     }
     timing_in.push_back(in);
+  }
+  // A stroke that outlasts its affiliate and is followed by another gesture on one of its arms
+  // may be sped up towards its affiliate's end (planTiming): how far the joints allow.
+  for (std::size_t c = 0; c < final_chunks.size(); ++c) {
+    if (final_chunks[c].gesture < 0) continue;
+    const GestureForm* form = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
+    const GestureTimingInput& g = *timing_in[c].gesture;
+    if (!(form->stroke_duration_s > g.affiliate_end_s - g.affiliate_onset_s)) continue;
+    bool followed = false;
+    for (std::size_t k = c + 1; k < final_chunks.size() && !followed; ++k)
+      followed = timing_in[k].gesture &&
+                 (timing_in[k].gesture->effectors & g.effectors & (kLeftArm | kRightArm)) != 0;
+    if (!followed) continue;
+    estimates.emplace_back([this, &timing_in, c, form] {
+      timing_in[c].gesture->fastest_stroke_s = fastestStrokeDuration(*form);
+    });
   }
   runner_.run(estimates);
   TimingConfig tc;

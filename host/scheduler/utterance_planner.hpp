@@ -121,6 +121,11 @@ class UtterancePlanner {
   double preparationDuration(const GestureForm& form, bool from_previous,
                              const GestureForm* previous) const;
   double retractionDuration(const GestureForm& form) const;
+  // The shortest stroke (s) the joints allow for a moving stroke at the forward model's fast
+  // limits: its planned path (at the amplitude law's natural duration) time-scaled until a joint
+  // meets them; negative where the stroke cannot go faster (a posture, keyframes, a stroke
+  // already at the limits).
+  double fastestStrokeDuration(const GestureForm& form) const;
   // The last resort before a late stroke: one-armed strokes moved nearer to where their
   // preparation starts (forms[c]: chunk c's gesture, null where it has none; moved in place),
   // with their preparations re-timed in timing_in and `timing` planned again.

@@ -238,6 +238,46 @@ TEST(ChunkTiming, TheHeadAloneDoesNotChainGesturesOnDifferentArms) {
   EXPECT_GT(p.chunks[1].gesture->stroke_start_s, 2.0 + 0.3);  // waits for the same arm's stroke
 }
 
+// A stroke that outlasts its affiliate, followed on the same arm by a gesture that needs the arm
+// sooner: the stroke is sped up as far as needed, never below the fastest the joints allow and
+// never ending before its affiliate; reported on the stroke's own chunk.
+TEST(ChunkTiming, ALongStrokeIsSpedUpForTheNextGestureOnItsArm) {
+  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.2, 0.6),
+                                      chunk(1.5, 3.0, 2.2, 2.8, 0.5)};
+  in[0].gesture->stroke_duration_s = 1.6;            // to 2.4 s
+  in[1].gesture->preparation_from_previous_s = 0.8;  // needs the arm from 1.4 s
+  in[0].gesture->fastest_stroke_s = 0.3;
+  TimingConfig cfg;
+  cfg.max_pause_after_first_word_s = 0.0;  // nothing from the speech
+  TimingPlan p = planTiming(in, cfg);
+  EXPECT_NEAR(p.chunks[0].gesture->stroke_end_s, 1.4, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, 2.2, 1e-12);  // on its word
+  bool faster = false;
+  for (const Adaptation& a : p.adaptations) {
+    EXPECT_NE(a.kind, AdaptationKind::kLateStroke);
+    if (a.kind == AdaptationKind::kFasterStroke) {
+      faster = true;
+      EXPECT_EQ(a.chunk, 0);
+      EXPECT_NEAR(a.amount_s, 1.0, 1e-12);
+    }
+  }
+  EXPECT_TRUE(faster);
+  // Never before its affiliate ends (1.2 s) nor faster than the joints allow (0.8 + 0.5 s).
+  in[0].gesture->fastest_stroke_s = 0.5;
+  in[1].gesture->preparation_from_previous_s = 1.3;
+  p = planTiming(in, cfg);
+  EXPECT_NEAR(p.chunks[0].gesture->stroke_end_s, 1.3, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, 2.6, 1e-12);  // late by the rest
+  in[0].gesture->fastest_stroke_s = 0.1;
+  p = planTiming(in, cfg);
+  EXPECT_NEAR(p.chunks[0].gesture->stroke_end_s, 1.2, 1e-12);
+  // A stroke the joints cannot speed up keeps its duration.
+  in[0].gesture->fastest_stroke_s = -1.0;
+  p = planTiming(in, cfg);
+  EXPECT_NEAR(p.chunks[0].gesture->stroke_end_s, 2.4, 1e-12);
+  for (const Adaptation& a : p.adaptations) EXPECT_NE(a.kind, AdaptationKind::kFasterStroke);
+}
+
 TEST(ChunkTiming, RejectsInconsistentInput) {
   std::vector<ChunkTimingInput> in = {chunk(0.0, 1.0, 0.5, 0.4, 0.3)};
   EXPECT_THROW(planTiming(in, {}), std::invalid_argument);
@@ -381,6 +421,59 @@ TEST(ForwardModel, TrackedDurationFollowsTheIksJointPath) {
   EXPECT_GT(tracked, small);
   EXPECT_GT(tracked, 1.0);
   EXPECT_LE(tracked, fm.config().max_preparation_s);
+}
+
+// A wrist path made by a known joint motion (the elbow swinging q = q0 + A·sin(ωt), the other
+// joints still): the IK tracks it joint for joint, so the speed margin is the closed form's,
+// min(v_max / (A ω), √(a_max / (A ω²))), and it halves when the same path is asked in half the
+// time, as a time-scaled path's must.
+TEST(ForwardModel, PathSpeedMarginIsTheJointsHeadroomAlongThePath) {
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  const std::vector<double> rest = config::restPose(robot, hw);
+  ForwardModel fm(robot);
+  const model::Side R = model::Side::kRight;
+  const model::ArmChain& chain = robot.arm(R);
+  model::ArmJoints q0, other;
+  for (int j = 0; j < model::kArmDof; ++j) {
+    q0[j] = rest[static_cast<std::size_t>(chain.joint_index[j])];
+    other[j] = rest[static_cast<std::size_t>(robot.arm(model::Side::kLeft).joint_index[j])];
+  }
+  q0[0] = -0.9;  // shoulder pitch: forearm in front of the body, elbow bent
+  q0[3] = -1.2;
+  const double A = 0.3, T = 1.0, omega = 2.0 * 3.141592653589793 / T;  // one swing per second
+  std::vector<Eigen::Vector3d> p_W;
+  std::vector<Eigen::Quaterniond> R_W;
+  const int n = 200;
+  for (int i = 0; i <= n; ++i) {
+    model::ArmJoints q = q0;
+    q[3] += A * std::sin(omega * T * i / n);
+    model::ArmData d;
+    model::forwardKinematics(chain, q, d);
+    p_W.push_back(d.X_WT.translation());
+    R_W.push_back(Eigen::Quaterniond(d.X_WT.linear()).normalized());
+  }
+  const Eigen::Vector3d w(1.0, 1.0, 1.0);  // the whole pose: one joint configuration meets it
+  const model::JointLimits& lim =
+      robot.joints()[static_cast<std::size_t>(chain.joint_index[3])].limits;
+  const double expected = std::min(lim.velocity_rad_s / (A * omega),
+                                   std::sqrt(lim.acceleration_rad_s2 / (A * omega * omega)));
+  const double k = fm.pathSpeedMargin(R, p_W, R_W, w, q0, other, T, 1.0);
+  EXPECT_NEAR(k, expected, 0.03 * expected);
+  EXPECT_NEAR(fm.pathSpeedMargin(R, p_W, R_W, w, q0, other, T, 0.5), expected * std::sqrt(0.5),
+              0.03 * expected);
+  // The same path in half the time: half the margin where acceleration bounds it (it does here).
+  EXPECT_LT(lim.acceleration_rad_s2 / (A * omega * omega),
+            (lim.velocity_rad_s / (A * omega)) * (lim.velocity_rad_s / (A * omega)));
+  EXPECT_NEAR(fm.pathSpeedMargin(R, p_W, R_W, w, q0, other, 0.5 * T, 1.0), 0.5 * expected,
+              0.03 * expected);
+  // A path that does not move: no joint limits it.
+  const std::vector<Eigen::Vector3d> still(5, p_W.front());
+  const std::vector<Eigen::Quaterniond> still_R(5, R_W.front());
+  EXPECT_TRUE(std::isinf(fm.pathSpeedMargin(R, still, still_R, w, q0, other, T, 1.0)));
+  EXPECT_THROW(
+      fm.pathSpeedMargin(R, std::span(p_W).first(2), std::span(R_W).first(2), w, q0, other, T, 1.0),
+      std::invalid_argument);
 }
 
 TEST(ForwardModel, EstimatesLagFromATrace) {
