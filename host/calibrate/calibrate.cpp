@@ -164,6 +164,10 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       // The test moves are for timing, not fluency: speech waits as long as a preparation needs,
       // so no stroke is planned late.
       po.planner.max_speech_pause_s = std::numeric_limits<double>::infinity();
+      // Measured open loop, on the frames run time produces: the feedback would hide the very
+      // response the calibration identifies.
+      po.runtime = true;
+      po.feedback = false;
       po.out_dir =
           (fs::path(work) / ("pass" + std::to_string(pass)) / ("utterance" + std::to_string(u + 1)))
               .string();

@@ -41,7 +41,12 @@ void performUsage(std::FILE* out) {
       "  --voice NAME           espeak-ng voice (default en)\n"
       "  --rate WPM             speech rate, words per minute (default 175)\n"
       "  --sampling 1|2|3       frame sampling strategy: segment ends, every n-th, adaptive\n"
-      "                         (default 3)\n"
+      "                         (default 3; implies --batch: at run time every frame of the\n"
+      "                         rate-r grid is sent)\n"
+      "  --feedback             re-time the rest of a preparation where the measured wrist\n"
+      "                         runs behind the response model's path (experimental: see\n"
+      "                         docs/scheduler.md for when it helps)\n"
+      "  --batch                the batch plan's frames, open loop (no run-time scheduler)\n"
       "  --frame-rate HZ        frame sampling rate r (default 20)\n"
       "  --no-forward-model     schedule as ACE did on a virtual body (no robot lag)\n"
       "  --max-speech-pause S   longest pause inserted after the first word (default 0.30 s;\n"
@@ -114,6 +119,11 @@ int runPerform(const std::vector<std::string>& args) {
         if (v != "1" && v != "2" && v != "3")
           throw std::invalid_argument("--sampling takes 1, 2 or 3, got '" + v + "'");
         o.planner.sampling.strategy = static_cast<motor::SamplingStrategy>(v[0] - '0');
+        o.runtime = false;
+      } else if (a == "--feedback") {
+        o.feedback = true;
+      } else if (a == "--batch") {
+        o.runtime = false;
       } else if (a == "--frame-rate") {
         o.planner.sampling.rate_hz = perform::parseNumberArg(a, next());
         if (o.planner.sampling.rate_hz <= 0.0)

@@ -12,6 +12,7 @@
 #include "host/murml/parser.hpp"
 #include "host/perform/perform_plots.hpp"
 #include "host/perform/perform_report.hpp"
+#include "host/perform/live_frame_source.hpp"
 #include "host/perform/planned_frame_source.hpp"
 #include "host/perform/sim_controller_factory.hpp"
 #include "host/perform/trace_series.hpp"
@@ -313,7 +314,8 @@ std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p) {
 
 void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
                    const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
-                   const StrokeOnsetCriterion& criterion, PerformResult& r) {
+                   const StrokeOnsetCriterion& criterion, PerformResult& r,
+                   const std::function<double(int, double)>& arm_lead) {
   const double lead = r.command_lead_s;
   // The plan in executed time (the motor plan at t − command lead) at every sample; NaN where
   // it does not command the arm.
@@ -323,11 +325,14 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     for (auto& v : p_plan_W) v.assign(t_plan.size(), nan);
     motor::PlanSample ps;
     for (std::size_t i = 0; i < t_plan.size(); ++i) {
-      const double tc = t_plan[i] - lead;
-      if (tc < p.motion.startTime() || tc > p.motion.endTime()) continue;
-      p.motion.evaluate(tc, ps);
-      for (std::size_t s = 0; s < 2; ++s)
+      for (std::size_t s = 0; s < 2; ++s) {
+        // What the arm was commanded at t − lead: the plan there, or ahead of it by its lead.
+        double tc = t_plan[i] - lead;
+        if (arm_lead) tc += arm_lead(static_cast<int>(s), tc);
+        if (tc < p.motion.startTime() || tc > p.motion.endTime()) continue;
+        p.motion.evaluate(tc, ps, false);
         if (ps.arm[s].active) p_plan_W[s][i] = ps.arm[s].p_WH;
+      }
     }
   }
   for (const auto& g : p.gestures) {
@@ -519,11 +524,44 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   SimControllerHandle ctl = makeSimController(o.controller, harness, r.epoch_s, 1);
   sim::SimController* controller = ctl.controller.get();
   r.controller = controller->describe();
-  PlannedFrameSource frames(p.frames, "planned frames of " + o.murml_path + " (utterance " +
-                                          std::to_string(o.utterance + 1) + ", " +
-                                          std::to_string(p.frames.size()) + " frames)");
+  // The frames: produced at run time from the measured plant (default), or the batch plan's.
+  std::optional<scheduler::RuntimeScheduler> live;
+  std::unique_ptr<sim::FrameSource> frames;
+  const std::string what = o.murml_path + " (utterance " + std::to_string(o.utterance + 1) + ")";
+  if (o.runtime) {
+    scheduler::RuntimeConfig rc;
+    rc.frame_period_s = 1.0 / o.planner.sampling.rate_hz;
+    rc.frame_lead_s = 2.0 * rc.frame_period_s + 0.005;
+    rc.feedback = o.feedback;
+    rc.onset_radius_m = o.onset.radius_m;
+    rc.onset_window_s = o.onset.window_after_s;
+    rc.start_s = -r.epoch_s;
+    live.emplace(p, prepared.planner->forwardModel().config(), rc);
+    run.frame_lead_s = rc.frame_lead_s;
+    r.frame_lead_s = rc.frame_lead_s;
+    r.runtime = true;
+    r.feedback = o.feedback;
+    frames = std::make_unique<LiveFrameSource>(
+        *live, r.epoch_s,
+        "run-time frames of " + what + (o.feedback ? ", feedback on" : ", feedback off"));
+  } else {
+    frames = std::make_unique<PlannedFrameSource>(
+        p.frames, "planned frames of " + what + ", " + std::to_string(p.frames.size()) + " frames");
+  }
   report("simulate", 0.0, run.duration_s);
-  const sim::SimRunResult sr = harness.run(*controller, frames, run);
+  const sim::SimRunResult sr = harness.run(*controller, *frames, run);
+  if (live) {
+    r.frames = live->framesProduced();
+    r.runtime_corrections = live->corrections();
+    for (int s = 0; s < 2; ++s) r.arm_lead_s[static_cast<std::size_t>(s)] = live->armLead(s, 1e300);
+    for (const auto& a : live->adaptations())
+      r.adaptations.push_back("chunk " + std::to_string(a.chunk) + " " + toString(a.kind) + " " +
+                              fmt("%.3f s", a.amount_s) + ": " + a.reason);
+    std::ofstream t(r.files["timeline"], std::ios::binary);
+    t << scheduler::UtterancePlanner::timelineJson(p, live->blackboards(), live->adaptations());
+    t.close();
+    if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
+  }
   r.sim_s = sr.sim_time_s;
   r.trace_rows = static_cast<std::size_t>(sr.trace_rows);
   r.end_stop_clamps = sr.stop_clamps;
@@ -551,7 +589,9 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   // Plan time of each row's actual sample.
   std::vector<double> t_plan(ts.t_s.size());
   for (std::size_t i = 0; i < t_plan.size(); ++i) t_plan[i] = ts.actualTime(i) - r.epoch_s;
-  measureMotion(p, t_plan, ts.p_act_W, o.onset, r);
+  std::function<double(int, double)> arm_lead;
+  if (live) arm_lead = [&](int side, double t_c) { return live->armLead(side, t_c); };
+  measureMotion(p, t_plan, ts.p_act_W, o.onset, r, arm_lead);
 
   // 6. Plots and summary.
   report("write");

@@ -62,6 +62,14 @@ struct PerformOptions {
   // Every study condition of an utterance speaks the same audio: the speech takes the pauses the
   // gesture conditions need (the unimodal one too), so a condition never changes the speech.
   bool same_speech_across_conditions = true;
+  // Run-time production (scheduler::RuntimeScheduler): each chunk's blackboard steps as the
+  // utterance plays, frames are produced at the sampling rate from the motor plan and, with
+  // `feedback`, the rest of a preparation is re-timed where the measured wrist runs behind the
+  // robot's response model. false: the batch plan's frames, open loop, as sampled (sampling
+  // strategy honoured), blackboards as planned. Feedback is off by default: measured, it helps
+  // where the calibration does not fit the plant and costs where it does (docs/scheduler.md).
+  bool runtime = true;
+  bool feedback = false;
 };
 
 struct ArmOnset {
@@ -130,6 +138,11 @@ struct PerformResult {
   int last_drive_return = 0;
   std::map<std::string, std::string> files;  // role → path
   std::size_t plot_points_per_series = 0;    // of the actual series in wrists.svg
+  // Run-time production: whether it ran, with feedback, how many corrections it made, and each
+  // arm's lead over the plan at the end (s).
+  bool runtime = false, feedback = false;
+  int runtime_corrections = 0;
+  std::array<double, 2> arm_lead_s{0.0, 0.0};
 };
 
 struct PerformProgress {
@@ -175,9 +188,13 @@ void appendNameValues(std::vector<std::string>& out,
 
 // Fills r.gestures (stroke onsets) and r.tracking from the actual wrist positions p_act_W
 // sampled at plan times t_plan (increasing), against the plan; r.command_lead_s must be set.
+// arm_lead(side, t) (s): how far ahead of the plan an arm's commands at command time t ran (the
+// run-time scheduler's corrections); empty: none. The stroke onsets are judged against the plan
+// as planned either way.
 void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
                    const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
-                   const StrokeOnsetCriterion& criterion, PerformResult& r);
+                   const StrokeOnsetCriterion& criterion, PerformResult& r,
+                   const std::function<double(int, double)>& arm_lead = {});
 
 // The MURML text after the condition's transform (unimodal: gestures stripped; incongruent: the
 // scenario's variants). Throws PerformError.

@@ -140,8 +140,13 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"plan_end_s\": " << jnum(r.plan_end_s) << ",\n  \"simulated_s\": " << jnum(r.sim_s)
     << ",\n  \"epoch_s\": " << jnum(r.epoch_s)
     << ",\n  \"command_lead_ms\": " << jms(r.command_lead_s)
-    << ",\n  \"frame_lead_ms\": " << jms(r.frame_lead_s) << ",\n  \"frames\": " << r.frames
-    << ",\n  \"chunks\": " << r.chunks << ",\n  \"trace_rows\": " << r.trace_rows
+    << ",\n  \"frame_lead_ms\": " << jms(r.frame_lead_s)
+    << ",\n  \"runtime\": {\"on\": " << (r.runtime ? "true" : "false")
+    << ", \"feedback\": " << (r.feedback ? "true" : "false")
+    << ", \"corrections\": " << r.runtime_corrections << ", \"arm_lead_ms\": ["
+    << jms(r.arm_lead_s[0]) << ", " << jms(r.arm_lead_s[1]) << "]}"
+    << ",\n  \"frames\": " << r.frames << ",\n  \"chunks\": " << r.chunks
+    << ",\n  \"trace_rows\": " << r.trace_rows
     << ",\n  \"stroke_onset_definition\": " << json::quote(kOnsetDefinition)
     << ",\n  \"path_lag_definition\": " << json::quote(kLagDefinition)
     << ",\n  \"stroke_onset_bound_ms\": " << jms(kStrokeOnsetBound_s)

@@ -1,7 +1,12 @@
 // A chunk's blackboard: ACE's life cycle of one chunk (an intonation phrase plus at most one
-// gesture phrase). InPrep → Pending → Lurking → InExec → Subsiding → Done; Cancelled from any
-// state. Every transition is logged with its plan time (s), so the timeline shows when chunk n+1
-// was planned while chunk n executed.
+// gesture phrase), as Salem et al. (2012, Fig. 4) carry it over to the robot:
+//   InPrep → Pending → Lurking → Activated → Executing → Subsiding → Done; Cancelled from any
+//   state.
+// InPrep: being planned (chunk n+1 while chunk n executes); Pending: its speech and motor
+// programs are ready; Lurking: waiting for its start; Activated: its first command or word has
+// gone out; Executing: its preparation is confirmed on track (or its speech runs); Subsiding: its
+// speech has ended and its stroke has been measured, the hold or retraction may go on; Done. Every
+// transition is logged with its plan time (s) and why, so the timeline shows when each happened.
 #pragma once
 
 #include <string>
@@ -9,7 +14,16 @@
 
 namespace coverbal::scheduler {
 
-enum class ChunkState { kInPrep, kPending, kLurking, kInExec, kSubsiding, kDone, kCancelled };
+enum class ChunkState {
+  kInPrep,
+  kPending,
+  kLurking,
+  kActivated,
+  kExecuting,
+  kSubsiding,
+  kDone,
+  kCancelled
+};
 
 const char* toString(ChunkState s);
 
@@ -30,18 +44,20 @@ class Blackboard {
   bool finished() const { return state_ == ChunkState::kDone || state_ == ChunkState::kCancelled; }
 
   // The legal forward steps; each throws std::logic_error when called from the wrong state (a
-  // scheduler bug, never user input), so an illegal sequence cannot pass silently.
-  void planned(double t_s);    // InPrep → Pending: motor programs and speech are ready
-  void lurking(double t_s);    // Pending → Lurking: waiting for its start condition
-  void started(double t_s);    // Lurking → InExec: speech and gesture run
-  void subsiding(double t_s);  // InExec → Subsiding: speech done, retraction/hold may go on
-  void done(double t_s);       // Subsiding → Done
+  // scheduler bug, never user input), so an illegal sequence cannot pass silently. A step may
+  // not go back in time either (same error).
+  void planned(double t_s, std::string why = "planned");           // InPrep → Pending
+  void lurking(double t_s, std::string why = "waiting to start");  // Pending → Lurking
+  void activated(double t_s, std::string why = "started");         // Lurking → Activated
+  void executing(double t_s, std::string why = "on track");        // Activated → Executing
+  void subsiding(double t_s, std::string why = "speech done");     // Executing → Subsiding
+  void done(double t_s, std::string why = "done");                 // Subsiding → Done
   // Any unfinished state → Cancelled (interrupt / cancel / stop). Returns false if it had already
   // finished (nothing to do).
   bool cancel(double t_s, std::string why);
 
  private:
-  void go(ChunkState expected, ChunkState to, double t_s, const char* why);
+  void go(ChunkState expected, ChunkState to, double t_s, std::string why);
   int chunk_;
   ChunkState state_ = ChunkState::kInPrep;
   std::vector<Transition> log_;

@@ -28,6 +28,8 @@ const char* toString(AdaptationKind k) {
       return "head_handover";
     case AdaptationKind::kFasterStroke:
       return "faster_stroke";
+    case AdaptationKind::kFeedbackRetime:
+      return "feedback_retime";
   }
   return "?";
 }

@@ -96,6 +96,8 @@ enum class AdaptationKind {
   kNearerPosture,      // the stroke moved nearer to where its preparation starts (s saved)
   kHeadHandOver,       // the head leaves an earlier gesture (other arm) for this one (s cut)
   kFasterStroke,       // the stroke time-scaled within the joints' limits (amount: s saved)
+  kFeedbackRetime,     // run time: the rest of a preparation re-timed from the measured wrist
+                       // (amount: s its arm's commands moved ahead; < 0 behind)
 };
 const char* toString(AdaptationKind k);
 

@@ -871,9 +871,13 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       end = std::max(end, t.gesture->retraction_end_s);
     }
     start = std::max(start, previous_start);
-    b.started(start);
-    b.subsiding(std::max(start, t.speech_end_s));
-    b.done(std::max({start, t.speech_end_s, end}));
+    // As planned (coverbal plan): perform's run-time scheduler logs what happens instead.
+    b.activated(start, "planned start");
+    const double exec = std::max(
+        start, t.gesture ? t.gesture->stroke_start_s - tc.command_lead_s : t.speech_start_s);
+    b.executing(exec, t.gesture ? "planned stroke onset (command)" : "planned speech start");
+    b.subsiding(std::max(exec, t.speech_end_s));
+    b.done(std::max({exec, t.speech_end_s, end}));
     previous_start = start;
     out.end_s = std::max(out.end_s, end);
     out.blackboards.push_back(std::move(b));
@@ -883,6 +887,16 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
 }
 
 std::string UtterancePlanner::timelineJson(const PlannedUtterance& p) {
+  return timelineJson(p, p.blackboards, {});
+}
+
+std::string UtterancePlanner::timelineJson(const PlannedUtterance& p,
+                                           const std::vector<Blackboard>& blackboards,
+                                           const std::vector<Adaptation>& runtime_adaptations) {
+  if (blackboards.size() != p.chunks.size())
+    throw std::invalid_argument("timeline: one blackboard per chunk expected");
+  std::vector<Adaptation> adaptations = p.timing.adaptations;
+  adaptations.insert(adaptations.end(), runtime_adaptations.begin(), runtime_adaptations.end());
   std::ostringstream o;
   o.precision(6);
   o << std::fixed;
@@ -902,7 +916,7 @@ std::string UtterancePlanner::timelineJson(const PlannedUtterance& p) {
       << ", \"word_count\": " << ch.word_count << ", \"speech_start_s\": " << t.speech_start_s
       << ", \"speech_end_s\": " << t.speech_end_s << ", \"pause_before_s\": " << t.pause_before_s
       << ",\n     \"states\": [";
-    const auto& log = p.blackboards[c].log();
+    const auto& log = blackboards[c].log();
     for (std::size_t k = 0; k < log.size(); ++k)
       o << (k ? ", " : "") << "{\"t_s\": " << log[k].time_s << ", \"state\": \""
         << toString(log[k].to) << "\", \"why\": " << json::quote(log[k].why) << "}";
@@ -926,8 +940,8 @@ std::string UtterancePlanner::timelineJson(const PlannedUtterance& p) {
     o << "}";
   }
   o << "\n  ],\n  \"adaptations\": [";
-  for (std::size_t k = 0; k < p.timing.adaptations.size(); ++k) {
-    const auto& a = p.timing.adaptations[k];
+  for (std::size_t k = 0; k < adaptations.size(); ++k) {
+    const auto& a = adaptations[k];
     o << (k ? "," : "") << "\n    {\"chunk\": " << a.chunk << ", \"kind\": \"" << toString(a.kind)
       << "\", \"amount_s\": " << a.amount_s << ", \"reason\": " << json::quote(a.reason) << "}";
   }

@@ -105,6 +105,11 @@ class UtterancePlanner {
 
   // The timeline (chunks, states, phases, words, adaptations) as JSON.
   static std::string timelineJson(const PlannedUtterance& p);
+  // The same with the blackboards as they ran (RuntimeScheduler: one per chunk, states at the
+  // times they happened) and the run time's adaptations after the plan's.
+  static std::string timelineJson(const PlannedUtterance& p,
+                                  const std::vector<Blackboard>& blackboards,
+                                  const std::vector<Adaptation>& runtime_adaptations);
 
  private:
   // An arm's goal in a gesture: where its stroke starts (wrist and hand, W) and ends, and the

@@ -3,6 +3,8 @@
 // its plan time (frames travel ahead of when they are due, as over DDS).
 #pragma once
 
+#include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <memory>
@@ -20,6 +22,16 @@ class FrameSource {
   virtual std::string describe() const = 0;
   // The next frame in plan-time order; false once the source is exhausted.
   virtual bool next(frames::TaskFrame& out) = 0;
+  // Closed-loop sources (a host scheduler that produces frames at run time from the robot's
+  // measured state): the plant's wrist poses (W) at sim time t_ns, after every control tick, in
+  // the harness's thread and order (lock-step: deterministic). Default: ignored.
+  virtual void observe(std::int64_t t_ns, const std::array<Eigen::Isometry3d, 2>& X_WH) {
+    (void)t_ns;
+    (void)X_WH;
+  }
+  // The frame next() handed out that the harness holds until it is due, before each delivery
+  // check: a closed-loop source may rewrite it (a correction made since). Default: unchanged.
+  virtual void revise(frames::TaskFrame& held) { (void)held; }
 };
 
 // No frames: for runs whose frames reach the controller another way (e.g. a target binary whose

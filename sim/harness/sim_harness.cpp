@@ -158,6 +158,7 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
     const std::int64_t now = k * period;
     if (o.realtime && paceTo(pace_start, now, period)) ++result.late_ticks;
     // Frames due (by plan time, shifted to the sim clock) within the lead are handed over.
+    if (have_pending) frames.revise(pending);
     while (have_pending && epoch_ns + pending.plan_time_ns - lead_ns <= now) {
       controller.deliver(pending);
       have_pending = frames.next(pending);
@@ -191,6 +192,7 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
       model::forwardKinematics(chain, q_arm, arm_data);
       rec.X_WH_actual[static_cast<std::size_t>(s)] = arm_data.X_WT;
     }
+    frames.observe(now + period, rec.X_WH_actual);  // the plant's state at the period's end
     if (trace.isOpen() && !trace.write(rec))
       throw std::runtime_error(o.trace_path + ": error: writing the trace failed (disk full?)");
     if (o.progress && ((k + 1) % progress_every == 0 || k + 1 == ticks))

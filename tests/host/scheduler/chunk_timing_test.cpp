@@ -291,23 +291,30 @@ TEST(Blackboard, LifeCycleAndCancelInEveryState) {
   Blackboard b(0);
   b.planned(0.1);
   b.lurking(0.2);
-  b.started(0.5);
+  b.activated(0.5, "first command");
+  b.executing(0.6);
   b.subsiding(1.0);
   b.done(1.5);
   EXPECT_EQ(b.state(), ChunkState::kDone);
-  EXPECT_EQ(b.log().size(), 6u);
+  EXPECT_EQ(b.log().size(), 7u);
   EXPECT_DOUBLE_EQ(b.log()[3].time_s, 0.5);
-  EXPECT_THROW(b.started(2.0), std::logic_error);
+  EXPECT_EQ(b.log()[3].why, "first command");
+  EXPECT_STREQ(toString(b.log()[4].to), "Executing");
+  EXPECT_THROW(b.activated(2.0), std::logic_error);
   EXPECT_FALSE(b.cancel(2.0, "late"));
-  for (int stop_after = 0; stop_after < 5; ++stop_after) {
+  for (int stop_after = 0; stop_after < 6; ++stop_after) {
     Blackboard c(1);
-    void (Blackboard::*steps[])(double) = {&Blackboard::planned, &Blackboard::lurking,
-                                           &Blackboard::started, &Blackboard::subsiding};
-    for (int k = 0; k < stop_after && k < 4; ++k) (c.*steps[k])(0.1 * k);
+    void (Blackboard::*steps[])(double, std::string) = {
+        &Blackboard::planned, &Blackboard::lurking, &Blackboard::activated, &Blackboard::executing,
+        &Blackboard::subsiding};
+    for (int k = 0; k < stop_after && k < 5; ++k) (c.*steps[k])(0.1 * k, "step");
     EXPECT_TRUE(c.cancel(1.0, "operator abort"));
     EXPECT_EQ(c.state(), ChunkState::kCancelled);
     EXPECT_EQ(c.log().back().why, "operator abort");
   }
+  // Time never runs backwards on a blackboard.
+  Blackboard d(2, 1.0);
+  EXPECT_THROW(d.planned(0.5), std::logic_error);
 }
 
 TEST(ForwardModel, MinimumJerkDurationRespectsBothLimits) {

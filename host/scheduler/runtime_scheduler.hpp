@@ -1,0 +1,143 @@
+// Run-time production of a planned utterance: what Salem et al. (2012, sections 5 and 8) leave as
+// future work — "predicted values must be controlled at run-time and, if necessary, adjusted
+// based on constantly updated feedback information on the robot state".
+//
+// The batch plan (UtterancePlanner::plan: speech, phases, motor plan) is the schedule an
+// utterance starts with. While it plays, in step with the robot (the lock-step sim calls
+// observe() after every control tick with the plant's wrists; a real robot's would come from
+// rt/joint_states), this scheduler
+//
+//  1. steps each chunk's blackboard at the plan time it happens: chunk n+1 goes InPrep and is
+//     produced (Pending) when chunk n is Activated, from the robot's state measured then (the
+//     arms' measured lead, below); Lurking until its first command or word goes out (Activated);
+//     Executing once its preparation is confirmed on track by the measured wrist (or its speech
+//     runs); Subsiding when its speech has ended and its stroke onset has been measured (or
+//     missed); Done when its gesture has ended or handed its arm over;
+//  2. every frame period (rate r) during each preparation, compares the measured wrist with where
+//     the robot's response model (the calibration's ServoModel, else its lag) puts the executed
+//     wrist on the plan, as a time: how far behind (or ahead of) that path the arm is. Beyond the
+//     tolerance it re-times the rest of that preparation to make the difference up by the stroke
+//     onset, within the joints' fast limits (ForwardModelConfig::fast_limit_fraction over
+//     limit_fraction: the planned preparation's headroom), and reports it (kFeedbackRetime). The
+//     arm's commands then run that much ahead (behind) of the plan from there on, so its next
+//     preparation also starts earlier (later). What the headroom cannot make up stays late.
+//  3. produces the frames the target gets: on the rate-r grid, each arm's pose from the motor
+//     plan at its corrected time (before any correction: the plan's own poses at the grid times,
+//     i.e. sampling strategy 2 with every frame). A frame is final once it is handed out and due
+//     within the frame lead; corrections start at the first frame not yet final.
+//
+// Deterministic: the same plan and the same measured states give the same frames and logs.
+// Host-side (allocates); observe() is called once per control tick, next()/revise() by the
+// stream's consumer (sim::FrameSource through perform::LiveFrameSource).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "host/scheduler/utterance_planner.hpp"
+#include "shared/frames/task_frame.hpp"
+
+namespace coverbal::scheduler {
+
+struct RuntimeConfig {
+  double frame_period_s = 0.05;  // 1 / r: frames and feedback checks (PlannerConfig::sampling)
+  // Frames reach the target this long before their plan time: the target's Hermite interpolation
+  // needs frame i+2 by the time of frame i (two periods), plus a margin.
+  double frame_lead_s = 0.105;
+  // Lateness (s) the feedback leaves alone: half the ±20 ms stroke-onset bound, so that what it
+  // leaves cannot by itself push an onset out of the bound.
+  double lateness_tolerance_s = 0.010;
+  bool feedback = true;          // false: blackboards and onsets only (no re-timing)
+  double onset_radius_m = 0.01;  // the stroke-onset criterion (perform::StrokeOnsetCriterion)
+  double onset_window_s = 0.5;   // missed if not by planned onset + this
+  double start_s = 0.0;          // plan time at which the run starts (chunk 0 goes InPrep)
+};
+
+// A measured stroke onset, per gesture (the latest of its arms), plan time.
+struct RuntimeOnset {
+  int gesture = -1;               // into PlannedUtterance::gestures
+  std::optional<double> onset_s;  // nullopt: not (yet) measured, or missed
+  bool missed = false;
+};
+
+class RuntimeScheduler {
+ public:
+  // `plan` must outlive the scheduler. The response model and lag come from `forward` (the
+  // planner's ForwardModelConfig: the robot's calibration); without a usable model the lag
+  // alone predicts the executed wrist. Throws std::invalid_argument for a config out of range.
+  RuntimeScheduler(const PlannedUtterance& plan, const ForwardModelConfig& forward,
+                   RuntimeConfig config);
+
+  // The robot's measured wrists (W, m) at plan time t_s (non-decreasing across calls). Steps
+  // the blackboards, measures onsets and, on the frame grid, runs the feedback.
+  void observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
+
+  // The next frame of the stream (plan-time order, sequence numbers increasing); false once the
+  // stream has ended. The frame handed out before this call counts as delivered.
+  bool next(frames::TaskFrame& out);
+  // The consumer's frame that is handed out but not yet delivered: where a correction made since
+  // then changes it, it is rewritten (same or earlier plan time, same sequence number).
+  void revise(frames::TaskFrame& held) const;
+
+  const std::vector<Blackboard>& blackboards() const { return blackboards_; }
+  const std::vector<Adaptation>& adaptations() const { return adaptations_; }
+  const std::vector<RuntimeOnset>& onsets() const { return onsets_; }
+  // An arm's commands run this far ahead of the plan (s) at command time t_s (0: as planned).
+  double armLead(int side, double t_s) const;
+  int corrections() const { return static_cast<int>(adaptations_.size()); }
+  std::size_t framesProduced() const { return produced_; }
+  // Every chunk Done (or the run went past the plan's end).
+  bool finished() const;
+
+ private:
+  struct Ramp {
+    double a_s, b_s, amount_s;  // command time: the lead grows by amount_s from a_s to b_s
+  };
+  struct ArmWindow {  // one gesture's part on one arm, command time
+    int gesture = -1;
+    double preparation_start_s = 0.0, stroke_start_s = 0.0, end_s = 0.0;
+    Eigen::Vector3d p_star_W = Eigen::Vector3d::Zero();
+    bool inside = false;  // measured wrist within the onset radius at the last sample
+    std::optional<double> onset_s;
+    bool confirmed = false;  // preparation seen on track
+  };
+  double leadAt(int side, double t_s) const;  // armLead
+  double finalLead(int side) const;
+  frames::TaskFrame frameAt(double t_s) const;
+  double chunkStart(std::size_t c) const;  // its first command or word, plan time
+  void stepBlackboards(double t_s);
+  void measureOnsets(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
+  void feedback(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
+  // The executed wrist the response model predicts (plan time t, uncorrected plan).
+  Eigen::Vector3d predicted(int side, double t_s) const;
+  std::optional<double> matchedTime(int side, double t_s, const Eigen::Vector3d& p_W) const;
+  double firstOpenStamp(double now_s) const;
+
+  const PlannedUtterance& plan_;
+  RuntimeConfig config_;
+  double servo_lag_s_ = 0.0;
+  double max_speed_up_ = 1.0;
+  // Predicted executed wrist per arm on a uniform grid (dt_s_ from t0_s_); NaN: arm idle.
+  double t0_s_ = 0.0, dt_s_ = 0.005;
+  std::array<std::vector<Eigen::Vector3d>, 2> predicted_W_;
+  std::array<std::vector<Ramp>, 2> ramps_;
+  std::array<std::vector<ArmWindow>, 2> windows_;
+  std::vector<Blackboard> blackboards_;
+  std::vector<Adaptation> adaptations_;
+  std::vector<RuntimeOnset> onsets_;
+  std::vector<double> chunk_start_s_;  // when each chunk's first command or word goes out
+  double first_stamp_s_ = 0.0, last_stamp_s_ = 0.0;
+  double now_s_ = -1e300, next_check_s_ = -1e300;
+  // Stream: grid index of the next frame to hand out; stamp of the frame handed out last and of
+  // the one before (delivered).
+  long next_index_ = 0;
+  double handed_s_ = -1e300, delivered_s_ = -1e300;
+  std::uint32_t next_sequence_ = 0, handed_sequence_ = 0;
+  bool ended_ = false;
+  std::size_t produced_ = 0;
+};
+
+}  // namespace coverbal::scheduler
