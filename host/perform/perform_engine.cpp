@@ -553,6 +553,7 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   if (live) {
     r.frames = live->framesProduced();
     r.runtime_corrections = live->corrections();
+    for (const auto& l : live->lateness()) r.lateness_s.push_back(l.late_s);
     for (int s = 0; s < 2; ++s) r.arm_lead_s[static_cast<std::size_t>(s)] = live->armLead(s, 1e300);
     for (const auto& a : live->adaptations())
       r.adaptations.push_back("chunk " + std::to_string(a.chunk) + " " + toString(a.kind) + " " +

@@ -143,6 +143,9 @@ struct PerformResult {
   bool runtime = false, feedback = false;
   int runtime_corrections = 0;
   std::array<double, 2> arm_lead_s{0.0, 0.0};
+  // Every feedback check's lateness behind the response model's path (s, < 0 ahead; measured
+  // whether or not the feedback corrects).
+  std::vector<double> lateness_s;
 };
 
 struct PerformProgress {

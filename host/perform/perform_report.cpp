@@ -33,6 +33,13 @@ std::string jnum(double v) {
   return b;
 }
 
+// NaN for none.
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 std::string jms(double s) {
   if (!std::isfinite(s)) return "null";
   char b[40];
@@ -144,7 +151,9 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"runtime\": {\"on\": " << (r.runtime ? "true" : "false")
     << ", \"feedback\": " << (r.feedback ? "true" : "false")
     << ", \"corrections\": " << r.runtime_corrections << ", \"arm_lead_ms\": ["
-    << jms(r.arm_lead_s[0]) << ", " << jms(r.arm_lead_s[1]) << "]}"
+    << jms(r.arm_lead_s[0]) << ", " << jms(r.arm_lead_s[1]) << "]"
+    << ", \"checks\": " << r.lateness_s.size()
+    << ", \"median_lateness_ms\": " << jms(medianOf(r.lateness_s)) << "}"
     << ",\n  \"frames\": " << r.frames << ",\n  \"chunks\": " << r.chunks
     << ",\n  \"trace_rows\": " << r.trace_rows
     << ",\n  \"stroke_onset_definition\": " << json::quote(kOnsetDefinition)

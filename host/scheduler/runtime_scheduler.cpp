@@ -220,7 +220,12 @@ void RuntimeScheduler::feedback(double t_s, const std::array<Eigen::Vector3d, 2>
       // behind that, as time, is its lateness; the lead it needs is that much more than what
       // its commands already get (finalLead: corrections not yet in effect included).
       const double late_s = t_s + leadAt(s, t_s - servo_lag_s_) - *matched;
+      lateness_.push_back({w.gesture, s, t_s, g.phases.stroke_start_s - t_s, late_s});
       const double wanted = late_s - finalLead(s);
+      if (!config_.feedback) {
+        w.confirmed = w.confirmed || wanted <= config_.lateness_tolerance_s;
+        continue;
+      }
       // Only lateness is corrected: where the arm is ahead of the model, it is mostly the
       // calibrated entry bias (a servo's integral action and feed-forward carry the wrist ahead
       // of the model into a stop) that the planner has already placed the onset with.
@@ -405,7 +410,7 @@ void RuntimeScheduler::observe(double t_s, const std::array<Eigen::Vector3d, 2>&
     throw std::logic_error("run-time scheduler: observations must come in time order");
   now_s_ = t_s;
   measureOnsets(t_s, p_W);
-  if (config_.feedback && t_s >= next_check_s_) {
+  if (t_s >= next_check_s_) {
     feedback(t_s, p_W);
     // The next check on the frame grid (the first after this one).
     next_check_s_ =

@@ -50,10 +50,17 @@ struct RuntimeConfig {
   // Lateness (s) the feedback leaves alone: half the ±20 ms stroke-onset bound, so that what it
   // leaves cannot by itself push an onset out of the bound.
   double lateness_tolerance_s = 0.010;
-  bool feedback = true;          // false: blackboards and onsets only (no re-timing)
+  bool feedback = true;          // false: measured only (blackboards, onsets, lateness)
   double onset_radius_m = 0.01;  // the stroke-onset criterion (perform::StrokeOnsetCriterion)
   double onset_window_s = 0.5;   // missed if not by planned onset + this
   double start_s = 0.0;          // plan time at which the run starts (chunk 0 goes InPrep)
+};
+
+// One feedback check: how far behind the response model's path an arm ran (s, < 0 ahead), at
+// plan time t_s, to_onset_s before its planned stroke onset.
+struct LatenessSample {
+  int gesture = -1, side = 1;
+  double t_s = 0.0, to_onset_s = 0.0, late_s = 0.0;
 };
 
 // A measured stroke onset, per gesture (the latest of its arms), plan time.
@@ -85,6 +92,7 @@ class RuntimeScheduler {
   const std::vector<Blackboard>& blackboards() const { return blackboards_; }
   const std::vector<Adaptation>& adaptations() const { return adaptations_; }
   const std::vector<RuntimeOnset>& onsets() const { return onsets_; }
+  const std::vector<LatenessSample>& lateness() const { return lateness_; }
   // An arm's commands run this far ahead of the plan (s) at command time t_s (0: as planned).
   double armLead(int side, double t_s) const;
   int corrections() const { return static_cast<int>(adaptations_.size()); }
@@ -128,6 +136,8 @@ class RuntimeScheduler {
   std::vector<Blackboard> blackboards_;
   std::vector<Adaptation> adaptations_;
   std::vector<RuntimeOnset> onsets_;
+  std::vector<LatenessSample> lateness_;
+  double baseline_s_ = 0.0;            // ForwardModelConfig::feedback_baseline_s
   std::vector<double> chunk_start_s_;  // when each chunk's first command or word goes out
   double first_stamp_s_ = 0.0, last_stamp_s_ = 0.0;
   double now_s_ = -1e300, next_check_s_ = -1e300;

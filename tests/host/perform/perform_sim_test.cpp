@@ -370,6 +370,80 @@ TEST(PerformDeterminism, TwoRunsGiveBitIdenticalTraces) {
   EXPECT_EQ(readFile(a.files.at("speech")), readFile(b.files.at("speech")));
 }
 
+// Run-time production (the default): timeline.json's blackboards are the ones stepped while the
+// plant moved — every chunk through its whole life cycle in order, chunk 1 produced while chunk 0
+// runs, and the stroke onset the blackboard saw the same as the trace's measurement. The same
+// run with feedback on and with it off gives the same trace here (the reference plant follows its
+// own calibration: nothing to correct), and the feedback is deterministic too.
+TEST(PerformRuntime, BlackboardsAreStampedAsTheUtteranceRuns) {
+  PerformOptions o = options("kitchen/instruction5", "-runtime");
+  const PerformResult r = perform(o);
+  expectCleanRun(r);
+  EXPECT_TRUE(r.runtime);
+  const json::Value t = json::parse(readFile(r.files.at("timeline")), r.files.at("timeline"));
+  const auto& chunks = t.at("chunks").asArray("chunks");
+  ASSERT_EQ(chunks.size(), 2u);
+  const std::vector<std::string> order = {"InPrep",    "Pending",   "Lurking", "Activated",
+                                          "Executing", "Subsiding", "Done"};
+  std::vector<std::vector<double>> at(2);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const auto& states = chunks[c].at("states").asArray("states");
+    ASSERT_EQ(states.size(), order.size()) << "chunk " << c;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      EXPECT_EQ(states[k].at("state").asString("state"), order[k]) << c << " " << k;
+      at[c].push_back(states[k].at("t_s").asNumber("t_s"));
+      if (k > 0) {
+        EXPECT_GE(at[c][k], at[c][k - 1]);
+      }
+    }
+    // The onset the blackboard saw (tick resolution) is the trace's (interpolated).
+    const std::string why = states[5].at("why").asString("why");
+    const auto pos = why.find("stroke onset measured at ");
+    ASSERT_NE(pos, std::string::npos) << why;
+    const double seen = std::stod(why.substr(pos + 25));
+    ASSERT_TRUE(r.gestures[c].executed_stroke_onset_s);
+    EXPECT_NEAR(seen, *r.gestures[c].executed_stroke_onset_s, 0.0015) << why;
+  }
+  EXPECT_GE(at[1][1], at[0][3]);  // chunk 1 produced once chunk 0 runs
+  EXPECT_LE(at[1][1], at[1][3]);  // and before it starts itself
+  EXPECT_LT(at[0][3], at[0][6]);
+
+  PerformOptions f = options("kitchen/instruction5", "-runtime-feedback");
+  f.feedback = true;
+  const PerformResult a = perform(f);
+  f.out_dir += "-again";
+  fs::remove_all(f.out_dir);
+  const PerformResult b = perform(f);
+  EXPECT_TRUE(readFile(a.files.at("trace")) == readFile(b.files.at("trace")));
+  EXPECT_EQ(a.runtime_corrections, b.runtime_corrections);
+}
+
+// Feedback re-timing on a plant variant: the slow plant (bandwidth 3 Hz, latency and no
+// feed-forward, tests/fixtures/plants/slow_combined.json) performed with the reference plant's
+// calibration lags its response model by tens of ms; the feedback sees it at the frame rate and
+// re-times the rest of the preparation, so the stroke comes out nearer its affiliate (measured
+// at this commit: beat +65 ms open loop, +16 ms with feedback).
+TEST(PerformRuntime, FeedbackCatchesUpAPlantSlowerThanItsCalibration) {
+  PerformOptions o = options("beat", "-slow-open");
+  o.sim_config_path = "tests/fixtures/plants/slow_combined.json";
+  const PerformResult open = perform(o);
+  o.feedback = true;
+  o.out_dir = options("beat", "-slow-feedback").out_dir;
+  const PerformResult closed = perform(o);
+  ASSERT_EQ(open.gestures.size(), 1u);
+  ASSERT_TRUE(open.gestures[0].errorS());
+  ASSERT_TRUE(closed.gestures[0].errorS());
+  EXPECT_EQ(open.runtime_corrections, 0);
+  EXPECT_GE(closed.runtime_corrections, 1);
+  EXPECT_GT(closed.arm_lead_s[1], 0.0);
+  EXPECT_GT(*open.gestures[0].errorS(), 0.020);  // late without it
+  EXPECT_LT(std::abs(*closed.gestures[0].errorS()), std::abs(*open.gestures[0].errorS()) - 0.020);
+  bool reported = false;
+  for (const auto& a : closed.adaptations)
+    reported |= a.find("feedback_retime") != std::string::npos;
+  EXPECT_TRUE(reported);
+}
+
 TEST(PerformConditions, UnimodalStripsEveryGesture) {
   PerformOptions o;
   o.murml_path = "examples/two_handed.murml";
