@@ -609,22 +609,6 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     }
     timing_in.push_back(in);
   }
-  // A stroke that outlasts its affiliate and is followed by another gesture on one of its arms
-  // may be sped up towards its affiliate's end (planTiming): how far the joints allow.
-  for (std::size_t c = 0; c < final_chunks.size(); ++c) {
-    if (final_chunks[c].gesture < 0) continue;
-    const GestureForm* form = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
-    const GestureTimingInput& g = *timing_in[c].gesture;
-    if (!(form->stroke_duration_s > g.affiliate_end_s - g.affiliate_onset_s)) continue;
-    bool followed = false;
-    for (std::size_t k = c + 1; k < final_chunks.size() && !followed; ++k)
-      followed = timing_in[k].gesture &&
-                 (timing_in[k].gesture->effectors & g.effectors & (kLeftArm | kRightArm)) != 0;
-    if (!followed) continue;
-    estimates.emplace_back([this, &timing_in, c, form] {
-      timing_in[c].gesture->fastest_stroke_s = fastestStrokeDuration(*form);
-    });
-  }
   runner_.run(estimates);
   TimingConfig tc;
   tc.stroke_lead_s = config_.stroke_lead_s;
@@ -632,6 +616,34 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   tc.allow_early_start = config_.allow_early_start;
   tc.max_pause_after_first_word_s = config_.max_speech_pause_s;
   out.timing = planTiming(timing_in, tc);
+  {
+    // Where the previous stroke on a gesture's arm outlasts its affiliate and the gesture still
+    // comes late (the pause bound reached), that stroke may be sped up towards its affiliate's
+    // end (planTiming): how far the joints allow is asked only then (a motor plan and an IK
+    // pass along the stroke each), and the timing planned again with it.
+    std::vector<std::function<void()>> strokes;
+    for (const Adaptation& late : out.timing.adaptations) {
+      if (late.kind != AdaptationKind::kLateStroke) continue;
+      const auto k = static_cast<std::size_t>(late.chunk);
+      if (!out.timing.chunks[k].gesture || !out.timing.chunks[k].gesture->from_previous) continue;
+      const unsigned arms = timing_in[k].gesture->effectors & (kLeftArm | kRightArm);
+      for (std::size_t c = k; c-- > 0;) {
+        if (final_chunks[c].gesture < 0 || !(timing_in[c].gesture->effectors & arms)) continue;
+        const GestureForm* form = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
+        const GestureTimingInput& g = *timing_in[c].gesture;
+        if (form->stroke_duration_s > g.affiliate_end_s - g.affiliate_onset_s &&
+            g.fastest_stroke_s < 0.0)
+          strokes.emplace_back([this, &timing_in, c, form] {
+            timing_in[c].gesture->fastest_stroke_s = fastestStrokeDuration(*form);
+          });
+        break;  // the gesture just before on that arm
+      }
+    }
+    if (!strokes.empty()) {
+      runner_.run(strokes);
+      out.timing = planTiming(timing_in, tc);
+    }
+  }
   {
     std::vector<GestureForm*> forms(final_chunks.size(), nullptr);
     for (std::size_t c = 0; c < final_chunks.size(); ++c)

@@ -25,6 +25,7 @@
 #include "host/motor/motor_planner.hpp"
 #include "host/murml/parser.hpp"
 #include "host/murml/values.hpp"
+#include "host/scheduler/runtime_scheduler.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
 #include "host/study/scenario.hpp"
@@ -238,6 +239,59 @@ void BM_Kitchen3Chunk(benchmark::State& state) {
   state.counters["infeasible"] = static_cast<double>(p.motion.report().infeasible.size());
 }
 BENCHMARK(BM_Kitchen3Chunk)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
+
+// Run-time production of the same instructions (scheduler::RuntimeScheduler, what perform runs
+// in lock-step with the plant): every control tick's observe() at 1 kHz with the wrists a robot
+// on its model would show (the plan, lagged by the calibrated servo lag), every frame of the
+// rate-r stream and the feedback checks, correcting (--feedback). The batch plan is made once,
+// outside the timing. Per iteration: the whole utterance; the counter per_chunk_us is one
+// chunk's share, the figure of issue 20 (re-planning a chunk from a measured state, ≤ 2 ms).
+void BM_RuntimeKitchen3Chunk(benchmark::State& state) {
+  const Kitchen& k = kitchen();
+  const auto it = k.instructions.find(static_cast<int>(state.range(0)));
+  if (it == k.instructions.end()) {
+    state.SkipWithError("not a 3-chunk instruction of examples/kitchen");
+    return;
+  }
+  const scheduler::PlannedUtterance p = k.planner.plan(it->second.utterance, it->second.speech);
+  const scheduler::ForwardModelConfig& fm = k.planner.config().forward;
+  // The wrists of a robot on its model: the plan at t − servo lag, tabulated outside the timing.
+  const double t0 = -0.5, t1 = p.end_s + 0.5;
+  std::vector<std::array<Eigen::Vector3d, 2>> wrists;
+  PlanSample ps;
+  for (double t = t0; t < t1; t += 1e-3) {
+    const double tc = std::clamp(t - fm.servo_lag_s, p.motion.startTime(), p.motion.endTime());
+    p.motion.evaluate(tc, ps, false);
+    wrists.push_back({ps.arm[0].p_WH, ps.arm[1].p_WH});
+  }
+  std::size_t frames = 0;
+  int corrections = 0;
+  for (auto _ : state) {
+    scheduler::RuntimeConfig rc;
+    rc.start_s = t0;
+    scheduler::RuntimeScheduler rs(p, fm, rc);
+    frames::TaskFrame held;
+    bool have = rs.next(held);
+    for (std::size_t i = 0; i < wrists.size(); ++i) {
+      const double t = t0 + 1e-3 * static_cast<double>(i);
+      if (have) rs.revise(held);
+      while (have && 1e-9 * static_cast<double>(held.plan_time_ns) - rc.frame_lead_s <= t)
+        have = rs.next(held);
+      rs.observe(t, wrists[i]);
+    }
+    frames = rs.framesProduced();
+    corrections = rs.corrections();
+    benchmark::DoNotOptimize(held);
+  }
+  state.counters["chunks"] = static_cast<double>(p.chunks.size());
+  state.counters["frames"] = static_cast<double>(frames);
+  state.counters["corrections"] = corrections;
+  // kInvert of a rate: seconds per (iteration × value); value = chunks × 1e-6 gives µs per chunk.
+  state.counters["per_chunk_us"] = benchmark::Counter(
+      1e-6 * static_cast<double>(p.chunks.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RuntimeKitchen3Chunk)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
 
 // Reference: evaluate the finished plan at 1 kHz over its span.
 void BM_Reference_Tabulate1kHz(benchmark::State& state) {

@@ -430,6 +430,28 @@ int main(int argc, char** argv) {
                "",
                yes(t <= 2e6)};
   });
+  row("run-time production of a kitchen chunk from the measured state (issue 20)", "≤ 2 ms", [&] {
+    // scheduler::RuntimeScheduler over instructions 2, 4 and 6: observe() at 1 kHz, the rate-r
+    // frames and the feedback checks of the whole utterance, per chunk; beside it the batch
+    // plan of the same instruction (BM_Kitchen3Chunk).
+    double t = 0.0, batch = 0.0;
+    std::string worst;
+    for (const char* n : {"2", "4", "6"}) {
+      const auto b = r.bench("motor_bench", std::string("BM_RuntimeKitchen3Chunk/") + n);
+      const double ti = b.number("per_chunk_us") * 1e3;  // ns
+      if (ti > t) {
+        t = ti;
+        worst = n;
+        batch = r.bench("motor_bench", std::string("BM_Kitchen3Chunk/") + n).timeNs("real_time");
+      }
+    }
+    return Row{"",
+               dur(t) + " per chunk (kitchen instruction" + worst + ")",
+               "(batch plan of that instruction: " + dur(batch) + ")",
+               fmt("%.2f×", t / batch),
+               "",
+               yes(t <= 2e6)};
+  });
   row("TTS speed, espeak-ng, 3-chunk instruction (wall clock, zygote worker)", "≥ 100×", [&] {
     const Bench b = r.bench("speech_bench", "BM_Synthesize3ChunkInstruction/0");
     const double x = b.number("x_realtime_wall");
