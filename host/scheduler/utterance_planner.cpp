@@ -293,7 +293,10 @@ double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
     return -1.0;  // plan() reports it with the gesture's name
   }
   const double T = form.stroke_duration_s;
-  const int n = std::max(8, config_.forward.path_samples);
+  // Half the forward model's path samples: a stroke is shorter than a preparation, and at 30
+  // intervals the stencil (ForwardModel::pathSpeedMargin) is still a sample wide; each sample is
+  // an IK solve (~65 µs), on the planning path.
+  const int n = std::max(8, config_.forward.path_samples / 2);
   double k = std::numeric_limits<double>::infinity();
   for (model::Side side : {model::Side::kLeft, model::Side::kRight}) {
     std::vector<Eigen::Vector3d> p_W;
