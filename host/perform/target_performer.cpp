@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -14,6 +15,7 @@
 
 #include "host/dds/host_link.hpp"
 #include "host/perform/perform_report.hpp"
+#include "host/scheduler/runtime_scheduler.hpp"
 #include "host/speech/live_playback.hpp"
 #include "host/speech/wav_io.hpp"
 #include "shared/model/kinematics.hpp"
@@ -141,6 +143,25 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
     });
   }
 
+  // Run-time production (as in the sim): the robot's joint states step the blackboards and, with
+  // --feedback, re-time the preparations; the frames come from it. --batch: the plan's frames.
+  std::optional<scheduler::RuntimeScheduler> live;
+  if (o.runtime) {
+    scheduler::RuntimeConfig rc;
+    rc.frame_period_s = 1.0 / o.planner.sampling.rate_hz;
+    rc.frame_lead_s = std::max(t.frame_lead_s, 2.0 * rc.frame_period_s + 0.005);
+    rc.feedback = o.feedback;
+    rc.onset_radius_m = o.onset.radius_m;
+    rc.onset_window_s = o.onset.window_after_s;
+    rc.start_s = -t.lead_s;
+    live.emplace(p, prepared.planner->forwardModel().config(), rc);
+    r.runtime = true;
+    r.feedback = o.feedback;
+  }
+  const double frame_lead_s =
+      live ? std::max(t.frame_lead_s, 2.0 / o.planner.sampling.rate_hz + 0.005) : t.frame_lead_s;
+  r.frame_lead_s = frame_lead_s;
+
   // Frames ahead of their plan time, never more than max_gap apart; joint states meanwhile.
   const model::RobotModel& robot = *prepared.robot;
   std::vector<double> t_plan;
@@ -180,6 +201,7 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
         model::forwardKinematics(c, qa, d);
         p_act[static_cast<std::size_t>(side)].push_back(d.X_WT.translation());
       }
+      if (live) live->observe(tp, {p_act[0].back(), p_act[1].back()});
     }
     while (auto st = link.takeStatus()) {
       if (st->supervisor_state != last_state) {
@@ -194,16 +216,26 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
     }
   };
   std::int64_t last_publish = speech::realtimeNowNs();
-  for (const auto& f : p.frames) {
+  std::size_t next_planned = 0;
+  frames::TaskFrame f;
+  auto nextFrame = [&] {
+    if (live) return live->next(f);
+    if (next_planned >= p.frames.size()) return false;
+    f = p.frames[next_planned++];
+    return true;
+  };
+  while (nextFrame()) {
     if (aborted()) break;
     const std::int64_t due =
-        epoch_ns + f.plan_time_ns - static_cast<std::int64_t>(t.frame_lead_s * 1e9);
+        epoch_ns + f.plan_time_ns - static_cast<std::int64_t>(frame_lead_s * 1e9);
     const std::int64_t at =
         std::min(due, last_publish + static_cast<std::int64_t>(t.max_gap_s * 1e9));
     while (speech::realtimeNowNs() < at && !aborted())
       std::this_thread::sleep_for(std::chrono::nanoseconds(
           std::min<std::int64_t>(at - speech::realtimeNowNs(), 2'000'000)));
     if (aborted()) break;
+    drain();
+    if (live) live->revise(f);  // what the joint states since it was made changed
     frames::TaskFrame g = f;
     g.utterance_id = utterance_id;
     if (!link.publishFrame(g))
@@ -268,9 +300,23 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   }
   r.controller = "target::Controller in coverbal-target (joint states over DDS, " +
                  std::to_string(t_plan.size()) + " samples)";
+  std::function<double(int, double)> arm_lead;
+  if (live) {
+    r.frames = live->framesProduced();
+    r.runtime_corrections = live->corrections();
+    for (int side = 0; side < 2; ++side)
+      r.arm_lead_s[static_cast<std::size_t>(side)] = live->armLead(side, 1e300);
+    for (const auto& l : live->lateness()) r.lateness_s.push_back(l.late_s);
+    for (const auto& a : live->adaptations())
+      r.adaptations.push_back("chunk " + std::to_string(a.chunk) + " " + toString(a.kind) + " " +
+                              fmtS("%.3f s", a.amount_s) + ": " + a.reason);
+    std::ofstream tl(r.files["timeline"], std::ios::binary);
+    tl << scheduler::UtterancePlanner::timelineJson(p, live->blackboards(), live->adaptations());
+    arm_lead = [&](int side, double t_c) { return live->armLead(side, t_c); };
+  }
   r.trace_rows = t_plan.size();
   out.joint_states = t_plan.size();
-  measureMotion(p, t_plan, p_act, o.onset, r);
+  measureMotion(p, t_plan, p_act, o.onset, r, arm_lead);
   file("summary", "summary.json");
   out.json = summaryJson(r);
   out.text = summaryText(r);

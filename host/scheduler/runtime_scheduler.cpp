@@ -408,6 +408,7 @@ void RuntimeScheduler::stepBlackboards(double t_s) {
 void RuntimeScheduler::observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W) {
   if (!(t_s >= now_s_))
     throw std::logic_error("run-time scheduler: observations must come in time order");
+  if (t_s < config_.start_s) return;  // from before the utterance began (a robot's stream)
   now_s_ = t_s;
   measureOnsets(t_s, p_W);
   if (t_s >= next_check_s_) {

@@ -78,7 +78,8 @@ class RuntimeScheduler {
   RuntimeScheduler(const PlannedUtterance& plan, const ForwardModelConfig& forward,
                    RuntimeConfig config);
 
-  // The robot's measured wrists (W, m) at plan time t_s (non-decreasing across calls). Steps
+  // The robot's measured wrists (W, m) at plan time t_s (non-decreasing across calls; those
+  // before RuntimeConfig::start_s are ignored). Steps
   // the blackboards, measures onsets and, on the frame grid, runs the feedback.
   void observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
 

@@ -46,6 +46,14 @@ TEST(PerformTarget, PerformsOnCoverbalTargetOverDds) {
   EXPECT_GT(s.at("trace_rows").asInt(), 50) << r.out;
   ASSERT_EQ(s.at("gestures").asArray().size(), 1u);
   EXPECT_TRUE(std::filesystem::file_size(out + "/joint_states.csv") > 1000);
+  // Produced at run time from the robot's joint states: the chunk's blackboard stepped through
+  // its whole life cycle while it ran, its stroke onset seen on the joint states.
+  EXPECT_TRUE(s.at("runtime").at("on").asBool());
+  const json::Value tl = json::parseFile(out + "/timeline.json");
+  const auto& states = tl.at("chunks").asArray().at(0).at("states").asArray();
+  ASSERT_EQ(states.size(), 7u) << r.out;
+  EXPECT_EQ(states.back().at("state").asString(), "Done");
+  EXPECT_NE(states.at(5).at("why").asString().find("stroke onset"), std::string::npos);
   target.signal(SIGTERM);
   const auto done = target.wait(std::chrono::seconds(60));
   EXPECT_EQ(done.exit_code, 0) << done.out;
