@@ -461,6 +461,36 @@ void makeOutputFolder(const scheduler::PlannedUtterance& p, PerformResult& r) {
   if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
 }
 
+scheduler::RuntimeConfig runtimeConfig(const PerformOptions& o, double start_s,
+                                       double min_frame_lead_s) {
+  scheduler::RuntimeConfig rc;
+  rc.frame_period_s = 1.0 / o.planner.sampling.rate_hz;
+  // The target's Hermite interpolation needs frame i+2 by frame i: two periods, and a margin.
+  rc.frame_lead_s = std::max(min_frame_lead_s, 2.0 * rc.frame_period_s + 0.005);
+  rc.feedback = o.feedback;
+  rc.onset_radius_m = o.onset.radius_m;
+  rc.onset_window_s = o.onset.window_after_s;
+  rc.start_s = start_s;
+  return rc;
+}
+
+void collectRuntime(const scheduler::PlannedUtterance& p, const scheduler::RuntimeScheduler& live,
+                    PerformResult& r) {
+  r.runtime = true;
+  r.feedback = live.config().feedback;
+  r.frames = live.framesProduced();
+  r.runtime_corrections = live.corrections();
+  for (int s = 0; s < 2; ++s) r.arm_lead_s[static_cast<std::size_t>(s)] = live.armLead(s, 1e300);
+  for (const auto& l : live.lateness()) r.lateness_s.push_back(l.late_s);
+  for (const auto& a : live.adaptations())
+    r.adaptations.push_back("chunk " + std::to_string(a.chunk) + " " + toString(a.kind) + " " +
+                            fmt("%.3f s", a.amount_s) + ": " + a.reason);
+  std::ofstream t(r.files["timeline"], std::ios::binary);
+  t << scheduler::UtterancePlanner::timelineJson(p, live.blackboards(), live.adaptations());
+  t.close();
+  if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
+}
+
 void appendNameValues(std::vector<std::string>& out,
                       std::initializer_list<std::pair<std::string_view, std::uint64_t>> values) {
   for (const auto& [name, value] : values)
@@ -529,18 +559,10 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   std::unique_ptr<sim::FrameSource> frames;
   const std::string what = o.murml_path + " (utterance " + std::to_string(o.utterance + 1) + ")";
   if (o.runtime) {
-    scheduler::RuntimeConfig rc;
-    rc.frame_period_s = 1.0 / o.planner.sampling.rate_hz;
-    rc.frame_lead_s = 2.0 * rc.frame_period_s + 0.005;
-    rc.feedback = o.feedback;
-    rc.onset_radius_m = o.onset.radius_m;
-    rc.onset_window_s = o.onset.window_after_s;
-    rc.start_s = -r.epoch_s;
+    const scheduler::RuntimeConfig rc = runtimeConfig(o, -r.epoch_s, 0.0);
     live.emplace(p, prepared.planner->forwardModel().config(), rc);
     run.frame_lead_s = rc.frame_lead_s;
     r.frame_lead_s = rc.frame_lead_s;
-    r.runtime = true;
-    r.feedback = o.feedback;
     frames = std::make_unique<LiveFrameSource>(
         *live, r.epoch_s,
         "run-time frames of " + what + (o.feedback ? ", feedback on" : ", feedback off"));
@@ -550,19 +572,7 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   }
   report("simulate", 0.0, run.duration_s);
   const sim::SimRunResult sr = harness.run(*controller, *frames, run);
-  if (live) {
-    r.frames = live->framesProduced();
-    r.runtime_corrections = live->corrections();
-    for (const auto& l : live->lateness()) r.lateness_s.push_back(l.late_s);
-    for (int s = 0; s < 2; ++s) r.arm_lead_s[static_cast<std::size_t>(s)] = live->armLead(s, 1e300);
-    for (const auto& a : live->adaptations())
-      r.adaptations.push_back("chunk " + std::to_string(a.chunk) + " " + toString(a.kind) + " " +
-                              fmt("%.3f s", a.amount_s) + ": " + a.reason);
-    std::ofstream t(r.files["timeline"], std::ios::binary);
-    t << scheduler::UtterancePlanner::timelineJson(p, live->blackboards(), live->adaptations());
-    t.close();
-    if (!t) throw PerformError(r.files["timeline"] + ": error: cannot write the file");
-  }
+  if (live) collectRuntime(p, *live, r);
   r.sim_s = sr.sim_time_s;
   r.trace_rows = static_cast<std::size_t>(sr.trace_rows);
   r.end_stop_clamps = sr.stop_clamps;

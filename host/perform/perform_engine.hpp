@@ -26,6 +26,7 @@
 
 #include "host/perform/sim_controller_factory.hpp"
 #include "host/perform/stroke_onset.hpp"
+#include "host/scheduler/runtime_scheduler.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
 #include "host/study/conditions.hpp"
@@ -184,6 +185,16 @@ void summariseUtterance(const PerformOptions& options, const PreparedUtterance& 
 void makeOutputFolder(const scheduler::PlannedUtterance& p, PerformResult& r);
 // r.files[role] := r.out_dir/name; returns it.
 const std::string& outputFile(PerformResult& r, const std::string& role, const std::string& name);
+
+// The run-time scheduler's settings for a run of `options` whose plan time starts at start_s,
+// its frames going out at least min_frame_lead_s ahead (DDS: the publisher's lead).
+scheduler::RuntimeConfig runtimeConfig(const PerformOptions& options, double start_s,
+                                       double min_frame_lead_s);
+// What a run-time scheduler did, into r (frames, corrections, arm leads, lateness checks, its
+// adaptations), and r.files["timeline"] rewritten with the blackboards as they ran. Throws
+// PerformError when the file cannot be written.
+void collectRuntime(const scheduler::PlannedUtterance& p, const scheduler::RuntimeScheduler& live,
+                    PerformResult& r);
 
 // Appends "name=value" lines (PerformResult::controller_counters' form) in the order given.
 void appendNameValues(std::vector<std::string>& out,

@@ -90,6 +90,7 @@ class RuntimeScheduler {
   // then changes it, it is rewritten (same or earlier plan time, same sequence number).
   void revise(frames::TaskFrame& held) const;
 
+  const RuntimeConfig& config() const { return config_; }
   const std::vector<Blackboard>& blackboards() const { return blackboards_; }
   const std::vector<Adaptation>& adaptations() const { return adaptations_; }
   const std::vector<RuntimeOnset>& onsets() const { return onsets_; }
