@@ -107,7 +107,7 @@ IkFeasibility::IkFeasibility(const model::RobotModel& model, const IkFeasibility
       }
       data.q_arm[s] = q;
       solver_.updateKinematics(data);
-      if (solver_.minClearance(side, data) < o.ik.collision_clearance_m) continue;
+      if (solver_.minClearance(side, data) < solver_.config().collision_clearance_m) continue;
       const Eigen::Isometry3d& X = data.robot.arm[s].X_WT;
       seeds_[s].push_back({q, X.translation(), Eigen::Quaterniond(X.linear()).normalized()});
       lo = lo.cwiseMin(X.translation());
@@ -250,7 +250,7 @@ void IkFeasibility::solve(model::Side side, const Query& q, bool warm, bool with
     r.feasible = false;
     r.p_WH = X.translation();  // the nearest reachable position the solver found
     if (sr.last_status == ik::IkStatus::kCollisionLimited ||
-        sr.min_clearance_m < options_.ik.collision_clearance_m + 0.005) {
+        sr.min_clearance_m < solver_.config().collision_clearance_m + 0.005) {
       r.reason = "self-collision (torso, head or the other arm at rest)";
     } else {
       const FeasibilityResult w =

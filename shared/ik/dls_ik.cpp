@@ -239,6 +239,18 @@ IkSolver::IkSolver(const model::RobotModel& model, IkConfig config)
           "solve_dt_s and solve_max_iterations must be > 0");
   require(c.solve_restarts >= 0 && c.solve_restarts <= 4, "solve_restarts must be in 0..4");
   config_.gaze_axis_T.normalize();
+  require(c.collision_reference_radius_m >= 0, "collision_reference_radius_m must be >= 0");
+  if (c.collision_reference_radius_m > 0) {
+    double thinnest = std::numeric_limits<double>::infinity();
+    for (const model::Capsule& k : model.capsules())
+      if ((k.chain == 0 || k.chain == 1) && k.segment >= c.first_distal_segment && k.radius_m > 0.0)
+        thinnest = std::min(thinnest, k.radius_m);
+    if (std::isfinite(thinnest)) {  // a body without arm capsules keeps the values as given
+      const double scale = thinnest / c.collision_reference_radius_m;
+      config_.collision_clearance_m *= scale;
+      config_.collision_influence_m *= scale;
+    }
+  }
 
   for (int a = 0; a < kNumArms; ++a) {
     const model::ArmChain& ch = model.arm(static_cast<Side>(a));

@@ -89,6 +89,11 @@ struct IkConfig {
   double collision_clearance_m = 0.02;
   double collision_influence_m = 0.08;
   double collision_approach_speed_m_s = 0.5;
+  // The clearance and influence distance above are for a body whose thinnest checked arm capsule
+  // has this radius (the reference body's hands, shared/robots/coverbal_upper_body.urdf: 0.04 m);
+  // the solver scales both by its model's thinnest one, so a smaller (larger) body keeps its
+  // links apart in proportion (IkSolver::config() holds the scaled values). 0: as given.
+  double collision_reference_radius_m = 0.04;
   // Arm links whose capsules are checked: those moved by chain joints index >= this (3 = the
   // elbow of shoulder pitch/roll/yaw, elbow, wrist: forearm and hand).
   int first_distal_segment = 3;

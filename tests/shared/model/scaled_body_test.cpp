@@ -10,6 +10,7 @@
 #include <string>
 
 #include "shared/config/hardware_config.hpp"
+#include "shared/ik/tracking_config.hpp"
 #include "shared/model/kinematics.hpp"
 #include "shared/model/robot_model.hpp"
 
@@ -148,6 +149,24 @@ TEST_P(ScaledBodyModel, CapsulesAreSTimesTheReferences) {
     EXPECT_TRUE((c.p_FA - s * r.p_FA).norm() <= 1e-12 * std::max(1.0, r.p_FA.norm()));
     EXPECT_TRUE((c.p_FB - s * r.p_FB).norm() <= 1e-12 * std::max(1.0, r.p_FB.norm()));
   }
+}
+
+// The IK keeps the links apart in proportion to the body: its self-collision clearance and
+// influence distance are s times the reference body's (2 cm and 8 cm there, for its 4 cm hand
+// capsules), so a small body's hands may come as close, relatively, as the reference's. As
+// given when told not to scale.
+TEST_P(ScaledBodyModel, IkCollisionDistancesScaleWithTheBody) {
+  const double s = GetParam().s;
+  const ik::IkSolver ref(ref_, ik::trackingIkConfig());
+  const ik::IkSolver scaled(model_, ik::trackingIkConfig());
+  EXPECT_DOUBLE_EQ(ref.config().collision_clearance_m,
+                   ik::trackingIkConfig().collision_clearance_m);
+  EXPECT_NEAR(scaled.config().collision_clearance_m, s * ref.config().collision_clearance_m, 1e-12);
+  EXPECT_NEAR(scaled.config().collision_influence_m, s * ref.config().collision_influence_m, 1e-12);
+  ik::IkConfig fixed = ik::trackingIkConfig();
+  fixed.collision_reference_radius_m = 0.0;
+  EXPECT_EQ(ik::IkSolver(model_, fixed).config().collision_clearance_m,
+            fixed.collision_clearance_m);
 }
 
 TEST_P(ScaledBodyModel, HardwareFileIsTheReferencesButForTheName) {
