@@ -115,7 +115,8 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
     onsets_[gi].gesture = static_cast<int>(gi);
     const double lead = g.command_lead_s;
     const double stroke_c = g.phases.stroke_start_s - lead + g.arrival_s;
-    if (stroke_c >= m.startTime() && stroke_c <= m.endTime()) m.evaluate(stroke_c, ps, false);
+    if (!(stroke_c >= m.startTime() && stroke_c <= m.endTime())) continue;  // nothing to track
+    m.evaluate(stroke_c, ps, false);
     for (int s = 0; s < 2; ++s) {
       const unsigned bit = s == 0 ? kLeftArm : kRightArm;
       if (!(g.form.effectors & bit) || !ps.arm[static_cast<std::size_t>(s)].active) continue;
@@ -153,15 +154,6 @@ double RuntimeScheduler::finalLead(int side) const {
   double lead = 0.0;
   for (const Ramp& r : ramps_[static_cast<std::size_t>(side)]) lead += r.amount_s;
   return lead;
-}
-
-Eigen::Vector3d RuntimeScheduler::predicted(int side, double t_s) const {
-  const std::vector<Eigen::Vector3d>& y = predicted_W_[static_cast<std::size_t>(side)];
-  const double u = (t_s - t0_s_) / dt_s_;
-  if (!(u >= 0.0) || u >= static_cast<double>(y.size() - 1)) return Eigen::Vector3d::Constant(kNaN);
-  const auto k = static_cast<std::size_t>(u);
-  const double f = u - static_cast<double>(k);
-  return (1.0 - f) * y[k] + f * y[k + 1];
 }
 
 std::optional<double> RuntimeScheduler::matchedTime(int side, double t_s,
@@ -209,10 +201,8 @@ void RuntimeScheduler::feedback(double t_s, const std::array<Eigen::Vector3d, 2>
       if (t_s < g.phases.preparation_start_s + config_.frame_period_s ||
           t_s >= g.phases.stroke_start_s)
         continue;
-      // How late the stroke onset will be as things stand (s, > 0 late): with a response model,
-      // its entry predicted from the arm's measured state on the commands it gets, plus the
-      // calibrated entry bias (what the planner placed the onset with); without one, the arm's
-      // lag behind the lagged plan along its path.
+      // How far behind the response model's predicted path (the calibrated model's response to
+      // the plan, else the plan lagged by the servo lag) the measured wrist runs, as time.
       const std::optional<double> matched = matchedTime(s, t_s, p_W[static_cast<std::size_t>(s)]);
       if (!matched) continue;
       // The commands now executing went out about a servo lag ago, that far ahead of the plan:

@@ -15,12 +15,15 @@
 //     missed); Done when its gesture has ended or handed its arm over;
 //  2. every frame period (rate r) during each preparation, compares the measured wrist with where
 //     the robot's response model (the calibration's ServoModel, else its lag) puts the executed
-//     wrist on the plan, as a time: how far behind (or ahead of) that path the arm is. Beyond the
-//     tolerance it re-times the rest of that preparation to make the difference up by the stroke
-//     onset, within the joints' fast limits (ForwardModelConfig::fast_limit_fraction over
-//     limit_fraction: the planned preparation's headroom), and reports it (kFeedbackRetime). The
-//     arm's commands then run that much ahead (behind) of the plan from there on, so its next
-//     preparation also starts earlier (later). What the headroom cannot make up stays late.
+//     wrist on the plan, as a time: how far behind (or ahead of) that path the arm is (always
+//     measured: lateness()). With RuntimeConfig::feedback, where it runs behind by more than
+//     the tolerance, it re-times the rest of that preparation to make the difference up by the
+//     stroke onset, within the joints' fast limits (ForwardModelConfig::fast_limit_fraction over
+//     limit_fraction: the planned preparation's headroom; none where the planner already used
+//     it), and reports it (kFeedbackRetime). The arm's commands then run that much ahead of the
+//     plan from there on, so its next preparation also starts earlier. What the headroom cannot
+//     make up stays late; an arm ahead of its model is left alone (the calibrated entry bias
+//     places that).
 //  3. produces the frames the target gets: on the rate-r grid, each arm's pose from the motor
 //     plan at its corrected time (before any correction: the plan's own poses at the grid times,
 //     i.e. sampling strategy 2 with every frame). A frame is final once it is handed out and due
@@ -121,8 +124,8 @@ class RuntimeScheduler {
   void stepBlackboards(double t_s);
   void measureOnsets(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
   void feedback(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
-  // The executed wrist the response model predicts (plan time t, uncorrected plan).
-  Eigen::Vector3d predicted(int side, double t_s) const;
+  // Plan time at which the predicted path (uncorrected plan) passes nearest p_W within the match
+  // window around t_s; nullopt where that says nothing about time (slow path, far off, edge).
   std::optional<double> matchedTime(int side, double t_s, const Eigen::Vector3d& p_W) const;
   double firstOpenStamp(double now_s) const;
 
