@@ -1,7 +1,6 @@
 #include "host/scheduler/forward_model.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -67,21 +66,33 @@ double ForwardModel::trackedArmDuration(const ArmMove& m, const model::ArmJoints
     solver.solveArm(m.side, t, data);  // from the previous sample's solution
     q[static_cast<std::size_t>(i)] = data.q_arm[su];
   }
-  // Joint speed and acceleration per unit of normalised time τ = t / T: q' = dq/dτ and
-  // q'' = d²q/dτ² (central differences); the move needs T ≥ |q'| / v_max and T ≥ √(|q''| / a_max).
-  const double h = 1.0 / n;
-  double T = std::max(at_least_s, config_.min_preparation_s);
+  // Joint speed and acceleration per unit of normalised time τ = t / T: the move needs
+  // T ≥ |q'| / v_max and T ≥ √(|q''| / a_max).
+  const double T = std::max(std::max(at_least_s, config_.min_preparation_s),
+                            timeScale(m.side, q, 1.0 / n, 1, config_.limit_fraction));
+  return std::min(T, config_.max_preparation_s);
+}
+
+double ForwardModel::timeScale(model::Side side, const std::vector<model::ArmJoints>& q, double h,
+                               std::size_t stride, double fraction) const {
+  const std::size_t n = q.size(), m = stride;
+  const double step = h * static_cast<double>(m);
+  double scale = 0.0;
   for (int j = 0; j < model::kArmDof; ++j) {
-    const auto [v_max, a_max] = usableLimits(m.side, j);
-    for (int i = 1; i < n; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      const double dq = (q[k + 1][j] - q[k - 1][j]) / (2.0 * h);
-      const double ddq = (q[k + 1][j] - 2.0 * q[k][j] + q[k - 1][j]) / (h * h);
-      if (v_max > 0.0) T = std::max(T, std::abs(dq) / v_max);
-      if (a_max > 0.0) T = std::max(T, std::sqrt(std::abs(ddq) / a_max));
+    const model::JointLimits& lim =
+        model_
+            ->joints()[static_cast<std::size_t>(
+                model_->arm(side).joint_index[static_cast<std::size_t>(j)])]
+            .limits;
+    const double v_max = fraction * lim.velocity_rad_s, a_max = fraction * lim.acceleration_rad_s2;
+    for (std::size_t i = m; i + m < n; ++i) {
+      const double dq = (q[i + m][j] - q[i - m][j]) / (2.0 * step);
+      const double ddq = (q[i + m][j] - 2.0 * q[i][j] + q[i - m][j]) / (step * step);
+      if (v_max > 0.0) scale = std::max(scale, std::abs(dq) / v_max);
+      if (a_max > 0.0) scale = std::max(scale, std::sqrt(std::abs(ddq) / a_max));
     }
   }
-  return std::min(T, config_.max_preparation_s);
+  return scale;
 }
 
 double ForwardModel::pathSpeedMargin(model::Side side, std::span<const Eigen::Vector3d> p_W,
@@ -116,23 +127,9 @@ double ForwardModel::pathSpeedMargin(model::Side side, std::span<const Eigen::Ve
   const std::size_t m = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::ceil(kMinStencilFraction * static_cast<double>(n - 1))));
   if (n < 2 * m + 1) throw std::invalid_argument("pathSpeedMargin: too few poses for the stencil");
-  const double h = duration_s / static_cast<double>(n - 1) * static_cast<double>(m);
-  double k = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < model::kArmDof; ++j) {
-    const model::JointLimits& lim =
-        model_
-            ->joints()[static_cast<std::size_t>(
-                model_->arm(side).joint_index[static_cast<std::size_t>(j)])]
-            .limits;
-    const double v_max = fraction * lim.velocity_rad_s, a_max = fraction * lim.acceleration_rad_s2;
-    for (std::size_t i = m; i + m < n; ++i) {
-      const double dq = std::abs(q[i + m][j] - q[i - m][j]) / (2.0 * h);
-      const double ddq = std::abs(q[i + m][j] - 2.0 * q[i][j] + q[i - m][j]) / (h * h);
-      if (v_max > 0.0 && dq > 0.0) k = std::min(k, v_max / dq);
-      if (a_max > 0.0 && ddq > 0.0) k = std::min(k, std::sqrt(a_max / ddq));
-    }
-  }
-  return k;
+  // Time-scaling by k multiplies the joints' speeds by k and accelerations by k².
+  const double scale = timeScale(side, q, duration_s / static_cast<double>(n - 1), m, fraction);
+  return scale > 0.0 ? 1.0 / scale : std::numeric_limits<double>::infinity();
 }
 
 double ForwardModel::jointMoveDuration(model::Side side, const model::ArmJoints& q_from,

@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <utility>
+#include <vector>
 
 #include "host/scheduler/servo_model.hpp"
 #include "shared/ik/dls_ik.hpp"
@@ -119,6 +120,11 @@ class ForwardModel {
  private:
   // limit_fraction of arm joint j's velocity (rad/s) and acceleration (rad/s²) limits.
   std::pair<double, double> usableLimits(model::Side side, int j) const;
+  // How many times too fast arm joint path q (samples h s apart) is for `fraction` of the joints'
+  // velocity and acceleration limits: the largest of |q'| / v_max and √(|q''| / a_max), central
+  // differences over `stride` samples (0: nothing moves).
+  double timeScale(model::Side side, const std::vector<model::ArmJoints>& q, double h,
+                   std::size_t stride, double fraction) const;
   const model::RobotModel* model_;
   ForwardModelConfig config_;
   std::shared_ptr<const ik::IkSolver> tracking_;

@@ -122,9 +122,7 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
       if (!(g.form.effectors & bit) || !ps.arm[static_cast<std::size_t>(s)].active) continue;
       ArmWindow w;
       w.gesture = static_cast<int>(gi);
-      w.preparation_start_s = g.phases.preparation_start_s - lead;
       w.stroke_start_s = stroke_c;
-      w.end_s = (g.phases.retracts ? g.phases.retraction_end_s : g.phases.hold_end_s) - lead;
       w.p_star_W = ps.arm[static_cast<std::size_t>(s)].p_WH;
       windows_[static_cast<std::size_t>(s)].push_back(w);
     }
@@ -139,15 +137,11 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
   }
 }
 
-double RuntimeScheduler::leadAt(int side, double t_s) const {
+double RuntimeScheduler::armLead(int side, double t_s) const {
   double lead = 0.0;
   for (const Ramp& r : ramps_[static_cast<std::size_t>(side)])
     lead += r.amount_s * std::clamp((t_s - r.a_s) / (r.b_s - r.a_s), 0.0, 1.0);
   return lead;
-}
-
-double RuntimeScheduler::armLead(int side, double t_s) const {
-  return leadAt(side, t_s);
 }
 
 double RuntimeScheduler::finalLead(int side) const {
@@ -209,7 +203,7 @@ void RuntimeScheduler::feedback(double t_s, const std::array<Eigen::Vector3d, 2>
       // where the model puts the wrist now is its path at t + that lead. How far the arm is
       // behind that, as time, is its lateness; the lead it needs is that much more than what
       // its commands already get (finalLead: corrections not yet in effect included).
-      const double late_s = t_s + leadAt(s, t_s - servo_lag_s_) - *matched;
+      const double late_s = t_s + armLead(s, t_s - servo_lag_s_) - *matched;
       lateness_.push_back({w.gesture, s, t_s, g.phases.stroke_start_s - t_s, late_s});
       const double wanted = late_s - finalLead(s);
       if (!config_.feedback) {
@@ -225,7 +219,7 @@ void RuntimeScheduler::feedback(double t_s, const std::array<Eigen::Vector3d, 2>
       }
       // The rest of the preparation, from the first frame not yet final to the stroke start.
       const double a = std::max(firstOpenStamp(now_s_), t_s - servo_lag_s_);
-      const double plan_left = w.stroke_start_s - (a + leadAt(s, a));
+      const double plan_left = w.stroke_start_s - (a + armLead(s, a));
       // A preparation the planner already put at the fast limits has no headroom left.
       bool at_fast_limits = false;
       for (const Adaptation& a : plan_.timing.adaptations)
@@ -425,7 +419,7 @@ frames::TaskFrame RuntimeScheduler::frameAt(double t_s) const {
   f.p_WG = now.p_WG;
   for (int s = 0; s < 2; ++s) {
     // Each arm at its own corrected time; the head as planned.
-    const double lead = leadAt(s, t_s);
+    const double lead = armLead(s, t_s);
     const motor::PlanSample* ps = &now;
     if (lead != 0.0) {
       sampleAt(t_s + lead, shifted);

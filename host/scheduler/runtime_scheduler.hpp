@@ -111,13 +111,12 @@ class RuntimeScheduler {
   };
   struct ArmWindow {  // one gesture's part on one arm, command time
     int gesture = -1;
-    double preparation_start_s = 0.0, stroke_start_s = 0.0, end_s = 0.0;
+    double stroke_start_s = 0.0;  // where its motor program's stroke begins
     Eigen::Vector3d p_star_W = Eigen::Vector3d::Zero();
     bool inside = false;  // measured wrist within the onset radius at the last sample
     std::optional<double> onset_s;
     bool confirmed = false;  // preparation seen on track
   };
-  double leadAt(int side, double t_s) const;  // armLead
   double finalLead(int side) const;
   frames::TaskFrame frameAt(double t_s) const;
   double chunkStart(std::size_t c) const;  // its first command or word, plan time
@@ -142,8 +141,7 @@ class RuntimeScheduler {
   std::vector<Adaptation> adaptations_;
   std::vector<RuntimeOnset> onsets_;
   std::vector<LatenessSample> lateness_;
-  double baseline_s_ = 0.0;            // ForwardModelConfig::feedback_baseline_s
-  std::vector<double> chunk_start_s_;  // when each chunk's first command or word goes out
+  double baseline_s_ = 0.0;  // ForwardModelConfig::feedback_baseline_s
   double first_stamp_s_ = 0.0, last_stamp_s_ = 0.0;
   double now_s_ = -1e300, next_check_s_ = -1e300;
   // Stream: grid index of the next frame to hand out; stamp of the frame handed out last and of

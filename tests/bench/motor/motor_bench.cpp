@@ -213,15 +213,22 @@ const Kitchen& kitchen() {
   return k;
 }
 
+// The kitchen instruction the benchmark's argument names; null (the run skipped with why) when
+// it is not one of the 3-chunk instructions.
+const Kitchen::Instruction* instructionOf(benchmark::State& state) {
+  const Kitchen& k = kitchen();
+  const auto it = k.instructions.find(static_cast<int>(state.range(0)));
+  if (it != k.instructions.end()) return &it->second;
+  state.SkipWithError("not a 3-chunk instruction of examples/kitchen");
+  return nullptr;
+}
+
 // The figure: one 3-chunk kitchen instruction, planned and sampled (TTS excluded).
 void BM_Kitchen3Chunk(benchmark::State& state) {
   const Kitchen& k = kitchen();
-  const auto it = k.instructions.find(static_cast<int>(state.range(0)));
-  if (it == k.instructions.end()) {
-    state.SkipWithError("not a 3-chunk instruction of examples/kitchen");
-    return;
-  }
-  const Kitchen::Instruction& in = it->second;
+  const Kitchen::Instruction* found = instructionOf(state);
+  if (!found) return;
+  const Kitchen::Instruction& in = *found;
   scheduler::PlannedUtterance p;
   for (auto _ : state) {
     state.PauseTiming();
@@ -248,12 +255,9 @@ BENCHMARK(BM_Kitchen3Chunk)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecon
 // chunk's share, the figure of issue 20 (re-planning a chunk from a measured state, ≤ 2 ms).
 void BM_RuntimeKitchen3Chunk(benchmark::State& state) {
   const Kitchen& k = kitchen();
-  const auto it = k.instructions.find(static_cast<int>(state.range(0)));
-  if (it == k.instructions.end()) {
-    state.SkipWithError("not a 3-chunk instruction of examples/kitchen");
-    return;
-  }
-  const scheduler::PlannedUtterance p = k.planner.plan(it->second.utterance, it->second.speech);
+  const Kitchen::Instruction* in = instructionOf(state);
+  if (!in) return;
+  const scheduler::PlannedUtterance p = k.planner.plan(in->utterance, in->speech);
   const scheduler::ForwardModelConfig& fm = k.planner.config().forward;
   // The wrists of a robot on its model: the plan at t − servo lag, tabulated outside the timing.
   const double t0 = -0.5, t1 = p.end_s + 0.5;

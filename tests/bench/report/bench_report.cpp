@@ -401,22 +401,30 @@ int main(int argc, char** argv) {
                "",
                yes(ours / ref <= 1.25)};
   });
+  // Which of the kitchen's 3-chunk instructions 2, 4 and 6 (motor_bench's BM_<figure>N) has the
+  // largest `value`.
+  auto slowestKitchen = [&](const std::string& figure,
+                            const std::function<double(const Bench&)>& value) {
+    std::string worst = "2";
+    double most = -1.0;
+    for (const char* n : {"2", "4", "6"}) {
+      const double v = value(r.bench("motor_bench", figure + n));
+      if (v > most) {
+        most = v;
+        worst = n;
+      }
+    }
+    return worst;
+  };
   row("planning + sampling of a 3-chunk instruction, TTS excluded (wall clock)", "≤ 2 ms", [&] {
     // The kitchen study's 3-chunk instructions through the scheduler's whole plan(): the slowest.
     // Wall clock: the planner runs its independent jobs (the gestures' estimates; the sampling
     // beside the feasibility check) on a second thread, so the calling thread's CPU time
     // understates it.
-    double t = 0.0, cpu = 0.0;
-    std::string worst;
-    for (const char* n : {"2", "4", "6"}) {
-      const auto b = r.bench("motor_bench", std::string("BM_Kitchen3Chunk/") + n);
-      const double ti = b.timeNs("real_time");
-      if (ti > t) {
-        t = ti;
-        cpu = b.timeNs("cpu_time");
-        worst = n;
-      }
-    }
+    const std::string worst =
+        slowestKitchen("BM_Kitchen3Chunk/", [](const Bench& b) { return b.timeNs("real_time"); });
+    const Bench slowest = r.bench("motor_bench", "BM_Kitchen3Chunk/" + worst);
+    const double t = slowest.timeNs("real_time"), cpu = slowest.timeNs("cpu_time");
     const double ref = r.bench("motor_bench", "BM_Reference_Tabulate1kHz").timeNs("real_time");
     notes.push_back("Planning + sampling: the slowest of the kitchen instructions 2, 4 and 6 (" +
                     std::string("instruction") + worst + "), scheduler included, wall clock (" +
@@ -434,17 +442,10 @@ int main(int argc, char** argv) {
     // scheduler::RuntimeScheduler over instructions 2, 4 and 6: observe() at 1 kHz, the rate-r
     // frames and the feedback checks of the whole utterance, per chunk; beside it the batch
     // plan of the same instruction (BM_Kitchen3Chunk).
-    double t = 0.0, batch = 0.0;
-    std::string worst;
-    for (const char* n : {"2", "4", "6"}) {
-      const auto b = r.bench("motor_bench", std::string("BM_RuntimeKitchen3Chunk/") + n);
-      const double ti = b.number("per_chunk_us") * 1e3;  // ns
-      if (ti > t) {
-        t = ti;
-        worst = n;
-        batch = r.bench("motor_bench", std::string("BM_Kitchen3Chunk/") + n).timeNs("real_time");
-      }
-    }
+    auto perChunkNs = [](const Bench& b) { return b.number("per_chunk_us") * 1e3; };
+    const std::string worst = slowestKitchen("BM_RuntimeKitchen3Chunk/", perChunkNs);
+    const double t = perChunkNs(r.bench("motor_bench", "BM_RuntimeKitchen3Chunk/" + worst));
+    const double batch = r.bench("motor_bench", "BM_Kitchen3Chunk/" + worst).timeNs("real_time");
     return Row{"",
                dur(t) + " per chunk (kitchen instruction" + worst + ")",
                "(batch plan of that instruction: " + dur(batch) + ")",
