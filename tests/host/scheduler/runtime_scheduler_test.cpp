@@ -76,7 +76,9 @@ const Planned& planned() {
   return p;
 }
 
-enum class Robot { kOnModel, kLags, kStalls, kRunsAhead };
+// kGarbled: a sensor that reports NaN for the right wrist from half-way through the second
+// preparation on (a dead encoder, a broken joint-state message).
+enum class Robot { kOnModel, kLags, kStalls, kRunsAhead, kGarbled };
 
 struct Performance {
   std::vector<Blackboard> blackboards;
@@ -128,6 +130,7 @@ Performance perform(Robot robot, bool feedback) {
       if (!stalled.allFinite()) stalled = p_W[1];
       p_W[1] = stalled;
     }
+    if (robot == Robot::kGarbled && t >= stall_at) p_W[1] = Eigen::Vector3d::Constant(std::nan(""));
     s.observe(t, p_W);
   }
   EXPECT_FALSE(have) << "the stream ended";
@@ -229,6 +232,19 @@ TEST(RuntimeScheduler, ARobotAheadOfItsModelIsLeftAlone) {
   EXPECT_EQ(r.right_lead_s, 0.0);
   ASSERT_TRUE(r.onsets[0].onset_s);
   EXPECT_LT(onsetError(r, 0), 0.0);
+}
+
+// Measurements that are not numbers change nothing they could corrupt: no correction is made
+// from them, the frames stay finite and in order, the onset they hide is missed, and every chunk
+// still ends.
+TEST(RuntimeScheduler, ANaNMeasurementIsNeitherACorrectionNorAnOnset) {
+  const Performance r = perform(Robot::kGarbled, true);
+  expectLifeCycles(r);
+  EXPECT_TRUE(r.adaptations.empty());
+  EXPECT_TRUE(std::isfinite(r.right_lead_s));
+  EXPECT_TRUE(r.onsets[1].missed);
+  for (const auto& f : r.frames)
+    for (const auto& a : f.arm) EXPECT_TRUE(a.p_WH.allFinite());
 }
 
 TEST(RuntimeScheduler, RefusesAConfigOutOfRange) {
