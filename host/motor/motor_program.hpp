@@ -83,6 +83,11 @@ class LocalMotorProgram {
   frames::HandShape handShape() const { return hand_; }
   // Ends the program at t (start ≤ t ≤ end): the effector is handed over then.
   void truncate(double t) { t1_ = t < t0_ ? t0_ : (t < t1_ ? t : t1_); }
+  // The joint-space move it follows (joint()), else null.
+  const JointMove* jointMove() const {
+    const auto* m = std::get_if<std::shared_ptr<const JointMove>>(&motion_);
+    return m ? m->get() : nullptr;
+  }
 
  private:
   struct Path {

@@ -1,6 +1,6 @@
 // The run-time scheduler (host/scheduler/runtime_scheduler.hpp) as the sim harness's frame source:
-// the harness hands it the plant's wrists after every tick and takes the frames it produces, in
-// lock-step (deterministic). Sim time t maps to plan time t − epoch.
+// the harness hands it the plant's wrists and arm joints after every tick and takes the frames it
+// produces, in lock-step (deterministic). Sim time t maps to plan time t − epoch.
 #pragma once
 
 #include <string>
@@ -17,9 +17,10 @@ class LiveFrameSource final : public sim::FrameSource {
       : scheduler_(scheduler), epoch_s_(epoch_s), description_(std::move(description)) {}
   std::string describe() const override { return description_; }
   bool next(frames::TaskFrame& out) override { return scheduler_.next(out); }
-  void observe(std::int64_t t_ns, const std::array<Eigen::Isometry3d, 2>& X_WH) override {
+  void observe(std::int64_t t_ns, const std::array<Eigen::Isometry3d, 2>& X_WH,
+               const std::array<model::ArmJoints, 2>& q_arm) override {
     scheduler_.observe(1e-9 * static_cast<double>(t_ns) - epoch_s_,
-                       {X_WH[0].translation(), X_WH[1].translation()});
+                       {X_WH[0].translation(), X_WH[1].translation()}, q_arm);
   }
   void revise(frames::TaskFrame& held) override { scheduler_.revise(held); }
 

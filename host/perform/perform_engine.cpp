@@ -315,7 +315,7 @@ std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p) {
 void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
                    const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
                    const StrokeOnsetCriterion& criterion, PerformResult& r,
-                   const std::function<double(int, double)>& arm_lead) {
+                   const scheduler::RuntimeScheduler* commanded) {
   const double lead = r.command_lead_s;
   // The plan in executed time (the motor plan at t − command lead) at every sample; NaN where
   // it does not command the arm.
@@ -326,9 +326,13 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     motor::PlanSample ps;
     for (std::size_t i = 0; i < t_plan.size(); ++i) {
       for (std::size_t s = 0; s < 2; ++s) {
-        // What the arm was commanded at t − lead: the plan there, or ahead of it by its lead.
-        double tc = t_plan[i] - lead;
-        if (arm_lead) tc += arm_lead(static_cast<int>(s), tc);
+        // What the arm was commanded at t − lead: the plan there, or what the run-time
+        // scheduler made of it.
+        const double tc = t_plan[i] - lead;
+        if (commanded) {
+          if (auto p_W = commanded->commandedWrist(static_cast<int>(s), tc)) p_plan_W[s][i] = *p_W;
+          continue;
+        }
         if (tc < p.motion.startTime() || tc > p.motion.endTime()) continue;
         p.motion.evaluate(tc, ps, false);
         if (ps.arm[s].active) p_plan_W[s][i] = ps.arm[s].p_WH;
@@ -468,6 +472,7 @@ scheduler::RuntimeConfig runtimeConfig(const PerformOptions& o, double start_s,
   // The target's Hermite interpolation needs frame i+2 by frame i: two periods, and a margin.
   rc.frame_lead_s = std::max(min_frame_lead_s, 2.0 * rc.frame_period_s + 0.005);
   rc.feedback = o.feedback;
+  rc.replan_moves = o.replan_moves;
   rc.onset_radius_m = o.onset.radius_m;
   rc.onset_window_s = o.onset.window_after_s;
   rc.start_s = start_s;
@@ -480,6 +485,7 @@ void collectRuntime(const scheduler::PlannedUtterance& p, const scheduler::Runti
   r.feedback = live.config().feedback;
   r.frames = live.framesProduced();
   r.runtime_corrections = live.corrections();
+  r.runtime_replanned_moves = live.replannedMoves();
   for (int s = 0; s < 2; ++s) r.arm_lead_s[static_cast<std::size_t>(s)] = live.armLead(s, 1e300);
   for (const auto& l : live.lateness()) r.lateness_s.push_back(l.late_s);
   for (const auto& a : live.adaptations())
@@ -559,8 +565,10 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   std::unique_ptr<sim::FrameSource> frames;
   const std::string what = o.murml_path + " (utterance " + std::to_string(o.utterance + 1) + ")";
   if (o.runtime) {
-    const scheduler::RuntimeConfig rc = runtimeConfig(o, -r.epoch_s, 0.0);
-    live.emplace(p, prepared.planner->forwardModel().config(), rc);
+    scheduler::RuntimeConfig rc = runtimeConfig(o, -r.epoch_s, 0.0);
+    rc.end_s = run.duration_s - r.epoch_s;  // the sim's last tick, plan time
+    live.emplace(p, prepared.planner->forwardModel().config(), rc,
+                 &prepared.planner->motorPlanner());
     run.frame_lead_s = rc.frame_lead_s;
     r.frame_lead_s = rc.frame_lead_s;
     frames = std::make_unique<LiveFrameSource>(
@@ -600,9 +608,7 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   // Plan time of each row's actual sample.
   std::vector<double> t_plan(ts.t_s.size());
   for (std::size_t i = 0; i < t_plan.size(); ++i) t_plan[i] = ts.actualTime(i) - r.epoch_s;
-  std::function<double(int, double)> arm_lead;
-  if (live) arm_lead = [&](int side, double t_c) { return live->armLead(side, t_c); };
-  measureMotion(p, t_plan, ts.p_act_W, o.onset, r, arm_lead);
+  measureMotion(p, t_plan, ts.p_act_W, o.onset, r, live ? &*live : nullptr);
 
   // 6. Plots and summary.
   report("write");

@@ -71,6 +71,10 @@ struct PerformOptions {
   // where the calibration does not fit the plant and costs where it does (docs/scheduler.md).
   bool runtime = true;
   bool feedback = false;
+  // Run time: joint-space moves from a standstill (preparations from rest or a hold,
+  // retractions) re-planned from the arm's measured joints when their first frame is produced
+  // (RuntimeConfig::replan_moves). false: as planned, from the planner's own IK settle.
+  bool replan_moves = true;
 };
 
 struct ArmOnset {
@@ -143,6 +147,7 @@ struct PerformResult {
   // arm's lead over the plan at the end (s).
   bool runtime = false, feedback = false;
   int runtime_corrections = 0;
+  int runtime_replanned_moves = 0;  // joint moves re-planned from the measured joints
   std::array<double, 2> arm_lead_s{0.0, 0.0};
   // Every feedback check's lateness behind the response model's path (s, < 0 ahead; measured
   // whether or not the feedback corrects).
@@ -202,13 +207,13 @@ void appendNameValues(std::vector<std::string>& out,
 
 // Fills r.gestures (stroke onsets) and r.tracking from the actual wrist positions p_act_W
 // sampled at plan times t_plan (increasing), against the plan; r.command_lead_s must be set.
-// arm_lead(side, t) (s): how far ahead of the plan an arm's commands at command time t ran (the
-// run-time scheduler's corrections); empty: none. The stroke onsets are judged against the plan
-// as planned either way.
+// commanded: the run-time scheduler that produced the frames (its corrections and re-planned
+// moves are what the arms were commanded); null: the plan as planned. The stroke onsets are
+// judged against the plan as planned either way.
 void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
                    const std::array<std::vector<Eigen::Vector3d>, 2>& p_act_W,
                    const StrokeOnsetCriterion& criterion, PerformResult& r,
-                   const std::function<double(int, double)>& arm_lead = {});
+                   const scheduler::RuntimeScheduler* commanded = nullptr);
 
 // The MURML text after the condition's transform (unimodal: gestures stripped; incongruent: the
 // scenario's variants). Throws PerformError.

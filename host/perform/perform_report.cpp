@@ -150,7 +150,8 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"frame_lead_ms\": " << jms(r.frame_lead_s)
     << ",\n  \"runtime\": {\"on\": " << (r.runtime ? "true" : "false")
     << ", \"feedback\": " << (r.feedback ? "true" : "false")
-    << ", \"corrections\": " << r.runtime_corrections << ", \"arm_lead_ms\": ["
+    << ", \"corrections\": " << r.runtime_corrections
+    << ", \"replanned_moves\": " << r.runtime_replanned_moves << ", \"arm_lead_ms\": ["
     << jms(r.arm_lead_s[0]) << ", " << jms(r.arm_lead_s[1]) << "]"
     << ", \"checks\": " << r.lateness_s.size()
     << ", \"median_lateness_ms\": " << jms(medianOf(r.lateness_s)) << "}"

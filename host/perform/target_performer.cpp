@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -147,14 +148,9 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   // --feedback, re-time the preparations; the frames come from it. --batch: the plan's frames.
   std::optional<scheduler::RuntimeScheduler> live;
   if (o.runtime) {
-    scheduler::RuntimeConfig rc;
-    rc.frame_period_s = 1.0 / o.planner.sampling.rate_hz;
-    rc.frame_lead_s = std::max(t.frame_lead_s, 2.0 * rc.frame_period_s + 0.005);
-    rc.feedback = o.feedback;
-    rc.onset_radius_m = o.onset.radius_m;
-    rc.onset_window_s = o.onset.window_after_s;
-    rc.start_s = -t.lead_s;
-    live.emplace(p, prepared.planner->forwardModel().config(), rc);
+    const scheduler::RuntimeConfig rc = runtimeConfig(o, -t.lead_s, t.frame_lead_s);
+    live.emplace(p, prepared.planner->forwardModel().config(), rc,
+                 &prepared.planner->motorPlanner());
     r.runtime = true;
     r.feedback = o.feedback;
   }
@@ -182,8 +178,12 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
         for (const auto& n : s->name) column.push_back(robot.jointIndex(n));
       }
       std::vector<double> q(static_cast<std::size_t>(robot.numJoints()), 0.0);
+      std::vector<char> seen(q.size(), 0);
       for (std::size_t i = 0; i < s->name.size() && i < s->position_rad.size(); ++i)
-        if (column[i] >= 0) q[static_cast<std::size_t>(column[i])] = s->position_rad[i];
+        if (column[i] >= 0) {
+          q[static_cast<std::size_t>(column[i])] = s->position_rad[i];
+          seen[static_cast<std::size_t>(column[i])] = 1;
+        }
       last_speed_rad_s = 0.0;
       for (double v : s->velocity_rad_s) last_speed_rad_s = std::max(last_speed_rad_s, std::abs(v));
       const double tp = 1e-9 * static_cast<double>(s->stamp_realtime_ns - epoch_ns);
@@ -192,16 +192,22 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
       js << tp;
       for (double v : q) js << "," << v;
       js << "\n";
+      std::array<model::ArmJoints, 2> q_arms;
       for (int side = 0; side < 2; ++side) {
         const model::ArmChain& c = robot.arm(static_cast<model::Side>(side));
-        model::ArmJoints qa;
-        for (int i = 0; i < model::kArmDof; ++i)
+        model::ArmJoints& qa = q_arms[static_cast<std::size_t>(side)];
+        bool complete = true;
+        for (int i = 0; i < model::kArmDof; ++i) {
           qa[i] = q[static_cast<std::size_t>(c.joint_index[i])];
+          complete = complete && seen[static_cast<std::size_t>(c.joint_index[i])];
+        }
         model::ArmData d;
         model::forwardKinematics(c, qa, d);
         p_act[static_cast<std::size_t>(side)].push_back(d.X_WT.translation());
+        // A joint state without every joint of the arm: no configuration to re-plan from.
+        if (!complete) qa.setConstant(std::numeric_limits<double>::quiet_NaN());
       }
-      if (live) live->observe(tp, {p_act[0].back(), p_act[1].back()});
+      if (live) live->observe(tp, {p_act[0].back(), p_act[1].back()}, q_arms);
     }
     while (auto st = link.takeStatus()) {
       if (st->supervisor_state != last_state) {
@@ -300,10 +306,10 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   }
   r.controller = "target::Controller in coverbal-target (joint states over DDS, " +
                  std::to_string(t_plan.size()) + " samples)";
-  std::function<double(int, double)> arm_lead;
   if (live) {
     r.frames = live->framesProduced();
     r.runtime_corrections = live->corrections();
+    r.runtime_replanned_moves = live->replannedMoves();
     for (int side = 0; side < 2; ++side)
       r.arm_lead_s[static_cast<std::size_t>(side)] = live->armLead(side, 1e300);
     for (const auto& l : live->lateness()) r.lateness_s.push_back(l.late_s);
@@ -312,11 +318,10 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
                               fmtS("%.3f s", a.amount_s) + ": " + a.reason);
     std::ofstream tl(r.files["timeline"], std::ios::binary);
     tl << scheduler::UtterancePlanner::timelineJson(p, live->blackboards(), live->adaptations());
-    arm_lead = [&](int side, double t_c) { return live->armLead(side, t_c); };
   }
   r.trace_rows = t_plan.size();
   out.joint_states = t_plan.size();
-  measureMotion(p, t_plan, p_act, o.onset, r, arm_lead);
+  measureMotion(p, t_plan, p_act, o.onset, r, live ? &*live : nullptr);
   file("summary", "summary.json");
   out.json = summaryJson(r);
   out.text = summaryText(r);

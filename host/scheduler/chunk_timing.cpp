@@ -30,6 +30,8 @@ const char* toString(AdaptationKind k) {
       return "faster_stroke";
     case AdaptationKind::kFeedbackRetime:
       return "feedback_retime";
+    case AdaptationKind::kReplannedFromState:
+      return "replanned_from_state";
   }
   return "?";
 }

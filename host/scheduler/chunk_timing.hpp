@@ -91,13 +91,14 @@ enum class AdaptationKind {
   kSpeechDelay,
   kTransition,
   kLateStroke,
-  kShortenedHold,      // the previous gesture's post-stroke hold cut (amount: s cut)
-  kFasterPreparation,  // the preparation at the fast limits (amount: s saved)
-  kNearerPosture,      // the stroke moved nearer to where its preparation starts (s saved)
-  kHeadHandOver,       // the head leaves an earlier gesture (other arm) for this one (s cut)
-  kFasterStroke,       // the stroke time-scaled within the joints' limits (amount: s saved)
-  kFeedbackRetime,     // run time: the rest of a preparation re-timed from the measured wrist
-                       // (amount: s its arm's commands moved ahead; < 0 behind)
+  kShortenedHold,       // the previous gesture's post-stroke hold cut (amount: s cut)
+  kFasterPreparation,   // the preparation at the fast limits (amount: s saved)
+  kNearerPosture,       // the stroke moved nearer to where its preparation starts (s saved)
+  kHeadHandOver,        // the head leaves an earlier gesture (other arm) for this one (s cut)
+  kFasterStroke,        // the stroke time-scaled within the joints' limits (amount: s saved)
+  kFeedbackRetime,      // run time: the rest of a preparation re-timed from the measured wrist
+                        // (amount: s its arm's commands moved ahead; < 0 behind)
+  kReplannedFromState,  // run time: a joint move re-planned from the arm's measured joints
 };
 const char* toString(AdaptationKind k);
 

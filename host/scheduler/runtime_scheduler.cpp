@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
+#include "host/motor/joint_move.hpp"
 #include "host/scheduler/servo_model.hpp"
 
 namespace coverbal::scheduler {
@@ -36,15 +38,17 @@ std::string ms(double s) {
 }  // namespace
 
 RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardModelConfig& forward,
-                                   RuntimeConfig config)
-    : plan_(plan), config_(config) {
+                                   RuntimeConfig config, const motor::MotorPlanner* motor)
+    : plan_(plan), config_(config), motor_(motor) {
   if (!(config_.frame_period_s > 0.0) || !(config_.frame_lead_s >= 2.0 * config_.frame_period_s) ||
       !(config_.lateness_tolerance_s >= 0.0) || !(config_.onset_radius_m > 0.0) ||
-      !(config_.onset_window_s > 0.0) || !std::isfinite(config_.start_s))
+      !(config_.onset_window_s > 0.0) || !std::isfinite(config_.start_s) ||
+      !(config_.end_s > config_.start_s))
     throw std::invalid_argument(
         "run-time scheduler: needs a frame period > 0, a frame lead of at least two periods, a "
-        "tolerance >= 0, an onset radius and window > 0 and a finite start");
+        "tolerance >= 0, an onset radius and window > 0, a finite start and an end after it");
   servo_lag_s_ = std::max(0.0, forward.servo_lag_s);
+  limit_fraction_ = forward.limit_fraction > 0.0 ? std::min(1.0, forward.limit_fraction) : 1.0;
   // The planned preparations ask limit_fraction of the joints' limits, and may ask up to
   // fast_limit_fraction: a move's duration scales as 1/sqrt(fraction) where acceleration bounds
   // it (the conservative case of the two, ForwardModelConfig).
@@ -62,16 +66,19 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
   }
 
   // The executed wrist the response model predicts for the plan's commands (plan time).
-  const ServoModel& servo = forward.servo;
-  const bool model = servo.valid() && servoModelUsable(servo);
-  dt_s_ = model ? servo.dt_s : 0.005;
+  servo_ = forward.servo;
+  use_model_ = servo_.valid() && servoModelUsable(servo_);
+  dt_s_ = use_model_ ? servo_.dt_s : 0.005;
+  lag_samples_ = static_cast<long>(std::llround(servo_lag_s_ / dt_s_));
   t0_s_ = std::min(first_stamp_s_, m.startTime()) - 0.5;
   const double t1 = std::max(last_stamp_s_, m.endTime()) + 1.0;
   const auto n = static_cast<std::size_t>(std::ceil((t1 - t0_s_) / dt_s_)) + 1;
   motor::PlanSample ps;
   for (int s = 0; s < 2; ++s) {
-    std::vector<Eigen::Vector3d> x(n, Eigen::Vector3d::Constant(kNaN));
-    std::vector<char> active(n, 0);
+    std::vector<Eigen::Vector3d>& x = command_W_[static_cast<std::size_t>(s)];
+    std::vector<char>& active = active_[static_cast<std::size_t>(s)];
+    x.assign(n, Eigen::Vector3d::Constant(kNaN));
+    active.assign(n, 0);
     for (std::size_t k = 0; k < n; ++k) {
       const double t = t0_s_ + static_cast<double>(k) * dt_s_;
       if (t < m.startTime() || t > m.endTime()) continue;
@@ -85,26 +92,34 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
     for (std::size_t k = 0; k < n && first == n; ++k)
       if (active[k]) first = k;
     if (first == n) {
-      predicted_W_[static_cast<std::size_t>(s)].assign(n, Eigen::Vector3d::Constant(kNaN));
+      x.clear();  // never commanded: nothing to predict
       continue;
     }
     for (std::size_t k = 0; k < first; ++k) x[k] = x[first];
     for (std::size_t k = first + 1; k < n; ++k)
       if (!active[k]) x[k] = x[k - 1];
-    std::vector<Eigen::Vector3d>& y = predicted_W_[static_cast<std::size_t>(s)];
-    if (model) {
-      simulateServo(servo, x, y);
-    } else {
-      const auto shift = static_cast<std::size_t>(std::llround(servo_lag_s_ / dt_s_));
-      y.assign(n, x.front());
-      for (std::size_t k = shift; k < n; ++k) y[k] = x[k - shift];
-    }
-    // Where the arm is idle (not commanded), the prediction says nothing.
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto lagged = static_cast<std::ptrdiff_t>(k) -
-                          static_cast<std::ptrdiff_t>(std::llround(servo_lag_s_ / dt_s_));
-      if (lagged < 0 || !active[static_cast<std::size_t>(lagged)])
-        y[k] = Eigen::Vector3d::Constant(kNaN);
+    predicted_W_[static_cast<std::size_t>(s)].assign(n, Eigen::Vector3d::Zero());
+    predictFrom(s, 0);
+  }
+
+  // The plan's joint-space moves from a standstill (preparations from rest or a hold,
+  // retractions) that run to their end: with measured joints, each is re-planned from where the
+  // arm is when its first frame is produced (replanMoves). One cut short by a hand-over is left:
+  // the program after it continues from the planned move's state at the cut.
+  for (int s = 0; s < 2; ++s) {
+    const motor::MotorControlProgram& mcp = m.arm(static_cast<model::Side>(s));
+    for (const motor::LocalMotorProgram& l : mcp.programs(motor::Channel::kPosition)) {
+      const motor::JointMove* jm = l.jointMove();
+      if (!jm || std::abs(l.end() - (l.start() + jm->duration_s)) > 1e-9) continue;
+      MoveReplan r;
+      r.t0_s = l.start();
+      r.t1_s = l.end();
+      r.planned = jm;
+      r.phase = l.phase;
+      r.gesture_id = l.gesture;
+      for (const motor::LocalMotorProgram& o : mcp.programs(motor::Channel::kOrientation))
+        if (o.jointMove() == jm) r.w_orientation_H = o.orientationWeights();
+      moves_[static_cast<std::size_t>(s)].push_back(std::move(r));
     }
   }
 
@@ -137,6 +152,189 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
   }
 }
 
+void RuntimeScheduler::predictFrom(int side, std::size_t from) {
+  const std::vector<Eigen::Vector3d>& x = command_W_[static_cast<std::size_t>(side)];
+  std::vector<Eigen::Vector3d>& y = predicted_W_[static_cast<std::size_t>(side)];
+  if (x.empty()) return;
+  if (use_model_) {
+    resimulateServo(servo_, x, y, from);
+  } else {
+    for (std::size_t k = from; k < x.size(); ++k)
+      y[k] = x[static_cast<std::size_t>(std::max<long>(static_cast<long>(k) - lag_samples_, 0))];
+  }
+}
+
+const Eigen::Vector3d* RuntimeScheduler::predictedAt(int side, long k) const {
+  // Where the arm is idle (not commanded), the prediction says nothing.
+  const std::vector<char>& active = active_[static_cast<std::size_t>(side)];
+  const std::vector<Eigen::Vector3d>& y = predicted_W_[static_cast<std::size_t>(side)];
+  const long lagged = k - lag_samples_;
+  if (k < 0 || k >= static_cast<long>(y.size()) || lagged < 0 ||
+      !active[static_cast<std::size_t>(lagged)] || !y[static_cast<std::size_t>(k)].allFinite())
+    return nullptr;
+  return &y[static_cast<std::size_t>(k)];
+}
+
+const RuntimeScheduler::MoveReplan* RuntimeScheduler::replannedAt(int side, double t_s) const {
+  for (const MoveReplan& r : moves_[static_cast<std::size_t>(side)])
+    if (r.replanned && t_s >= r.t0_s && t_s <= r.t1_s) return &r;
+  return nullptr;
+}
+
+void RuntimeScheduler::replanMoves(double stamp_s) {
+  for (int s = 0; s < 2; ++s) {
+    const double t_c = stamp_s + armLead(s, stamp_s);  // the frame's command time on this arm
+    for (MoveReplan& r : moves_[static_cast<std::size_t>(s)]) {
+      // Decided when the frame about to be produced is the last before the move or its first:
+      // the frames before it still hold the standstill the move starts from.
+      if (r.decided || t_c + config_.frame_period_s < r.t0_s) continue;
+      r.decided = true;
+      const double prev_c = handed_s_ + armLead(s, handed_s_);
+      if (!config_.replan_moves || !have_joints_ || prev_c > r.t0_s + 1e-9 || t_c > r.t1_s)
+        continue;  // no measurement, or frames inside the move are out already
+      replan(s, r);
+    }
+  }
+}
+
+void RuntimeScheduler::replan(int side, MoveReplan& r) {
+  const motor::JointMove& a = *r.planned;
+  const model::ArmJoints& q_now = measured_q_[static_cast<std::size_t>(side)];
+  if (!q_now.allFinite()) return;  // a broken measurement: the plan stands
+  // The measured configuration is where the move starts if the arm already executes the
+  // standstill the move starts from (the command of about a servo lag ago holds the move's start
+  // pose). An arm still on its way there (a stroke or preparation ending just before) starts
+  // where the target's IK settles that pose from the measured joints (the same branch); without
+  // that model it is left to the plan. (Numerical tolerance: a planned hold is constant.)
+  Eigen::Vector3d p_start_W;
+  a.position(0.0, p_start_W);
+  const Eigen::Quaterniond R_start_W = a.orientation(0.0);
+  bool standstill = false;
+  {
+    constexpr double kStandstill_m = 1e-4;
+    const motor::MotorPlan& m = plan_.motion;
+    const double t_exec = now_s_ - servo_lag_s_;
+    const double t_c = std::clamp(t_exec + armLead(side, t_exec), m.startTime(), m.endTime());
+    motor::PlanSample ps;
+    m.evaluate(t_c, ps, false);
+    standstill = t_c <= r.t0_s &&
+                 (ps.arm[static_cast<std::size_t>(side)].p_WH - p_start_W).norm() <= kStandstill_m;
+    if (!standstill && !motor_) return;
+  }
+  // Where the arm is now, within its limits (an encoder reading a hair past a limit is at it).
+  model::ArmJoints q0;
+  for (int i = 0; i < model::kArmDof; ++i)
+    q0[i] = std::clamp(q_now[i], a.chain.limits[static_cast<std::size_t>(i)].lower_rad,
+                       a.chain.limits[static_cast<std::size_t>(i)].upper_rad);
+  if (!standstill) {
+    const model::ArmJoints other = measured_q_[static_cast<std::size_t>(1 - side)];
+    q0 = motor_->settledJoints(static_cast<model::Side>(side), q0, p_start_W, R_start_W,
+                               r.w_orientation_H, other.allFinite() ? &other : nullptr);
+  }
+  // The same move (duration, end configuration and end velocity, wrist poses at both ends),
+  // from the measured configuration: the target's IK, which holds the arm there, follows the
+  // image of this joint path joint for joint, where the planned one starts from a configuration
+  // the arm may not be in (the planner's own IK settle, another branch of a redundant arm).
+  Eigen::Vector3d p_to_W;
+  a.position(a.duration_s, p_to_W);
+  const Eigen::Quaterniond R_to_W = a.orientation(a.duration_s);
+  const model::ArmJoints q_to = a.q0 + a.delta;
+  auto make = [&](double duration_s) {
+    return std::make_shared<const motor::JointMove>(motor::makeJointMove(
+        a.chain, duration_s, q0, q_to, a.c / a.duration_s, p_start_W, R_start_W, p_to_W, R_to_W));
+  };
+  // What a move asks of the joints: the largest ratio of its speed to the velocity limit and of
+  // the square root of its acceleration to the acceleration limit's (the factor its duration
+  // would have to grow by to stay within them), over 40 samples.
+  auto asks = [](const motor::JointMove& m) {
+    constexpr int kSamples = 40;
+    const double h = m.duration_s / kSamples;
+    double k = 0.0;
+    model::ArmJoints q, dq, dq_prev = model::ArmJoints::Zero();
+    for (int i = 0; i <= kSamples; ++i) {
+      m.joints(h * i, q, &dq);
+      for (int j = 0; j < model::kArmDof; ++j) {
+        const model::JointLimits& lim = m.chain.limits[static_cast<std::size_t>(j)];
+        if (lim.velocity_rad_s > 0.0) k = std::max(k, std::abs(dq[j]) / lim.velocity_rad_s);
+        if (i > 0 && lim.acceleration_rad_s2 > 0.0)
+          k = std::max(k, std::sqrt(std::abs(dq[j] - dq_prev[j]) / h / lim.acceleration_rad_s2));
+      }
+      dq_prev = dq;
+    }
+    return k;
+  };
+  std::shared_ptr<const motor::JointMove> b = make(a.duration_s);
+  // A retraction that asks more of the joints from here than the planner's limit fraction
+  // (what every planned move keeps to) is lengthened to keep to it, up to where the arm's next
+  // program starts; a preparation keeps its duration (its stroke is timed to its word) and the
+  // target's limiter holds it to the limits.
+  double lengthened_s = 0.0;
+  const double need = asks(*b) / limit_fraction_;
+  if (r.phase == motor::Phase::kRetraction && need > 1.0) {
+    double next_s = std::numeric_limits<double>::infinity();
+    const motor::MotorControlProgram& mcp = plan_.motion.arm(static_cast<model::Side>(side));
+    for (int c = 0; c < motor::kNumChannels; ++c)
+      for (const motor::LocalMotorProgram& l : mcp.programs(static_cast<motor::Channel>(c)))
+        if (l.start() > r.t0_s + 1e-9) next_s = std::min(next_s, l.start());
+    const double d = std::min(
+        {a.duration_s * need, next_s - r.t0_s, config_.end_s - config_.frame_period_s - r.t0_s});
+    if (d > a.duration_s + 1e-6) {
+      b = make(d);
+      lengthened_s = d - a.duration_s;
+      r.t1_s = r.t0_s + d;
+    }
+  }
+  // How far it departs from the planned wrist path (at the same fraction of the move).
+  double departs_m = 0.0;
+  {
+    constexpr int kSamples = 40;
+    Eigen::Vector3d pa, pb;
+    for (int i = 0; i <= kSamples; ++i) {
+      a.position(a.duration_s * i / kSamples, pa);
+      b->position(b->duration_s * i / kSamples, pb);
+      departs_m = std::max(departs_m, (pa - pb).norm());
+    }
+  }
+  // Recompute the predicted response from the move on.
+  std::vector<Eigen::Vector3d>& x = command_W_[static_cast<std::size_t>(side)];
+  if (!x.empty()) {
+    const auto k0 = static_cast<long>(std::ceil((r.t0_s - t0_s_) / dt_s_));
+    const auto k1 = static_cast<long>(std::floor((r.t1_s - t0_s_) / dt_s_));
+    const long n = static_cast<long>(x.size());
+    for (long k = std::max(k0, 0L); k <= std::min(k1, n - 1); ++k) {
+      b->position(t0_s_ + static_cast<double>(k) * dt_s_ - r.t0_s, x[static_cast<std::size_t>(k)]);
+      active_[static_cast<std::size_t>(side)][static_cast<std::size_t>(k)] = 1;
+    }
+    if (k0 < n) predictFrom(side, static_cast<std::size_t>(std::max(k0, 0L)));
+  }
+  const bool beyond = asks(*b) > 1.0;
+  r.replanned = std::move(b);
+  ++replanned_;
+  replanned_end_s_ = std::max(replanned_end_s_, r.t1_s);
+  // Reported where it changes where the arm goes by more than the onset criterion's radius, or
+  // when it takes longer or asks more than the joints' limits.
+  const double dq0 = (q0 - a.q0).cwiseAbs().maxCoeff();
+  if (!(departs_m > config_.onset_radius_m) && lengthened_s == 0.0 && !beyond) return;
+  int chunk = 0;
+  for (const PlannedGesture& g : plan_.gestures)
+    if (g.id == r.gesture_id) chunk = g.chunk;
+  char path[160] = "";
+  if (departs_m > config_.onset_radius_m)
+    std::snprintf(path, sizeof path,
+                  ", %.2f rad from the planned start configuration: its wrist path moved up to "
+                  "%.0f mm",
+                  dq0, 1000.0 * departs_m);
+  char why[420];
+  std::snprintf(why, sizeof why,
+                "the %s arm's %s of %s (from %.3f s) re-planned from its measured joints%s%s%s",
+                sideName(side), motor::phaseName(r.phase), r.gesture_id.c_str(), r.t0_s, path,
+                lengthened_s > 0.0 ? "; lengthened to keep within the joints' limits" : "",
+                beyond ? "; it asks more than a joint's limits, which the target's limiter "
+                         "holds it to"
+                       : "");
+  adaptations_.push_back({chunk, AdaptationKind::kReplannedFromState, lengthened_s, why});
+}
+
 double RuntimeScheduler::armLead(int side, double t_s) const {
   double lead = 0.0;
   for (const Ramp& r : ramps_[static_cast<std::size_t>(side)])
@@ -159,19 +357,19 @@ std::optional<double> RuntimeScheduler::matchedTime(int side, double t_s,
   long best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (long k = lo; k <= hi; ++k) {
-    const Eigen::Vector3d& q = y[static_cast<std::size_t>(k)];
-    if (!q.allFinite()) continue;
-    const double d = (q - p_W).squaredNorm();
+    const Eigen::Vector3d* q = predictedAt(side, k);
+    if (!q) continue;
+    const double d = (*q - p_W).squaredNorm();
     if (d < best_d) {
       best_d = d;
       best = k;
     }
   }
   if (best <= lo || best >= hi) return std::nullopt;  // on the window's edge: no minimum inside
-  const Eigen::Vector3d& a = y[static_cast<std::size_t>(best - 1)];
-  const Eigen::Vector3d& b = y[static_cast<std::size_t>(best + 1)];
-  if (!a.allFinite() || !b.allFinite()) return std::nullopt;
-  const Eigen::Vector3d v = (b - a) / (2.0 * dt_s_);  // path speed there (m/s)
+  const Eigen::Vector3d* a = predictedAt(side, best - 1);
+  const Eigen::Vector3d* b = predictedAt(side, best + 1);
+  if (!a || !b) return std::nullopt;
+  const Eigen::Vector3d v = (*b - *a) / (2.0 * dt_s_);  // path speed there (m/s)
   if (!(v.norm() >= kMinMatchSpeed_m_s)) return std::nullopt;
   if (!(std::sqrt(best_d) <= kMaxMatchDistanceRadii * config_.onset_radius_m)) return std::nullopt;
   // Within the sample: the projection of the offset onto the path's direction.
@@ -242,6 +440,7 @@ void RuntimeScheduler::feedback(double t_s, const std::array<Eigen::Vector3d, 2>
                     t_s, sideName(s), 1000.0 * late_s, plan_left, 1000.0 * amount,
                     amount < wanted - 1e-9 ? " (all the headroom allows)" : "");
       adaptations_.push_back({chunk, AdaptationKind::kFeedbackRetime, amount, why});
+      ++corrections_;
     }
   }
 }
@@ -379,14 +578,27 @@ void RuntimeScheduler::stepBlackboards(double t_s) {
       for (int s = 0; s < 2; ++s)
         if (g->form.effectors & (s == 0 ? kLeftArm : kRightArm))
           slowest = std::min(slowest, finalLead(s));
-      const double end =
+      double end =
           (g->phases.retracts ? g->phases.retraction_end_s : g->phases.hold_end_s) - slowest;
+      // A retraction lengthened at run time ends later (its move: command time).
+      for (const auto& arm : moves_)
+        for (const MoveReplan& r : arm)
+          if (r.replanned && r.phase == motor::Phase::kRetraction && r.gesture_id == g->id)
+            end = std::max(end, r.t1_s + g->command_lead_s - slowest);
       if (handed)
         b.done(t_s, "arm handed over to the next gesture");
       else if (t_s >= end)
         b.done(t_s, g->phases.retracts ? "retracted" : "held to its end");
     }
   }
+}
+
+void RuntimeScheduler::observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W,
+                               const std::array<model::ArmJoints, 2>& q_arm) {
+  observe(t_s, p_W);
+  if (t_s < config_.start_s) return;
+  measured_q_ = q_arm;
+  have_joints_ = true;
 }
 
 void RuntimeScheduler::observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W) {
@@ -431,22 +643,54 @@ frames::TaskFrame RuntimeScheduler::frameAt(double t_s) const {
     goal.hand = a.hand;
     goal.p_WH = a.p_WH;
     goal.R_WH = a.R_WH;
+    const double t_c = t_s + lead;
+    if (const MoveReplan* r = replannedAt(s, t_c)) {
+      // A lengthened retraction runs past the plan's: the arm stays commanded till it ends.
+      if (!goal.active) {
+        motor::PlanSample at_end;
+        sampleAt(r->t0_s + r->planned->duration_s, at_end);
+        goal.hand = at_end.arm[static_cast<std::size_t>(s)].hand;
+        goal.w_orientation_H = r->w_orientation_H;
+      }
+      goal.active = true;
+      r->replanned->position(t_c - r->t0_s, goal.p_WH);
+      goal.R_WH = r->replanned->orientation(t_c - r->t0_s);
+    }
     goal.w_position = 1.0;
     goal.w_orientation_H = a.w_orientation_H;
   }
   return f;
 }
 
+std::optional<Eigen::Vector3d> RuntimeScheduler::commandedWrist(int side, double t_s) const {
+  const motor::MotorPlan& m = plan_.motion;
+  const double t_c = t_s + armLead(side, t_s);
+  Eigen::Vector3d p_W;
+  if (const MoveReplan* r = replannedAt(side, t_c)) {
+    r->replanned->position(t_c - r->t0_s, p_W);
+    return p_W;
+  }
+  if (t_c < m.startTime() || t_c > m.endTime()) return std::nullopt;
+  motor::PlanSample ps;
+  m.evaluate(t_c, ps, false);
+  const motor::ArmSample& a = ps.arm[static_cast<std::size_t>(side)];
+  if (!a.active) return std::nullopt;
+  return a.p_WH;
+}
+
 bool RuntimeScheduler::next(frames::TaskFrame& out) {
   if (ended_) return false;
   delivered_s_ = handed_s_;
   // The stream covers every arm's plan: an arm that runs behind needs stamps past the plan's end.
-  const double end_s = last_stamp_s_ - std::min({0.0, finalLead(0), finalLead(1)});
+  // A lengthened retraction may run past it (its stamps: without the arm's lead, the larger).
+  const double end_s = std::max(last_stamp_s_ - std::min({0.0, finalLead(0), finalLead(1)}),
+                                replanned_end_s_ - std::min({0.0, finalLead(0), finalLead(1)}));
   double t = first_stamp_s_ + static_cast<double>(next_index_) * config_.frame_period_s;
   if (t >= end_s - 1e-9) {
     t = std::max(end_s, handed_s_ + 1e-6);
     ended_ = true;
   }
+  replanMoves(t);
   out = frameAt(t);
   out.sequence = next_sequence_++;
   handed_sequence_ = out.sequence;

@@ -36,10 +36,14 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "host/motor/joint_move.hpp"
+#include "host/scheduler/servo_model.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "shared/frames/task_frame.hpp"
 
@@ -53,10 +57,16 @@ struct RuntimeConfig {
   // Lateness (s) the feedback leaves alone: half the ±20 ms stroke-onset bound, so that what it
   // leaves cannot by itself push an onset out of the bound.
   double lateness_tolerance_s = 0.010;
-  bool feedback = true;          // false: measured only (blackboards, onsets, lateness)
+  bool feedback = true;  // false: measured only (blackboards, onsets, lateness)
+  // With measured joints (observe's second form): joint-space moves from a standstill are
+  // re-planned from the arm's measured configuration (kReplannedFromState).
+  bool replan_moves = true;
   double onset_radius_m = 0.01;  // the stroke-onset criterion (perform::StrokeOnsetCriterion)
   double onset_window_s = 0.5;   // missed if not by planned onset + this
   double start_s = 0.0;          // plan time at which the run starts (chunk 0 goes InPrep)
+  // Plan time at which the run ends (the sim's last tick, say): a lengthened retraction ends a
+  // frame period before it, so its stream ends inside the run.
+  double end_s = std::numeric_limits<double>::infinity();
 };
 
 // One feedback check: how far behind the response model's path an arm ran (s, < 0 ahead), at
@@ -77,14 +87,28 @@ class RuntimeScheduler {
  public:
   // `plan` must outlive the scheduler. The response model and lag come from `forward` (the
   // planner's ForwardModelConfig: the robot's calibration); without a usable model the lag
-  // alone predicts the executed wrist. Throws std::invalid_argument for a config out of range.
+  // alone predicts the executed wrist. `motor` (optional; must outlive the scheduler): the
+  // planner's model of the target's tracking IK, with which a re-planned move starts where that
+  // IK settles the move's start pose from the measured joints — without it only moves whose arm
+  // already executes their standstill are re-planned. Throws std::invalid_argument for a config
+  // out of range.
   RuntimeScheduler(const PlannedUtterance& plan, const ForwardModelConfig& forward,
-                   RuntimeConfig config);
+                   RuntimeConfig config, const motor::MotorPlanner* motor = nullptr);
 
   // The robot's measured wrists (W, m) at plan time t_s (non-decreasing across calls; those
   // before RuntimeConfig::start_s are ignored). Steps
   // the blackboards, measures onsets and, on the frame grid, runs the feedback.
   void observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
+  // The same with the arms' measured joints (rad, ArmChain order; left, right), from which the
+  // plan's joint-space moves from a standstill — preparations from rest or from a hold,
+  // retractions — are re-planned when their first frame is produced (RuntimeConfig::
+  // replan_moves): same duration, same end configuration, velocity and wrist poses, but from the
+  // configuration the arm is really in. The planner starts them from its own IK settle of the
+  // pose there, which on a redundant arm can be another branch than the one the target's IK
+  // holds (after a long tracked gesture); the target's IK then follows a wrist path meant for
+  // another configuration, into the joints' limits.
+  void observe(double t_s, const std::array<Eigen::Vector3d, 2>& p_W,
+               const std::array<model::ArmJoints, 2>& q_arm);
 
   // The next frame of the stream (plan-time order, sequence numbers increasing); false once the
   // stream has ended. The frame handed out before this call counts as delivered.
@@ -100,7 +124,13 @@ class RuntimeScheduler {
   const std::vector<LatenessSample>& lateness() const { return lateness_; }
   // An arm's commands run this far ahead of the plan (s) at command time t_s (0: as planned).
   double armLead(int side, double t_s) const;
-  int corrections() const { return static_cast<int>(adaptations_.size()); }
+  // Feedback re-timings made (kFeedbackRetime), and joint moves re-planned from measured joints
+  // (kReplannedFromState, reported or not).
+  int corrections() const { return corrections_; }
+  int replannedMoves() const { return replanned_; }
+  // What the arm's frames command at stamp t_s (plan time): the plan at the arm's corrected time
+  // with re-planned moves in; nullopt where the plan does not command the arm.
+  std::optional<Eigen::Vector3d> commandedWrist(int side, double t_s) const;
   std::size_t framesProduced() const { return produced_; }
   // Every chunk Done (or the run went past the plan's end).
   bool finished() const;
@@ -117,6 +147,20 @@ class RuntimeScheduler {
     std::optional<double> onset_s;
     bool confirmed = false;  // preparation seen on track
   };
+  struct MoveReplan {  // one of the plan's joint moves from a standstill, command time
+    double t0_s = 0.0, t1_s = 0.0;
+    const motor::JointMove* planned = nullptr;
+    std::shared_ptr<const motor::JointMove> replanned;  // null: as planned
+    Eigen::Vector3d w_orientation_H = Eigen::Vector3d::Zero();
+    motor::Phase phase = motor::Phase::kPreparation;
+    std::string gesture_id;
+    bool decided = false;
+  };
+  void predictFrom(int side, std::size_t from);
+  const Eigen::Vector3d* predictedAt(int side, long k) const;  // null: says nothing there
+  const MoveReplan* replannedAt(int side, double t_s) const;
+  void replanMoves(double stamp_s);  // before the frame at stamp_s is produced
+  void replan(int side, MoveReplan& r);
   double finalLead(int side) const;
   frames::TaskFrame frameAt(double t_s) const;
   double chunkStart(std::size_t c) const;  // its first command or word, plan time
@@ -130,18 +174,29 @@ class RuntimeScheduler {
 
   const PlannedUtterance& plan_;
   RuntimeConfig config_;
+  const motor::MotorPlanner* motor_ = nullptr;
   double servo_lag_s_ = 0.0;
   double max_speed_up_ = 1.0;
-  // Predicted executed wrist per arm on a uniform grid (dt_s_ from t0_s_); NaN: arm idle.
+  // Commanded (plan, re-planned moves in) and predicted executed wrist per arm on a uniform grid
+  // (dt_s_ from t0_s_); empty: the arm is never commanded. active_: commanded at that sample.
+  ServoModel servo_;
+  bool use_model_ = false;
+  long lag_samples_ = 0;
   double t0_s_ = 0.0, dt_s_ = 0.005;
-  std::array<std::vector<Eigen::Vector3d>, 2> predicted_W_;
+  std::array<std::vector<Eigen::Vector3d>, 2> command_W_, predicted_W_;
+  std::array<std::vector<char>, 2> active_;
+  std::array<std::vector<MoveReplan>, 2> moves_;
+  std::array<model::ArmJoints, 2> measured_q_{model::ArmJoints::Zero(), model::ArmJoints::Zero()};
+  bool have_joints_ = false;
+  int corrections_ = 0, replanned_ = 0;
+  double limit_fraction_ = 1.0;      // ForwardModelConfig::limit_fraction
+  double replanned_end_s_ = -1e300;  // latest end of a re-planned move, command time
   std::array<std::vector<Ramp>, 2> ramps_;
   std::array<std::vector<ArmWindow>, 2> windows_;
   std::vector<Blackboard> blackboards_;
   std::vector<Adaptation> adaptations_;
   std::vector<RuntimeOnset> onsets_;
   std::vector<LatenessSample> lateness_;
-  double baseline_s_ = 0.0;  // ForwardModelConfig::feedback_baseline_s
   double first_stamp_s_ = 0.0, last_stamp_s_ = 0.0;
   double now_s_ = -1e300, next_check_s_ = -1e300;
   // Stream: grid index of the next frame to hand out; stamp of the frame handed out last and of

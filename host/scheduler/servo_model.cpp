@@ -53,11 +53,18 @@ double freeRunSquaredError(const ServoModel& m, const std::vector<Grid>& grids,
 void simulateServo(const ServoModel& m, std::span<const Eigen::Vector3d> x,
                    std::vector<Eigen::Vector3d>& y) {
   y.assign(x.size(), Eigen::Vector3d::Zero());
+  resimulateServo(m, x, y, 0);
+}
+
+void resimulateServo(const ServoModel& m, std::span<const Eigen::Vector3d> x,
+                     std::vector<Eigen::Vector3d>& y, std::size_t from) {
+  if (y.size() != x.size())
+    throw std::invalid_argument("resimulateServo: the response must have the command's length");
   if (x.empty()) return;
   const int na = static_cast<int>(m.a.size()), nb = static_cast<int>(m.b.size());
   // Before x[0] everything rests at x[0].
   auto xs = [&](long k) { return x[static_cast<std::size_t>(std::max<long>(k, 0))]; };
-  for (long k = 0; k < static_cast<long>(x.size()); ++k) {
+  for (long k = static_cast<long>(from); k < static_cast<long>(x.size()); ++k) {
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
     for (int i = 1; i <= na; ++i)
       v += m.a[static_cast<std::size_t>(i - 1)] *

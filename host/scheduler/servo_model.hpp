@@ -54,6 +54,11 @@ ServoFit fitServoModel(std::span<const ServoSegment> segments, int na = 2, int n
 // steady state at x[0]. Writes y (same size).
 void simulateServo(const ServoModel& m, std::span<const Eigen::Vector3d> x,
                    std::vector<Eigen::Vector3d>& y);
+// The same response recomputed from sample `from` on, after x changed there: y (x.size()
+// samples, the response to the old x) keeps its samples before `from`, which the recursion
+// continues from.
+void resimulateServo(const ServoModel& m, std::span<const Eigen::Vector3d> x,
+                     std::vector<Eigen::Vector3d>& y, std::size_t from);
 
 // The first time (s, from t0_s = the time of x[0]) after from_s at which the simulated response
 // to x comes within radius_m of p_W, interpolated between samples; nullopt if it never does.

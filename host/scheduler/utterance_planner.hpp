@@ -88,6 +88,7 @@ class UtterancePlanner {
   const PlannerConfig& config() const { return config_; }
   const murml::TaskSpace& taskSpace() const { return task_space_; }
   ForwardModel& forwardModel() { return forward_; }
+  const motor::MotorPlanner& motorPlanner() const { return *motor_; }
 
   // The speech of an utterance as the synthesiser's input (text and markers). Utterances with
   // several <specification>s are read one after another.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "shared/frames/task_frame.hpp"
+#include "shared/model/kinematics.hpp"
 
 namespace coverbal::sim {
 
@@ -23,11 +24,14 @@ class FrameSource {
   // The next frame in plan-time order; false once the source is exhausted.
   virtual bool next(frames::TaskFrame& out) = 0;
   // Closed-loop sources (a host scheduler that produces frames at run time from the robot's
-  // measured state): the plant's wrist poses (W) at sim time t_ns, after every control tick, in
-  // the harness's thread and order (lock-step: deterministic). Default: ignored.
-  virtual void observe(std::int64_t t_ns, const std::array<Eigen::Isometry3d, 2>& X_WH) {
+  // measured state): the plant's wrist poses (W) and arm joints (rad, ArmChain order; left,
+  // right) at sim time t_ns, after every control tick, in the harness's thread and order
+  // (lock-step: deterministic). Default: ignored.
+  virtual void observe(std::int64_t t_ns, const std::array<Eigen::Isometry3d, 2>& X_WH,
+                       const std::array<model::ArmJoints, 2>& q_arm) {
     (void)t_ns;
     (void)X_WH;
+    (void)q_arm;
   }
   // The frame next() handed out that the harness holds until it is due, before each delivery
   // check: a closed-loop source may rewrite it (a correction made since). Default: unchanged.

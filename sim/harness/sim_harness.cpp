@@ -138,6 +138,7 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
   TickRecord rec(model_.numJoints());
   model::ArmData arm_data;
   model::ArmJoints q_arm;
+  std::array<model::ArmJoints, 2> q_arms{model::ArmJoints::Zero(), model::ArmJoints::Zero()};
   frames::TaskFrame pending;
   bool have_pending = frames.next(pending);
   bool stream_ended = false;
@@ -191,8 +192,10 @@ SimRunResult SimHarness::run(SimController& controller, FrameSource& frames,
         q_arm[i] = rec.q_actual[static_cast<std::size_t>(chain.joint_index[i])];
       model::forwardKinematics(chain, q_arm, arm_data);
       rec.X_WH_actual[static_cast<std::size_t>(s)] = arm_data.X_WT;
+      q_arms[static_cast<std::size_t>(s)] = q_arm;
     }
-    frames.observe(now + period, rec.X_WH_actual);  // the plant's state at the period's end
+    // The plant's state at the period's end.
+    frames.observe(now + period, rec.X_WH_actual, q_arms);
     if (trace.isOpen() && !trace.write(rec))
       throw std::runtime_error(o.trace_path + ": error: writing the trace failed (disk full?)");
     if (o.progress && ((k + 1) % progress_every == 0 || k + 1 == ticks))

@@ -249,10 +249,13 @@ BENCHMARK(BM_Kitchen3Chunk)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecon
 
 // Run-time production of the same instructions (scheduler::RuntimeScheduler, what perform runs
 // in lock-step with the plant): every control tick's observe() at 1 kHz with the wrists a robot
-// on its model would show (the plan, lagged by the calibrated servo lag), every frame of the
-// rate-r stream and the feedback checks, correcting (--feedback). The batch plan is made once,
-// outside the timing. Per iteration: the whole utterance; the counter per_chunk_us is one
-// chunk's share, the figure of issue 20 (re-planning a chunk from a measured state, ≤ 2 ms).
+// on its model would show (the plan, lagged by the calibrated servo lag) and arm joints off the
+// planner's branch (rest with the right shoulder yaw 0.3 rad out), so that every joint move
+// from a standstill is re-planned from them (IK settle included where the arm still moves),
+// every frame of the rate-r stream and the feedback checks, correcting (--feedback). The batch
+// plan is made once, outside the timing. Per iteration: the whole utterance; the counter
+// per_chunk_us is one chunk's share, the figure of issue 20 (re-planning a chunk from a measured
+// state, ≤ 2 ms).
 void BM_RuntimeKitchen3Chunk(benchmark::State& state) {
   const Kitchen& k = kitchen();
   const Kitchen::Instruction* in = instructionOf(state);
@@ -268,12 +271,15 @@ void BM_RuntimeKitchen3Chunk(benchmark::State& state) {
     p.motion.evaluate(tc, ps, false);
     wrists.push_back({ps.arm[0].p_WH, ps.arm[1].p_WH});
   }
+  std::array<model::ArmJoints, 2> q = {k.planner.motorPlanner().restJoints(model::Side::kLeft),
+                                       k.planner.motorPlanner().restJoints(model::Side::kRight)};
+  q[1][2] += 0.3;
   std::size_t frames = 0;
-  int corrections = 0;
+  int corrections = 0, replanned = 0;
   for (auto _ : state) {
     scheduler::RuntimeConfig rc;
     rc.start_s = t0;
-    scheduler::RuntimeScheduler rs(p, fm, rc);
+    scheduler::RuntimeScheduler rs(p, fm, rc, &k.planner.motorPlanner());
     frames::TaskFrame held;
     bool have = rs.next(held);
     for (std::size_t i = 0; i < wrists.size(); ++i) {
@@ -281,15 +287,17 @@ void BM_RuntimeKitchen3Chunk(benchmark::State& state) {
       if (have) rs.revise(held);
       while (have && 1e-9 * static_cast<double>(held.plan_time_ns) - rc.frame_lead_s <= t)
         have = rs.next(held);
-      rs.observe(t, wrists[i]);
+      rs.observe(t, wrists[i], q);
     }
     frames = rs.framesProduced();
     corrections = rs.corrections();
+    replanned = rs.replannedMoves();
     benchmark::DoNotOptimize(held);
   }
   state.counters["chunks"] = static_cast<double>(p.chunks.size());
   state.counters["frames"] = static_cast<double>(frames);
   state.counters["corrections"] = corrections;
+  state.counters["replanned"] = replanned;
   // kInvert of a rate: seconds per (iteration × value); value = chunks × 1e-6 gives µs per chunk.
   state.counters["per_chunk_us"] = benchmark::Counter(
       1e-6 * static_cast<double>(p.chunks.size()),

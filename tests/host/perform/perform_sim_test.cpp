@@ -444,6 +444,37 @@ TEST(PerformRuntime, FeedbackCatchesUpAPlantSlowerThanItsCalibration) {
   EXPECT_TRUE(reported);
 }
 
+// Joint moves re-planned from the plant's measured joints: in kitchen instruction 7 the planner
+// settles the pointing hold of g17 on another branch of the arm than the one the target's IK
+// tracks it into (measured at this commit: 2.79 rad apart); the retraction planned from there
+// drove the real arm into its shoulder-yaw and wrist limits, up to 0.5 m from its plan. From the
+// measured joints it follows its wrist path (RMS 7.7 mm, max 19 mm at this commit; within #21's
+// 15 mm stroke-phase figure) and is reported.
+TEST(PerformRuntime, ARetractionStartsFromTheMeasuredJoints) {
+  PerformOptions o = options("kitchen/instruction7", "-replan");
+  const PerformResult replanned = perform(o);
+  o.replan_moves = false;
+  o.out_dir = options("kitchen/instruction7", "-no-replan").out_dir;
+  const PerformResult planned = perform(o);
+  expectCleanRun(replanned);
+  auto right = [](const PerformResult& r) {
+    for (const auto& t : r.tracking)
+      if (t.side == 1) return t;
+    ADD_FAILURE() << "no right-arm tracking";
+    return TrackingError{};
+  };
+  EXPECT_EQ(planned.runtime_replanned_moves, 0);
+  EXPECT_GE(replanned.runtime_replanned_moves, 1);
+  EXPECT_LE(right(replanned).rms_m, 0.015);
+  EXPECT_LT(right(replanned).max_m, 0.5 * right(planned).max_m);
+  bool reported = false;
+  for (const auto& a : replanned.adaptations)
+    reported |= a.find("replanned_from_state") != std::string::npos &&
+                a.find("retraction of g17") != std::string::npos;
+  EXPECT_TRUE(reported);
+  for (const auto& g : replanned.gestures) EXPECT_TRUE(g.executed_stroke_onset_s) << g.id;
+}
+
 TEST(PerformConditions, UnimodalStripsEveryGesture) {
   PerformOptions o;
   o.murml_path = "examples/two_handed.murml";

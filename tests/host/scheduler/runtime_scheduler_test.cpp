@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <deque>
+#include <functional>
+#include <memory>
+#include <optional>
 
 #include "host/murml/parser.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
@@ -59,15 +62,16 @@ struct Planned {
   model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
   PlannedUtterance plan;
   ForwardModelConfig forward = pureDelay();
+  std::unique_ptr<UtterancePlanner> planner;
   Planned() {
     PlannerConfig pc;
     pc.forward = forward;
     pc.sampling.strategy = motor::SamplingStrategy::kEveryNth;
-    UtterancePlanner planner(robot, hw, pc);
+    planner = std::make_unique<UtterancePlanner>(robot, hw, pc);
     murml::ParseResult r = murml::parse(kTwoChunks, "two_chunks.murml");
     EXPECT_TRUE(r.ok());
     const murml::Utterance& u = r.document->utterances.at(0);
-    plan = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+    plan = planner->plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
   }
 };
 
@@ -245,6 +249,136 @@ TEST(RuntimeScheduler, ANaNMeasurementIsNeitherACorrectionNorAnOnset) {
   EXPECT_TRUE(r.onsets[1].missed);
   for (const auto& f : r.frames)
     for (const auto& a : f.arm) EXPECT_TRUE(a.p_WH.allFinite());
+}
+
+// A robot that reports its joints: the right arm in a configuration other than the one the
+// planner settled on for its hold (rest + a shoulder yaw and elbow offset: where a redundant
+// arm can be after a tracked gesture). kNaN: the joint state is garbled.
+enum class Joints { kNone, kMeasured, kMeasuredNoReplan, kNaN };
+
+struct JointRun {
+  std::vector<frames::TaskFrame> frames;
+  std::vector<Adaptation> adaptations;
+  int replanned = 0;
+  std::vector<std::optional<Eigen::Vector3d>> commanded;  // right wrist at `probe` times
+};
+
+// probe: the times (given what the run adapted) at which the right wrist's command is read.
+using Probe = std::function<std::vector<double>(const std::vector<Adaptation>&)>;
+
+JointRun performWithJoints(Joints joints, const Probe& probe) {
+  const Planned& p = planned();
+  RuntimeConfig rc;
+  rc.feedback = false;
+  rc.start_s = -0.5;
+  rc.replan_moves = joints != Joints::kMeasuredNoReplan;
+  RuntimeScheduler s(p.plan, p.forward, rc, &p.planner->motorPlanner());
+  const std::vector<double> rest = config::restPose(p.robot, p.hw);
+  std::array<model::ArmJoints, 2> q;
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < model::kArmDof; ++i)
+      q[static_cast<std::size_t>(side)][i] = rest[static_cast<std::size_t>(
+          p.robot.arm(static_cast<model::Side>(side)).joint_index[static_cast<std::size_t>(i)])];
+  q[1][2] += 0.6;  // shoulder yaw
+  q[1][3] -= 0.4;  // elbow
+  if (joints == Joints::kNaN) q[1].setConstant(std::nan(""));
+  JointRun out;
+  frames::TaskFrame held;
+  bool have = s.next(held);
+  for (double t = rc.start_s; t < p.plan.end_s + 1.0; t += 0.001) {
+    if (have) s.revise(held);
+    while (have && 1e-9 * static_cast<double>(held.plan_time_ns) - rc.frame_lead_s <= t) {
+      out.frames.push_back(held);
+      have = s.next(held);
+    }
+    // The wrists as commanded (what they say does not matter here).
+    std::array<Eigen::Vector3d, 2> p_W = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    if (!out.frames.empty()) p_W = {out.frames.back().arm[0].p_WH, out.frames.back().arm[1].p_WH};
+    if (joints == Joints::kNone)
+      s.observe(t, p_W);
+    else
+      s.observe(t, p_W, q);
+  }
+  out.adaptations = s.adaptations();
+  out.replanned = s.replannedMoves();
+  for (double t : probe(out.adaptations)) out.commanded.push_back(s.commandedWrist(1, t));
+  return out;
+}
+
+// Joint moves from a standstill are re-planned from the measured joints: the right arm's
+// retraction from its hold starts from where the arm really is. From there it asks more of the
+// joints than the planner's limit fraction in its planned time, so it is lengthened. Its frames
+// differ from the plan's, joined to them exactly at both ends (the same pose where it starts,
+// rest where it ends), every other frame unchanged; it is reported. Without joints, with
+// re-planning off or with a garbled joint state, the frames are the plan's.
+TEST(RuntimeScheduler, AJointMoveIsReplannedFromTheMeasuredJoints) {
+  const Planned& p = planned();
+  const motor::LocalMotorProgram* retraction = nullptr;
+  for (const motor::LocalMotorProgram& l :
+       p.plan.motion.arm(model::Side::kRight).programs(motor::Channel::kPosition))
+    if (l.phase == motor::Phase::kRetraction && l.jointMove()) retraction = &l;
+  ASSERT_NE(retraction, nullptr) << "the plan retracts the right arm in joint space";
+  const double t0 = retraction->start(), t1 = retraction->end();
+  // Where the re-planned retraction ends: later by what it was lengthened.
+  auto lengthened = [](const std::vector<Adaptation>& as) {
+    for (const Adaptation& a : as)
+      if (a.kind == AdaptationKind::kReplannedFromState) return a.amount_s;
+    return 0.0;
+  };
+  const Probe ends = [&](const std::vector<Adaptation>& as) {
+    return std::vector<double>{t0 + 1e-6, t1 + lengthened(as) - 1e-6};
+  };
+  const JointRun plain = performWithJoints(Joints::kNone, ends);
+  const JointRun off = performWithJoints(Joints::kMeasuredNoReplan, ends);
+  const JointRun garbled = performWithJoints(Joints::kNaN, ends);
+  const JointRun replanned = performWithJoints(Joints::kMeasured, ends);
+  EXPECT_EQ(plain.replanned, 0);
+  EXPECT_EQ(off.replanned, 0);
+  EXPECT_EQ(garbled.replanned, 0);
+  EXPECT_GE(replanned.replanned, 1);
+  bool reported = false;
+  for (const Adaptation& a : replanned.adaptations)
+    reported |= a.kind == AdaptationKind::kReplannedFromState &&
+                a.reason.find("retraction of g2") != std::string::npos &&
+                a.reason.find("measured joints") != std::string::npos &&
+                a.reason.find("lengthened") != std::string::npos;
+  EXPECT_TRUE(reported);
+  const double t1r = t1 + lengthened(replanned.adaptations);
+  EXPECT_GT(t1r, t1);
+
+  ASSERT_EQ(off.frames.size(), plain.frames.size());
+  ASSERT_EQ(garbled.frames.size(), plain.frames.size());
+  ASSERT_GE(replanned.frames.size(), plain.frames.size());
+  double differs_m = 0.0;
+  // The frames' command time is their stamp (no feedback: no lead).
+  for (std::size_t k = 0; k < plain.frames.size(); ++k) {
+    const double t = 1e-9 * static_cast<double>(plain.frames[k].plan_time_ns);
+    EXPECT_EQ(off.frames[k].arm[1].p_WH, plain.frames[k].arm[1].p_WH) << k;
+    EXPECT_EQ(garbled.frames[k].arm[1].p_WH, plain.frames[k].arm[1].p_WH) << k;
+    if (replanned.frames[k].plan_time_ns != plain.frames[k].plan_time_ns) {
+      // The plain stream's last frame is at the plan's end, off the grid the longer one goes on.
+      EXPECT_EQ(k + 1, plain.frames.size()) << "the streams' stamps part at frame " << k;
+      continue;
+    }
+    EXPECT_TRUE(replanned.frames[k].arm[1].p_WH.allFinite());
+    const double d = (replanned.frames[k].arm[1].p_WH - plain.frames[k].arm[1].p_WH).norm();
+    if (t <= t0 || t >= t1r) {
+      EXPECT_EQ(replanned.frames[k].arm[1].p_WH, plain.frames[k].arm[1].p_WH) << "t " << t;
+    } else {
+      differs_m = std::max(differs_m, d);
+      EXPECT_TRUE(replanned.frames[k].arm[1].active) << "commanded till it ends, t " << t;
+    }
+  }
+  EXPECT_GT(differs_m, 0.01) << "the re-planned retraction takes another wrist path";
+  ASSERT_EQ(replanned.commanded.size(), 2u);
+  ASSERT_TRUE(replanned.commanded[0] && plain.commanded[0]);
+  EXPECT_LT((*replanned.commanded[0] - *plain.commanded[0]).norm(), 1e-3) << "where it starts";
+  // Where it ends: the plan's rest pose (the plain run's command just before its own end).
+  const JointRun plain_end = performWithJoints(Joints::kNone, [&](const std::vector<Adaptation>&) {
+    return std::vector<double>{t1 - 1e-6};
+  });
+  ASSERT_TRUE(replanned.commanded[1] && plain_end.commanded[0]);
+  EXPECT_LT((*replanned.commanded[1] - *plain_end.commanded[0]).norm(), 1e-3) << "where it ends";
 }
 
 TEST(RuntimeScheduler, RefusesAConfigOutOfRange) {
