@@ -10,6 +10,7 @@
 #include "host/motor/feasibility.hpp"
 #include "host/motor/motor_program.hpp"
 #include "shared/frames/task_frame.hpp"
+#include "shared/model/kinematics.hpp"
 #include "shared/model/robot_model.hpp"
 
 namespace coverbal::motor {
@@ -22,6 +23,16 @@ struct ArmSample {
   Eigen::Quaterniond R_WH = Eigen::Quaterniond::Identity();
   Eigen::Vector3d w_orientation_H = Eigen::Vector3d::Zero();
   bool projected = false;  // the planned pose was infeasible and replaced by the nearest reachable
+};
+
+// Where the planner last left an arm standing (a hold's pose or rest, W) and the joints the
+// target's IK holds it with there: the next preparation from that standstill starts from these
+// joints, not from a settle of the pose from rest (which, on a redundant arm after a tracked
+// gesture, can be another branch).
+struct HeldJoints {
+  bool valid = false;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  model::ArmJoints q = model::ArmJoints::Zero();
 };
 
 struct PlanSample {
@@ -92,6 +103,7 @@ class MotorPlan {
     bool open_begin = false, open_end = false;  // no feasible neighbour on that side: held
   };
   std::array<std::vector<Projection>, 2> projections_;
+  std::array<HeldJoints, 2> held_;  // while planning: each arm's last standstill
 };
 
 }  // namespace coverbal::motor

@@ -429,8 +429,9 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
                                     const Eigen::Vector3d& p_start,
                                     const Eigen::Quaterniond& q_start, frames::HandShape hand,
                                     const Eigen::Vector3d& weights, const Eigen::Vector3d& v_end_W,
-                                    bool settle_position, model::ArmJoints& q_arrive,
-                                    Eigen::Vector3d& p_arrive, Eigen::Quaterniond& R_arrive) const {
+                                    bool settle_position, const HeldJoints& held,
+                                    model::ArmJoints& q_arrive, Eigen::Vector3d& p_arrive,
+                                    Eigen::Quaterniond& R_arrive) const {
   // The MCP hands the arm over from whatever it does at t_prep (position, velocity and
   // acceleration continue into the quintic move).
   const double t_prep = preparationStart(g, mcp, p_start, tm.stroke_start_s);
@@ -450,11 +451,14 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
   const Eigen::Vector3d w_from = mcp.orientationWeights(t_prep);
   mcp.handOver(t_prep);
   const double T = tm.stroke_start_s - t_prep;
+  // The joints the arm stands with where it still stands where the planner last left it.
+  const bool stands_held = standstill && held.valid && (from.p - held.p_W).norm() < 1e-6;
+  const model::ArmJoints& seed = stands_held ? held.q : rest_q_arm_[s];
+  const auto& partner = tm.partner_q[static_cast<std::size_t>(s)];
   if (options_.joint_space_moves && standstill && T > 1e-6) {
     const model::ArmChain& chain = model_.arm(side);
     const model::ArmJoints q_from_j =
-        at_rest ? rest_q_arm_[s] : settledJoints(side, rest_q_arm_[s], from.p, q_from, w_from);
-    const auto& partner = tm.partner_q[static_cast<std::size_t>(s)];
+        at_rest ? rest_q_arm_[s] : settledJoints(side, seed, from.p, q_from, w_from);
     q_arrive =
         settledJoints(side, q_from_j, p_start, q_start, weights, partner ? &*partner : nullptr);
     const model::ArmJoints qdot_end = jointVelocityFor(chain, q_arrive, v_end_W);
@@ -471,6 +475,13 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
     mcp.add(tagged(LocalMotorProgram::joint(Channel::kOrientation, t_prep, jm, weights), g,
                    Phase::kPreparation));
   } else {
+    // The target's IK tracks a task-space move from the configuration it has: where it arrives
+    // is, to the settle's accuracy, where it settles the arrival pose from there — from the
+    // joints of where the planner last left the arm standing, or is bringing it (a hand taken
+    // over on its way there), else rest's.
+    if (options_.joint_space_moves)
+      q_arrive = settledJoints(side, held.valid ? held.q : rest_q_arm_[s], p_start, q_start,
+                               weights, partner ? &*partner : nullptr);
     QuinticMove move = continuing(from, p_start);
     move.v1 = v_end_W;
     mcp.add(tagged(LocalMotorProgram::move(Channel::kPosition, t_prep, tm.stroke_start_s, move), g,
@@ -486,8 +497,14 @@ double MotorPlanner::addPreparation(const GestureSpec& g, model::Side side,
 double MotorPlanner::addHoldAndRetraction(
     const GestureSpec& g, MotorControlProgram& mcp, model::Side side, const Timing& tm,
     const Eigen::Vector3d& p_end, const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
-    const Eigen::Vector3d& weights, const model::ArmJoints& q_seed) const {
+    const Eigen::Vector3d& weights, const model::ArmJoints& q_seed, HeldJoints& held) const {
   const RestState& rest = rest_[model::index(side)];
+  const auto& partner = tm.partner_q[static_cast<std::size_t>(model::index(side))];
+  const model::ArmJoints q_hold =
+      options_.joint_space_moves
+          ? settledJoints(side, q_seed, p_end, q_end, weights, partner ? &*partner : nullptr)
+          : q_seed;
+  held = {true, p_end, q_hold};
   if (tm.hold_end_s > tm.stroke_end_s) {
     QuinticMove hold;
     hold.p0 = hold.p1 = p_end;
@@ -501,6 +518,7 @@ double MotorPlanner::addHoldAndRetraction(
         tagged(LocalMotorProgram::hand(tm.stroke_end_s, tm.hold_end_s, hand_end), g, Phase::kHold));
   }
   if (!g.timing.retract) return kInf;
+  held = {true, rest.p, rest_q_arm_[model::index(side)]};
   double t_end = g.timing.retraction_end_s;
   if (!std::isfinite(t_end)) {
     t_end =
@@ -509,9 +527,6 @@ double MotorPlanner::addHoldAndRetraction(
     fail(g, "retraction ends before the hold does");
   }
   if (options_.joint_space_moves && t_end > tm.hold_end_s + 1e-6) {
-    const auto& partner = tm.partner_q[static_cast<std::size_t>(model::index(side))];
-    const model::ArmJoints q_hold =
-        settledJoints(side, q_seed, p_end, q_end, weights, partner ? &*partner : nullptr);
     const model::ArmJoints& q_rest = rest_q_arm_[model::index(side)];
     auto jm = std::make_shared<const JointMove>(
         makeJointMove(model_.arm(side), t_end - tm.hold_end_s, q_hold, q_rest,
@@ -591,9 +606,9 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
   model::ArmJoints q_arrive;
   Eigen::Vector3d p_arrive;
   Eigen::Quaterniond R_arrive;
-  const double t_prep =
-      addPreparation(g, arm.side, mcp, tm, arm.p_WH_start, q_start, arm.hand_shape, weights,
-                     v_entry, n == 0, q_arrive, p_arrive, R_arrive);
+  const double t_prep = addPreparation(
+      g, arm.side, mcp, tm, arm.p_WH_start, q_start, arm.hand_shape, weights, v_entry, n == 0,
+      plan.held_[static_cast<std::size_t>(model::index(arm.side))], q_arrive, p_arrive, R_arrive);
 
   double t = tm.stroke_start_s;
   Eigen::Quaterniond q = R_arrive;
@@ -649,7 +664,8 @@ std::array<double, 2> MotorPlanner::planArm(const GestureSpec& g, const ArmMovem
                    Phase::kStroke));
   }
   const double t_end =
-      addHoldAndRetraction(g, mcp, arm.side, tm, p_end, q, hand, weights, q_arrive);
+      addHoldAndRetraction(g, mcp, arm.side, tm, p_end, q, hand, weights, q_arrive,
+                           plan.held_[static_cast<std::size_t>(model::index(arm.side))]);
   mcp.addActivity(t_prep, t_end);
   return {t_prep, t_end};
 }
@@ -737,9 +753,10 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
   model::ArmJoints q_arrive;
   Eigen::Vector3d p_arrive;
   Eigen::Quaterniond R_arrive;
-  const double t_prep =
-      addPreparation(g, side, mcp, tm, points.front(), orients.front(), kf.hand_shape, weights,
-                     Eigen::Vector3d::Zero(), false, q_arrive, p_arrive, R_arrive);
+  const double t_prep = addPreparation(g, side, mcp, tm, points.front(), orients.front(),
+                                       kf.hand_shape, weights, Eigen::Vector3d::Zero(), false,
+                                       plan.held_[static_cast<std::size_t>(model::index(side))],
+                                       q_arrive, p_arrive, R_arrive);
   const Eigen::Vector3d p_end = points.back();
   const Eigen::Quaterniond q_end = orients.back();
   if (times.size() > 1) {
@@ -749,7 +766,8 @@ std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::S
                    Phase::kStroke));
   }
   const double t_end =
-      addHoldAndRetraction(g, mcp, side, tm, p_end, q_end, kf.hand_shape, weights, q_arrive);
+      addHoldAndRetraction(g, mcp, side, tm, p_end, q_end, kf.hand_shape, weights, q_arrive,
+                           plan.held_[static_cast<std::size_t>(model::index(side))]);
   mcp.addActivity(t_prep, t_end);
   return {t_prep, t_end};
 }

@@ -163,19 +163,22 @@ class MotorPlanner {
   // From a standstill with joint_space_moves, the move is a JointMove into settledJoints()
   // (returned in q_arrive; else q_arrive is the rest pose's joints). It ends at (p_arrive,
   // R_arrive): (p_start, q_start), or with settle_position (a joint-space move only) the wrist
-  // pose of q_arrive.
+  // pose of q_arrive. `held`: where the arm last stood (its joints seed the start where the
+  // arm still stands there at the preparation's start, and the arrival of a task-space move).
   double addPreparation(const GestureSpec& g, model::Side side, MotorControlProgram& mcp,
                         const Timing& timing, const Eigen::Vector3d& p_start,
                         const Eigen::Quaterniond& q_start, frames::HandShape hand,
                         const Eigen::Vector3d& weights, const Eigen::Vector3d& v_end_W,
-                        bool settle_position, model::ArmJoints& q_arrive, Eigen::Vector3d& p_arrive,
-                        Eigen::Quaterniond& R_arrive) const;
+                        bool settle_position, const HeldJoints& held, model::ArmJoints& q_arrive,
+                        Eigen::Vector3d& p_arrive, Eigen::Quaterniond& R_arrive) const;
   // q_seed: joints near the stroke's end (the preparation's arrival), seeding the settled
-  // configuration a joint-space retraction starts from.
+  // configuration of the hold and a joint-space retraction's start. `held` is set to where the
+  // arm stands after it (the hold, or rest after a retraction).
   double addHoldAndRetraction(const GestureSpec& g, MotorControlProgram& mcp, model::Side side,
                               const Timing& timing, const Eigen::Vector3d& p_end,
                               const Eigen::Quaterniond& q_end, frames::HandShape hand_end,
-                              const Eigen::Vector3d& weights, const model::ArmJoints& q_seed) const;
+                              const Eigen::Vector3d& weights, const model::ArmJoints& q_seed,
+                              HeldJoints& held) const;
   // The first segment's time-law entry (TimeLaw::a) and the stroke's start velocity (m/s).
   std::pair<double, Eigen::Vector3d> strokeEntry(const std::vector<Segment>& segs) const;
 

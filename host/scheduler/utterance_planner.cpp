@@ -261,9 +261,13 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
     duration = std::max(duration, std::max(motor::amplitudeDuration(d), 0.3));
     if (config_.use_forward_model && motor_->options().joint_space_moves) {
       // The joint-space retraction from where the arm settles at the stroke's end (the end's
-      // orientation approximated by the start's).
+      // orientation approximated by the start's), reached as the motor planner reaches it: from
+      // where it settles on the stroke's start (from rest), not by a settle of the end pose from
+      // rest, which on a redundant arm can be another branch with another distance to rest.
       const model::ArmJoints q_rest = motor_->restJoints(goal.side);
-      const model::ArmJoints q_end = motor_->settledJoints(goal.side, q_rest, goal.p_end_W,
+      const model::ArmJoints q_start = motor_->settledJoints(goal.side, q_rest, goal.p_start_W,
+                                                             goal.R_start_W, goal.w_orientation_H);
+      const model::ArmJoints q_end = motor_->settledJoints(goal.side, q_start, goal.p_end_W,
                                                            goal.R_start_W, goal.w_orientation_H);
       duration = std::max(
           duration, forward_.jointMoveDuration(goal.side, q_end, q_rest, model::ArmJoints::Zero()));
@@ -696,7 +700,12 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       spec.timing.stroke_end_s = std::max(ph.stroke_end_s - lead + d, spec.timing.stroke_start_s);
       spec.timing.hold_s = std::max(0.0, ph.hold_end_s - lead - spec.timing.stroke_end_s);
       spec.timing.retract = ph.retracts;
-      spec.timing.retraction_end_s = ph.retracts ? ph.retraction_end_s - lead : motor::kUnset;
+      // Where the arrival pushes the hold's end past the planned one, the retraction keeps its
+      // duration (retractionDuration's, the joints' limits) and ends that much later.
+      const double pushed_s =
+          std::max(0.0, spec.timing.stroke_end_s + spec.timing.hold_s - (ph.hold_end_s - lead));
+      spec.timing.retraction_end_s =
+          ph.retracts ? ph.retraction_end_s - lead + pushed_s : motor::kUnset;
       if (ph.retracts &&
           spec.timing.retraction_end_s < spec.timing.stroke_end_s + spec.timing.hold_s)
         spec.timing.retraction_end_s = motor::kUnset;  // the amplitude law's

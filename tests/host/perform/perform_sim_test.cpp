@@ -444,19 +444,23 @@ TEST(PerformRuntime, FeedbackCatchesUpAPlantSlowerThanItsCalibration) {
   EXPECT_TRUE(reported);
 }
 
-// Joint moves re-planned from the plant's measured joints: in kitchen instruction 7 the planner
-// settles the pointing hold of g17 on another branch of the arm than the one the target's IK
-// tracks it into (measured at this commit: 2.79 rad apart); the retraction planned from there
-// drove the real arm into its shoulder-yaw and wrist limits, up to 0.5 m from its plan. From the
-// measured joints it follows its wrist path (RMS 7.7 mm, max 19 mm at this commit; within #21's
-// 15 mm stroke-phase figure) and is reported.
-TEST(PerformRuntime, ARetractionStartsFromTheMeasuredJoints) {
+// Where the arm really is when a joint move starts. Kitchen instruction 7's pointing (g17) is
+// prepared by a task-space transition taken over from g16's hold; the planner used to settle its
+// hold from rest, on another branch of the arm than the one the target's IK tracks it into (2.79
+// rad apart), and the retraction planned from there drove the real arm into its shoulder-yaw and
+// wrist limits, 0.5 m off its plan (right wrist RMS 165.7 mm). Now the planner settles it from
+// the joints it left the arm with (HeldJoints), and at run time the retraction is re-planned from
+// the measured joints: it starts there and, asking more of the joints in its planned time than
+// the planner's limit fraction, is lengthened (reported), so the limiter cuts fewer ticks.
+// Measured at this commit: RMS 7.1 mm re-planned, 7.7 mm as planned (within #21's 15 mm).
+TEST(PerformRuntime, ARetractionStartsWhereTheArmIs) {
   PerformOptions o = options("kitchen/instruction7", "-replan");
   const PerformResult replanned = perform(o);
   o.replan_moves = false;
   o.out_dir = options("kitchen/instruction7", "-no-replan").out_dir;
   const PerformResult planned = perform(o);
   expectCleanRun(replanned);
+  expectCleanRun(planned);
   auto right = [](const PerformResult& r) {
     for (const auto& t : r.tracking)
       if (t.side == 1) return t;
@@ -465,12 +469,14 @@ TEST(PerformRuntime, ARetractionStartsFromTheMeasuredJoints) {
   };
   EXPECT_EQ(planned.runtime_replanned_moves, 0);
   EXPECT_GE(replanned.runtime_replanned_moves, 1);
+  EXPECT_LE(right(planned).rms_m, 0.015);
   EXPECT_LE(right(replanned).rms_m, 0.015);
-  EXPECT_LT(right(replanned).max_m, 0.5 * right(planned).max_m);
+  EXPECT_LT(replanned.limited_ticks, planned.limited_ticks);
   bool reported = false;
   for (const auto& a : replanned.adaptations)
     reported |= a.find("replanned_from_state") != std::string::npos &&
-                a.find("retraction of g17") != std::string::npos;
+                a.find("retraction of g17") != std::string::npos &&
+                a.find("lengthened") != std::string::npos;
   EXPECT_TRUE(reported);
   for (const auto& g : replanned.gestures) EXPECT_TRUE(g.executed_stroke_onset_s) << g.id;
 }

@@ -63,12 +63,12 @@ struct Planned {
   PlannedUtterance plan;
   ForwardModelConfig forward = pureDelay();
   std::unique_ptr<UtterancePlanner> planner;
-  Planned() {
+  explicit Planned(const char* xml = kTwoChunks) {
     PlannerConfig pc;
     pc.forward = forward;
     pc.sampling.strategy = motor::SamplingStrategy::kEveryNth;
     planner = std::make_unique<UtterancePlanner>(robot, hw, pc);
-    murml::ParseResult r = murml::parse(kTwoChunks, "two_chunks.murml");
+    murml::ParseResult r = murml::parse(xml, "runtime.murml");
     EXPECT_TRUE(r.ok());
     const murml::Utterance& u = r.document->utterances.at(0);
     plan = planner->plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
@@ -77,6 +77,27 @@ struct Planned {
 
 const Planned& planned() {
   static const Planned p;
+  return p;
+}
+
+// One right-arm pointing posture held over a long affiliate, then retracted: the arm stands in
+// its hold well before the retraction's first frame is produced.
+const char* kHeldPosture = R"XML(<definition><utterance>
+  <specification>Please put it <time id="t1"/> over there, on the top shelf beside the window
+  and the old clock. <time id="t2"/></specification>
+  <behaviorspec>
+    <gesture id="g1" scope="right_arm">
+      <affiliate onset="t1" end="t2"/>
+      <constraints><parallel>
+        <static slot="HandShape" value="BSifinger"/>
+        <static slot="ExtFingerOrientation" value="1000 -500 0" mode="pointTo"/>
+        <static slot="HandLocation" value="LocShoulder LocPeripheryRight LocFar"/>
+      </parallel></constraints>
+    </gesture>
+  </behaviorspec></utterance></definition>)XML";
+
+const Planned& heldPosture() {
+  static const Planned p(kHeldPosture);
   return p;
 }
 
@@ -267,7 +288,7 @@ struct JointRun {
 using Probe = std::function<std::vector<double>(const std::vector<Adaptation>&)>;
 
 JointRun performWithJoints(Joints joints, const Probe& probe) {
-  const Planned& p = planned();
+  const Planned& p = heldPosture();
   RuntimeConfig rc;
   rc.feedback = false;
   rc.start_s = -0.5;
@@ -279,8 +300,8 @@ JointRun performWithJoints(Joints joints, const Probe& probe) {
     for (int i = 0; i < model::kArmDof; ++i)
       q[static_cast<std::size_t>(side)][i] = rest[static_cast<std::size_t>(
           p.robot.arm(static_cast<model::Side>(side)).joint_index[static_cast<std::size_t>(i)])];
-  q[1][2] += 0.6;  // shoulder yaw
-  q[1][3] -= 0.4;  // elbow
+  q[1][2] += 1.0;  // shoulder yaw
+  q[1][3] -= 0.8;  // elbow
   if (joints == Joints::kNaN) q[1].setConstant(std::nan(""));
   JointRun out;
   frames::TaskFrame held;
@@ -306,13 +327,13 @@ JointRun performWithJoints(Joints joints, const Probe& probe) {
 }
 
 // Joint moves from a standstill are re-planned from the measured joints: the right arm's
-// retraction from its hold starts from where the arm really is. From there it asks more of the
-// joints than the planner's limit fraction in its planned time, so it is lengthened. Its frames
-// differ from the plan's, joined to them exactly at both ends (the same pose where it starts,
-// rest where it ends), every other frame unchanged; it is reported. Without joints, with
-// re-planning off or with a garbled joint state, the frames are the plan's.
+// retraction from its hold starts from where the arm really is (lengthened where it would ask
+// more of the joints than the planner's limit fraction: PerformRuntime.ARetractionStartsWhere-
+// TheArmIs). Its frames differ from the plan's, joined to them exactly at both ends (the same
+// pose where it starts, rest where it ends), every other frame unchanged; it is reported.
+// Without joints, with re-planning off or with a garbled joint state, the frames are the plan's.
 TEST(RuntimeScheduler, AJointMoveIsReplannedFromTheMeasuredJoints) {
-  const Planned& p = planned();
+  const Planned& p = heldPosture();
   const motor::LocalMotorProgram* retraction = nullptr;
   for (const motor::LocalMotorProgram& l :
        p.plan.motion.arm(model::Side::kRight).programs(motor::Channel::kPosition))
@@ -339,12 +360,11 @@ TEST(RuntimeScheduler, AJointMoveIsReplannedFromTheMeasuredJoints) {
   bool reported = false;
   for (const Adaptation& a : replanned.adaptations)
     reported |= a.kind == AdaptationKind::kReplannedFromState &&
-                a.reason.find("retraction of g2") != std::string::npos &&
+                a.reason.find("retraction of g1") != std::string::npos &&
                 a.reason.find("measured joints") != std::string::npos &&
-                a.reason.find("lengthened") != std::string::npos;
+                a.reason.find("rad from the planned start configuration") != std::string::npos;
   EXPECT_TRUE(reported);
   const double t1r = t1 + lengthened(replanned.adaptations);
-  EXPECT_GT(t1r, t1);
 
   ASSERT_EQ(off.frames.size(), plain.frames.size());
   ASSERT_EQ(garbled.frames.size(), plain.frames.size());

@@ -185,6 +185,30 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
   }
 }
 
+// A posture's arrival (its stroke start after the onset, arrival_s) can push its hold's end
+// past the planned one; the retraction then keeps the duration the joints' limits gave it and
+// ends that much later, instead of being squeezed into what is left.
+TEST(UtterancePlanner, ARetractionKeepsItsDurationWhenTheArrivalPushesTheHold) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw, f.predicted());
+  for (const char* xml : {kBathroom, kFirstWord}) {
+    const murml::Utterance u = parseUtterance(xml);
+    const PlannedUtterance p =
+        planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+    ASSERT_EQ(p.gestures.size(), 1u);
+    const PlannedGesture& g = p.gestures[0];
+    ASSERT_TRUE(g.phases.retracts);
+    const motor::LocalMotorProgram* retraction = nullptr;
+    for (const motor::LocalMotorProgram& l :
+         p.motion.arm(model::Side::kRight).programs(motor::Channel::kPosition))
+      if (l.phase == motor::Phase::kRetraction) retraction = &l;
+    ASSERT_NE(retraction, nullptr);
+    EXPECT_NEAR(retraction->end() - retraction->start(),
+                g.phases.retraction_end_s - g.phases.hold_end_s, 1e-9)
+        << g.id << " (arrival " << g.arrival_s << " s)";
+  }
+}
+
 // Two right-arm postures at the given locations in consecutive short chunks, one on each chunk's
 // second word.
 std::string twoPostures(const std::string& first, const std::string& second) {
