@@ -47,9 +47,10 @@ void performUsage(std::FILE* out) {
       "                         runs behind the response model's path (experimental: see\n"
       "                         docs/scheduler.md for when it helps)\n"
       "  --batch                the batch plan's frames, open loop (no run-time scheduler)\n"
-      "  --no-replan            at run time, joint moves from a standstill (preparations from\n"
-      "                         rest or a hold, retractions) as planned, not re-planned from\n"
-      "                         the arm's measured joints\n"
+      "  --no-replan            at run time, retractions as planned, not re-planned from the\n"
+      "                         arm's measured joints\n"
+      "  --replan-preparations  re-plan the preparations from rest or a hold from the measured\n"
+      "                         joints too (experimental: docs/scheduler.md)\n"
       "  --frame-rate HZ        frame sampling rate r (default 20)\n"
       "  --no-forward-model     schedule as ACE did on a virtual body (no robot lag)\n"
       "  --max-speech-pause S   longest pause inserted after the first word (default 0.30 s;\n"
@@ -127,6 +128,8 @@ int runPerform(const std::vector<std::string>& args) {
         o.feedback = true;
       } else if (a == "--no-replan") {
         o.replan_moves = false;
+      } else if (a == "--replan-preparations") {
+        o.replan_preparations = true;
       } else if (a == "--batch") {
         o.runtime = false;
       } else if (a == "--frame-rate") {

@@ -473,6 +473,7 @@ scheduler::RuntimeConfig runtimeConfig(const PerformOptions& o, double start_s,
   rc.frame_lead_s = std::max(min_frame_lead_s, 2.0 * rc.frame_period_s + 0.005);
   rc.feedback = o.feedback;
   rc.replan_moves = o.replan_moves;
+  rc.replan_preparations = o.replan_preparations;
   rc.onset_radius_m = o.onset.radius_m;
   rc.onset_window_s = o.onset.window_after_s;
   rc.start_s = start_s;

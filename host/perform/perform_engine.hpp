@@ -71,10 +71,12 @@ struct PerformOptions {
   // where the calibration does not fit the plant and costs where it does (docs/scheduler.md).
   bool runtime = true;
   bool feedback = false;
-  // Run time: joint-space moves from a standstill (preparations from rest or a hold,
-  // retractions) re-planned from the arm's measured joints when their first frame is produced
-  // (RuntimeConfig::replan_moves). false: as planned, from the planner's own IK settle.
+  // Run time: retractions (joint-space moves from a hold) re-planned from the arm's measured
+  // joints when their first frame is produced, and with replan_preparations the preparations
+  // from rest or a hold too (RuntimeConfig::replan_moves, replan_preparations). false: as
+  // planned, from the planner's own model of the arm's configuration.
   bool replan_moves = true;
+  bool replan_preparations = false;
 };
 
 struct ArmOnset {

@@ -190,7 +190,9 @@ void RuntimeScheduler::replanMoves(double stamp_s) {
       if (r.decided || t_c + config_.frame_period_s < r.t0_s) continue;
       r.decided = true;
       const double prev_c = handed_s_ + armLead(s, handed_s_);
-      if (!config_.replan_moves || !have_joints_ || prev_c > r.t0_s + 1e-9 || t_c > r.t1_s)
+      const bool wanted = config_.replan_moves &&
+                          (r.phase == motor::Phase::kRetraction || config_.replan_preparations);
+      if (!wanted || !have_joints_ || prev_c > r.t0_s + 1e-9 || t_c > r.t1_s)
         continue;  // no measurement, or frames inside the move are out already
       replan(s, r);
     }

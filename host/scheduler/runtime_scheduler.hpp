@@ -59,8 +59,13 @@ struct RuntimeConfig {
   double lateness_tolerance_s = 0.010;
   bool feedback = true;  // false: measured only (blackboards, onsets, lateness)
   // With measured joints (observe's second form): joint-space moves from a standstill are
-  // re-planned from the arm's measured configuration (kReplannedFromState).
+  // re-planned from the arm's measured configuration (kReplannedFromState) — retractions, and
+  // with replan_preparations preparations too. Measured over the sync bench, re-planning the
+  // preparations costs stroke onsets (default plant 19 -> 16 of 46 within ±20 ms, 0.3x body
+  // 15 -> 14): the planner times each preparation on its own joint path, which a re-planned one
+  // leaves; so it is off by default (docs/scheduler.md).
   bool replan_moves = true;
+  bool replan_preparations = false;
   double onset_radius_m = 0.01;  // the stroke-onset criterion (perform::StrokeOnsetCriterion)
   double onset_window_s = 0.5;   // missed if not by planned onset + this
   double start_s = 0.0;          // plan time at which the run starts (chunk 0 goes InPrep)

@@ -186,11 +186,17 @@ double UtterancePlanner::preparationDuration(const GestureForm& form, bool from_
       // The motor planner moves the arm in joint space, from rest or from where the target's IK
       // holds the previous gesture's last pose, into the configuration where that IK settles on
       // the stroke's start: that move's own joint speeds and accelerations time it.
+      // The previous gesture's end reached as the motor planner reaches it (HeldJoints): from
+      // where it settled on that gesture's start (from rest), not by a settle of the end pose
+      // from rest, which on a redundant arm can be another branch with other distances.
       model::ArmJoints q_from_j = motor_->restJoints(goal.side);
       for (const ArmGoal& prev : previous_goals)
-        if (prev.side == goal.side)
+        if (prev.side == goal.side) {
+          q_from_j = motor_->settledJoints(goal.side, q_from_j, prev.p_start_W, prev.R_start_W,
+                                           prev.w_orientation_H);
           q_from_j = motor_->settledJoints(goal.side, q_from_j, prev.p_end_W, prev.R_start_W,
                                            prev.w_orientation_H);
+        }
       const model::ArmJoints q_goal = motor_->settledJoints(goal.side, q_from_j, goal.p_start_W,
                                                             goal.R_start_W, goal.w_orientation_H);
       const model::ArmJoints qdot_end =

@@ -279,6 +279,7 @@ void BM_RuntimeKitchen3Chunk(benchmark::State& state) {
   for (auto _ : state) {
     scheduler::RuntimeConfig rc;
     rc.start_s = t0;
+    rc.replan_preparations = true;  // the cost of re-planning every move it can
     scheduler::RuntimeScheduler rs(p, fm, rc, &k.planner.motorPlanner());
     frames::TaskFrame held;
     bool have = rs.next(held);

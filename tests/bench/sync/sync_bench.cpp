@@ -14,7 +14,8 @@
 // calibration or perform threw (named on stderr), 2 usage.
 //
 // usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR] [--keep-all]
-//                   [--markdown FILE] [--label TEXT] [--list] [--print-bindings]
+//                   [--markdown FILE] [--label TEXT] [--list] [--print-bindings] [--no-replan]
+//                   [--replan-preparations]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -306,7 +307,7 @@ void usage(std::FILE* out) {
       out,
       "usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR]\n"
       "                  [--keep-all] [--markdown FILE] [--label TEXT] [--list]\n"
-      "                  [--print-bindings]\n"
+      "                  [--print-bindings] [--no-replan] [--replan-preparations]\n"
       "Calibrates each configuration (plant x body) and performs every example and\n"
       "kitchen file and the 16-chunk utterance on the simulated robot, forward model on\n"
       "and off; prints strokes within +-20 ms, missed, worst and mean |onset error|,\n"
@@ -325,13 +326,17 @@ void usage(std::FILE* out) {
       "  --print-bindings  print the --bind options with which `coverbal perform` binds\n"
       "                    the 16-chunk utterance's places for the (first) configuration's\n"
       "                    body, and exit\n"
+      "  --no-replan       perform with joint moves as planned, not re-planned from the\n"
+      "                    measured joints (perform --no-replan; calibration unchanged)\n"
+      "  --replan-preparations  re-plan the preparations from rest or a hold too\n"
       "exit: 0 everything ran, 1 a calibration or perform failed, 2 usage\n");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, keep_all = false, list = false, print_bindings = false;
+  bool quick = false, keep_all = false, list = false, print_bindings = false, replan = true,
+       replan_preparations = false;
   std::string configs_arg, fm_arg, out_arg, markdown_path, label;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -360,6 +365,10 @@ int main(int argc, char** argv) {
       list = true;
     else if (a == "--print-bindings")
       print_bindings = true;
+    else if (a == "--no-replan")
+      replan = false;
+    else if (a == "--replan-preparations")
+      replan_preparations = true;
     else if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
@@ -513,6 +522,8 @@ int main(int argc, char** argv) {
           if (ch == '/') ch = '_';
         o.out_dir = (out_root / c->name / (fm ? "fm-on" : "fm-off") / folder).string();
         o.planner.use_forward_model = fm;
+        o.replan_moves = replan;
+        o.replan_preparations = replan_preparations;
         if (fm) scheduler::applyCalibration(*cal.calibration, o.planner.forward);
         if (in.long_utterance) o.bindings = bindings;
         Tally* tallies[2] = {&row.all, in.long_utterance ? &row.long_utterance : nullptr};

@@ -293,6 +293,7 @@ JointRun performWithJoints(Joints joints, const Probe& probe) {
   rc.feedback = false;
   rc.start_s = -0.5;
   rc.replan_moves = joints != Joints::kMeasuredNoReplan;
+  rc.replan_preparations = true;  // the first preparation is decided before any measurement
   RuntimeScheduler s(p.plan, p.forward, rc, &p.planner->motorPlanner());
   const std::vector<double> rest = config::restPose(p.robot, p.hw);
   std::array<model::ArmJoints, 2> q;
