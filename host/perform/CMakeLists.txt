@@ -6,7 +6,7 @@ add_library(coverbal_perform STATIC
   target_performer.cpp)
 target_include_directories(coverbal_perform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_perform
-  PUBLIC coverbal_scheduler coverbal_study coverbal_speech coverbal_sim_harness
+  PUBLIC coverbal_scheduler coverbal_conditions coverbal_speech coverbal_sim_harness
          coverbal_sim_controllers coverbal_sim_config coverbal_host_dds coverbal_config coverbal_model
   PRIVATE coverbal_murml coverbal_util coverbal_flags)
 

@@ -98,7 +98,7 @@ int runPerform(const std::vector<std::string>& args) {
       } else if (a == "--out") {
         out_dir = next();
       } else if (a == "--condition") {
-        const auto c = study::parseConditionArg(next());
+        const auto c = conditions::parseConditionArg(next());
         if (!c)
           throw std::invalid_argument(
               "--condition takes unimodal, congruent or incongruent, got '" + args[i] + "'");

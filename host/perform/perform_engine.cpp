@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "host/conditions/scenario.hpp"
 #include "host/murml/parser.hpp"
 #include "host/perform/perform_plots.hpp"
 #include "host/perform/perform_report.hpp"
@@ -17,7 +18,6 @@
 #include "host/perform/sim_controller_factory.hpp"
 #include "host/perform/trace_series.hpp"
 #include "host/speech/wav_io.hpp"
-#include "host/study/scenario.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "sim/config/sim_config.hpp"
 #include "sim/harness/sim_harness.hpp"
@@ -41,7 +41,8 @@ std::string readText(const std::string& path) {
 
 // The scenario to take incongruent variants (and place bindings) from: the given one, else a
 // *.scenario.json beside the MURML file that lists it.
-std::optional<study::Scenario> findScenario(const PerformOptions& o, std::string* utterance_id) {
+std::optional<conditions::Scenario> findScenario(const PerformOptions& o,
+                                                 std::string* utterance_id) {
   std::vector<fs::path> candidates;
   if (!o.scenario_path.empty()) {
     candidates.push_back(o.scenario_path);
@@ -59,9 +60,9 @@ std::optional<study::Scenario> findScenario(const PerformOptions& o, std::string
   std::error_code ec;
   const fs::path me = fs::weakly_canonical(o.murml_path, ec);
   for (const auto& c : candidates) {
-    study::Scenario s;
+    conditions::Scenario s;
     try {
-      s = study::loadScenario(c.string());
+      s = conditions::loadScenario(c.string());
     } catch (const std::exception& e) {
       if (!o.scenario_path.empty()) throw PerformError(e.what());
       continue;
@@ -90,7 +91,7 @@ class UtteranceSource {
     return *text_;
   }
   // The scenario listing the file (nullopt: none); *utterance_id its id there.
-  const std::optional<study::Scenario>& scenario(std::string* utterance_id = nullptr) {
+  const std::optional<conditions::Scenario>& scenario(std::string* utterance_id = nullptr) {
     if (!looked_up_) {
       scenario_ = findScenario(o_, &utterance_id_);
       looked_up_ = true;
@@ -103,12 +104,12 @@ class UtteranceSource {
   const PerformOptions& o_;
   std::optional<std::string> text_;
   bool looked_up_ = false;
-  std::optional<study::Scenario> scenario_;
+  std::optional<conditions::Scenario> scenario_;
   std::string utterance_id_;
 };
 
 // conditionedMurml() for `condition`, from a source read once.
-std::string conditionedMurml(const PerformOptions& o, study::Condition condition,
+std::string conditionedMurml(const PerformOptions& o, conditions::Condition condition,
                              UtteranceSource& source);
 
 std::string effectorsText(unsigned e) {
@@ -149,22 +150,22 @@ std::string conditionedMurml(const PerformOptions& o) {
 
 namespace {
 
-std::string conditionedMurml(const PerformOptions& o, study::Condition condition,
+std::string conditionedMurml(const PerformOptions& o, conditions::Condition condition,
                              UtteranceSource& source) {
   const std::string& text = source.text();
   switch (condition) {
-    case study::Condition::kCongruent:
+    case conditions::Condition::kCongruent:
       return text;
-    case study::Condition::kUnimodal: {
-      study::ConditionPlan plan;
-      plan.condition = study::Condition::kUnimodal;
+    case conditions::Condition::kUnimodal: {
+      conditions::ConditionPlan plan;
+      plan.condition = conditions::Condition::kUnimodal;
       try {
-        return study::applyToMurml(text, plan, o.murml_path);
+        return conditions::applyToMurml(text, plan, o.murml_path);
       } catch (const std::exception&) {
         return text;  // not XML: the parser reports where
       }
     }
-    case study::Condition::kIncongruent: {
+    case conditions::Condition::kIncongruent: {
       std::string utterance_id;
       const auto& s = source.scenario(&utterance_id);
       if (!s)
@@ -173,8 +174,9 @@ std::string conditionedMurml(const PerformOptions& o, study::Condition condition
             "non-matching variant: give --scenario FILE.scenario.json (none beside " +
                 o.murml_path + " lists it)",
             true);
-      const study::ConditionPlan plan = study::planCondition(*s, study::Condition::kIncongruent);
-      return study::applyToMurml(text, plan, utterance_id);
+      const conditions::ConditionPlan plan =
+          conditions::planCondition(*s, conditions::Condition::kIncongruent);
+      return conditions::applyToMurml(text, plan, utterance_id);
     }
   }
   return text;
@@ -183,7 +185,7 @@ std::string conditionedMurml(const PerformOptions& o, study::Condition condition
 // The utterance as the options' condition performs it: parsed after the condition's transform,
 // placeholders bound (the study's places where a scenario lists the file). Parser and binding
 // warnings go to `warnings` (may be null). Throws PerformError.
-murml::Utterance conditionedUtterance(const PerformOptions& o, study::Condition condition,
+murml::Utterance conditionedUtterance(const PerformOptions& o, conditions::Condition condition,
                                       UtteranceSource& source,
                                       const scheduler::UtterancePlanner& planner,
                                       std::vector<std::string>* warnings) {
@@ -234,11 +236,11 @@ std::vector<double> sharedPhrasePauses(const PerformOptions& o, UtteranceSource&
                                        const murml::Utterance& u, const speech::Utterance& audio) {
   if (!o.same_speech_across_conditions) return {};
   const bool has_scenario = source.scenario().has_value();
-  std::vector<study::Condition> gesture_conditions = {study::Condition::kCongruent};
-  if (has_scenario) gesture_conditions.push_back(study::Condition::kIncongruent);
-  if (!has_scenario && o.condition == study::Condition::kCongruent) return {};
+  std::vector<conditions::Condition> gesture_conditions = {conditions::Condition::kCongruent};
+  if (has_scenario) gesture_conditions.push_back(conditions::Condition::kIncongruent);
+  if (!has_scenario && o.condition == conditions::Condition::kCongruent) return {};
   std::vector<double> shared;
-  for (const study::Condition c : gesture_conditions) {
+  for (const conditions::Condition c : gesture_conditions) {
     const scheduler::PlannedUtterance p = planner.plan(
         c == o.condition ? u : conditionedUtterance(o, c, source, planner, nullptr), audio);
     if (shared.size() < p.phrase_pauses_s.size()) shared.resize(p.phrase_pauses_s.size(), 0.0);
@@ -424,7 +426,7 @@ void summariseUtterance(const PerformOptions& o, const PreparedUtterance& prepar
                         PerformResult& r) {
   const scheduler::PlannedUtterance& p = prepared.plan;
   r.murml_path = o.murml_path;
-  r.condition = study::toString(o.condition);
+  r.condition = conditions::toString(o.condition);
   r.forward_model = o.planner.use_forward_model;
   r.utterance_text = prepared.text;
   r.warnings = prepared.warnings;

@@ -24,12 +24,12 @@
 #include <utility>
 #include <vector>
 
+#include "host/conditions/conditions.hpp"
 #include "host/perform/sim_controller_factory.hpp"
 #include "host/perform/stroke_onset.hpp"
 #include "host/scheduler/runtime_scheduler.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
-#include "host/study/conditions.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace coverbal::perform {
@@ -49,7 +49,7 @@ struct PerformOptions {
   std::string murml_path;
   std::size_t utterance = 0;  // index into the document's utterances
   std::string out_dir;        // created if missing
-  study::Condition condition = study::Condition::kCongruent;
+  conditions::Condition condition = conditions::Condition::kCongruent;
   std::string scenario_path;  // incongruent: the study scenario naming the variants
   std::map<std::string, std::string> bindings;  // $NAME placeholders
   speech::EspeakVoice voice;

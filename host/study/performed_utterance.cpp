@@ -30,7 +30,7 @@ perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, in
   perform::PerformOptions o;
   o.murml_path = file;
   o.out_dir = dir;
-  o.condition = Condition::kCongruent;
+  o.condition = conditions::Condition::kCongruent;
   o.bindings = req.bindings;
   return o;
 }

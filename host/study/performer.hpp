@@ -13,15 +13,15 @@
 #include <string>
 #include <vector>
 
-#include "host/study/conditions.hpp"
-#include "host/study/scenario.hpp"
+#include "host/conditions/conditions.hpp"
+#include "host/conditions/scenario.hpp"
 
 namespace coverbal::study {
 
 struct PerformRequest {
-  const Utterance* utterance = nullptr;  // from the scenario
-  std::string murml;                     // the file's text with the condition applied
-  Condition condition = Condition::kCongruent;
+  const conditions::Utterance* utterance = nullptr;  // from the scenario
+  std::string murml;                                 // the file's text with the condition applied
+  conditions::Condition condition = conditions::Condition::kCongruent;
   std::map<std::string, std::string> bindings;  // `$place` → MURML value text
   // What the performer is doing now ("scheduling", "target TRACKING", ...), for the display;
   // called from the performing thread. May be empty.

@@ -14,13 +14,13 @@
 
 #include "host/calibrate/calibration_lookup.hpp"
 #include "host/cli/commands.hpp"
+#include "host/conditions/conditions.hpp"
+#include "host/conditions/place_bindings.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/perform/target_performer.hpp"
-#include "host/study/conditions.hpp"
 #include "host/study/dds_performer.hpp"
 #include "host/study/performer.hpp"
-#include "host/study/place_bindings.hpp"
-#include "host/study/scenario.hpp"
 #include "host/study/session_log.hpp"
 #include "host/study/sim_performer.hpp"
 #include "host/study/wizard_console.hpp"
@@ -122,8 +122,8 @@ int runStudy(const std::vector<std::string>& args) {
   }
   std::string scenario_path = kDefaultScenario, out_dir, participant, log_path, performer = "plan";
   std::string calibration_path;
-  std::optional<study::Condition> condition;
-  study::IncongruentSelection sel;
+  std::optional<conditions::Condition> condition;
+  conditions::IncongruentSelection sel;
   bool have_seed = false, have_count = false;
   perform::TargetOptions target;
   bool target_options = false;
@@ -137,7 +137,7 @@ int runStudy(const std::vector<std::string>& args) {
     } else if (a == "--scenario" && has_value) {
       scenario_path = args[++i];
     } else if (sub != "check" && a == "--condition" && has_value) {
-      condition = study::parseConditionArg(args[++i]);
+      condition = conditions::parseConditionArg(args[++i]);
       if (!condition) {
         std::fprintf(stderr,
                      "coverbal study %s: --condition needs unimodal, congruent or incongruent\n",
@@ -155,7 +155,7 @@ int runStudy(const std::vector<std::string>& args) {
     } else if (sub == "run" && isTargetOption(args, i, target, sub)) {
       target_options = true;
     } else if (sub != "check" && a == "--gestures" && has_value) {
-      sel.kind = study::IncongruentSelection::Kind::kExplicit;
+      sel.kind = conditions::IncongruentSelection::Kind::kExplicit;
       sel.ids = splitList(args[++i]);
     } else if (sub != "check" && a == "--seed" && has_value && parseUnsigned(args[i + 1], n)) {
       ++i;
@@ -175,19 +175,19 @@ int runStudy(const std::vector<std::string>& args) {
     }
   }
   if (have_seed) {
-    if (sel.kind == study::IncongruentSelection::Kind::kExplicit) {
+    if (sel.kind == conditions::IncongruentSelection::Kind::kExplicit) {
       std::fprintf(stderr, "coverbal study plan: --gestures and --seed exclude each other\n");
       return 2;
     }
-    sel.kind = study::IncongruentSelection::Kind::kSeeded;
+    sel.kind = conditions::IncongruentSelection::Kind::kSeeded;
   } else if (have_count) {
     std::fprintf(stderr, "coverbal study plan: --count needs --seed\n");
     return 2;
   }
   try {
-    const study::Scenario s = study::loadScenario(scenario_path);
+    const conditions::Scenario s = conditions::loadScenario(scenario_path);
     if (sub == "check") {
-      const auto problems = study::checkScenarioFiles(s);
+      const auto problems = conditions::checkScenarioFiles(s);
       for (const auto& p : problems) std::fprintf(stderr, "%s\n", p.c_str());
       int gestures = 0;
       for (const auto& g : s.gestures) gestures += s.utterance(g.utterance)->role == "instruction";
@@ -200,7 +200,7 @@ int runStudy(const std::vector<std::string>& args) {
       std::fprintf(stderr, "coverbal study %s: --condition is required\n", sub.c_str());
       return 2;
     }
-    const study::ConditionPlan plan = study::planCondition(s, *condition, sel);
+    const conditions::ConditionPlan plan = conditions::planCondition(s, *condition, sel);
     if (sub == "run") {
       if (participant.empty() || participant.find_first_of("/\\ \t\n") != std::string::npos) {
         std::fprintf(stderr,
@@ -248,22 +248,22 @@ int runStudy(const std::vector<std::string>& args) {
       cs.scenario = &s;
       cs.plan = &plan;
       cs.participant = participant;
-      cs.bindings = study::placeBindings(s, ts);
+      cs.bindings = conditions::placeBindings(s, ts);
       cs.performer = perf.get();
       cs.log = &log;
       return study::runWizardConsole(cs);
     }
-    std::printf("condition %s: %d of %zu gestures incongruent\n", study::toString(plan.condition),
-                plan.incongruent, plan.gestures.size());
+    std::printf("condition %s: %d of %zu gestures incongruent\n",
+                conditions::toString(plan.condition), plan.incongruent, plan.gestures.size());
     for (const auto& d : plan.gestures)
       std::printf("  %-14s %-36s %-11s %s\n", d.utterance.c_str(), d.gesture_id.c_str(),
-                  study::toString(d.action), d.note.c_str());
+                  conditions::toString(d.action), d.note.c_str());
     if (!out_dir.empty()) {
       std::filesystem::create_directories(out_dir);
       for (const auto& u : s.utterances) {
         const auto path = std::filesystem::path(out_dir) / std::filesystem::path(u.file).filename();
         std::ofstream out(path, std::ios::binary);
-        out << study::applyToMurml(readFile(u.file), plan, u.id);
+        out << conditions::applyToMurml(readFile(u.file), plan, u.id);
         out.close();
         if (!out) throw std::runtime_error(path.string() + ": error: cannot write the file");
       }

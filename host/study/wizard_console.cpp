@@ -66,11 +66,11 @@ std::string jsonStringArray(const std::vector<std::string>& v) {
   return s;
 }
 
-std::string decisionJson(const GestureDecision& d) {
+std::string decisionJson(const conditions::GestureDecision& d) {
   std::string s = "{\"gesture\":" + json::quote(d.gesture_id) +
                   ",\"utterance\":" + json::quote(d.utterance) +
-                  ",\"action\":" + json::quote(toString(d.action));
-  if (d.transform) s += ",\"transform\":" + json::quote(toString(*d.transform));
+                  ",\"action\":" + json::quote(conditions::toString(d.action));
+  if (d.transform) s += ",\"transform\":" + json::quote(conditions::toString(*d.transform));
   if (!d.replace.empty()) {
     s += ",\"replace\":[";
     for (std::size_t i = 0; i < d.replace.size(); ++i) {
@@ -86,7 +86,7 @@ std::string decisionJson(const GestureDecision& d) {
   return s + ",\"note\":" + json::quote(d.note) + "}";
 }
 
-std::string decisionsJson(const ConditionPlan& plan, const std::string* utterance) {
+std::string decisionsJson(const conditions::ConditionPlan& plan, const std::string* utterance) {
   std::string s = "[";
   bool first = true;
   for (const auto& d : plan.gestures) {
@@ -98,10 +98,10 @@ std::string decisionsJson(const ConditionPlan& plan, const std::string* utteranc
   return s + "]";
 }
 
-std::vector<std::string> incongruentIds(const ConditionPlan& plan) {
+std::vector<std::string> incongruentIds(const conditions::ConditionPlan& plan) {
   std::vector<std::string> ids;
   for (const auto& d : plan.gestures)
-    if (d.action == GestureDecision::Action::kIncongruent) ids.push_back(d.gesture_id);
+    if (d.action == conditions::GestureDecision::Action::kIncongruent) ids.push_back(d.gesture_id);
   return ids;
 }
 
@@ -125,12 +125,12 @@ std::string stringMember(const json::Value& v, std::string_view name) {
 }  // namespace
 
 int runWizardConsole(const ConsoleSession& cs) {
-  const Scenario& sc = *cs.scenario;
-  const ConditionPlan& plan = *cs.plan;
+  const conditions::Scenario& sc = *cs.scenario;
+  const conditions::ConditionPlan& plan = *cs.plan;
   SessionLog& log = *cs.log;
   const Display out(cs.out_fd);
   const std::size_t n = sc.utterances.size();
-  const std::string condition = toString(plan.condition);
+  const std::string condition = conditions::toString(plan.condition);
   const std::vector<std::string> incongruent = incongruentIds(plan);
 
   // Resume: the same session, continuing after the last utterance done.
@@ -183,7 +183,7 @@ int runWizardConsole(const ConsoleSession& cs) {
 
   const RawTerminal raw(cs.in_fd);
   auto label = [&](std::size_t i) {
-    const Utterance& u = sc.utterances[i];
+    const conditions::Utterance& u = sc.utterances[i];
     return u.id + (u.item.empty() ? "" : " (" + u.item + ")");
   };
   auto showState = [&]() {
@@ -212,14 +212,14 @@ int runWizardConsole(const ConsoleSession& cs) {
   std::size_t running = n;  // index running, n: none
   bool running_repeat = false;
   auto start = [&](std::size_t i, bool repeat) {
-    const Utterance& u = sc.utterances[i];
+    const conditions::Utterance& u = sc.utterances[i];
     PerformRequest req;
     req.utterance = &u;
     req.condition = plan.condition;
     req.bindings = cs.bindings;
     req.progress = [&out](const std::string& stage) { out.print("  · " + stage + "\n"); };
     try {
-      req.murml = applyToMurml(readText(u.file), plan, u.id);
+      req.murml = conditions::applyToMurml(readText(u.file), plan, u.id);
     } catch (const std::exception& e) {
       out.print(std::string("cannot prepare ") + u.id + ": " + e.what() + "\n");
       return;
@@ -242,7 +242,7 @@ int runWizardConsole(const ConsoleSession& cs) {
   };
   auto finish = [&]() {
     worker.join();
-    const Utterance& u = sc.utterances[running];
+    const conditions::Utterance& u = sc.utterances[running];
     const PerformResult& r = *result;
     std::string sync = "[";
     double worst = 0.0;

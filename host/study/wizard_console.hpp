@@ -20,18 +20,18 @@
 #include <map>
 #include <string>
 
-#include "host/study/conditions.hpp"
+#include "host/conditions/conditions.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/study/performer.hpp"
-#include "host/study/scenario.hpp"
 #include "host/study/session_log.hpp"
 
 namespace coverbal::study {
 
 struct ConsoleSession {
-  const Scenario* scenario = nullptr;
-  const ConditionPlan* plan = nullptr;
+  const conditions::Scenario* scenario = nullptr;
+  const conditions::ConditionPlan* plan = nullptr;
   std::string participant;
-  std::map<std::string, std::string> bindings;  // placeBindings()
+  std::map<std::string, std::string> bindings;  // conditions::placeBindings()
   Performer* performer = nullptr;
   SessionLog* log = nullptr;
   int in_fd = 0;   // keys (a terminal is put in non-canonical, no-echo mode while running)

@@ -5,7 +5,7 @@ endif()
 find_package(benchmark REQUIRED)
 add_executable(motor_bench motor_bench.cpp)
 target_link_libraries(motor_bench PRIVATE coverbal_scheduler coverbal_motor coverbal_murml
-                      coverbal_speech coverbal_study coverbal_config coverbal_model
+                      coverbal_speech coverbal_conditions coverbal_config coverbal_model
                       benchmark::benchmark coverbal_flags)
 # The kitchen scenario's 3-chunk instructions (examples/kitchen).
 target_compile_definitions(motor_bench PRIVATE COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

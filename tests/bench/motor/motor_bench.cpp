@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "host/conditions/scenario.hpp"
 #include "host/motor/frame_sampler.hpp"
 #include "host/motor/motor_planner.hpp"
 #include "host/murml/parser.hpp"
@@ -28,7 +29,6 @@
 #include "host/scheduler/runtime_scheduler.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
-#include "host/study/scenario.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace {
@@ -187,7 +187,7 @@ struct Kitchen {
 
   Kitchen() {
     const std::string dir = std::string(COVERBAL_SOURCE_DIR) + "/examples/kitchen/";
-    const study::Scenario scenario = study::loadScenario(dir + "kitchen.scenario.json");
+    const conditions::Scenario scenario = conditions::loadScenario(dir + "kitchen.scenario.json");
     std::map<std::string, std::string> bindings;  // the study's places, as `coverbal perform`
     for (const auto& place : scenario.places)
       bindings[place.name] =

@@ -5,7 +5,7 @@ if(NOT COVERBAL_BUILD_BENCHMARKS)
 endif()
 add_executable(sync_bench sync_bench.cpp)
 target_link_libraries(sync_bench PRIVATE coverbal_calibrate coverbal_perform coverbal_scheduler
-                      coverbal_study coverbal_murml coverbal_sim_config coverbal_config
+                      coverbal_conditions coverbal_murml coverbal_sim_config coverbal_config
                       coverbal_model coverbal_flags)
 # The examples, kitchen files, plant and body fixtures and the 16-chunk utterance.
 target_compile_definitions(sync_bench PRIVATE COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

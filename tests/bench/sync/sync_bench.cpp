@@ -34,12 +34,12 @@
 #include <vector>
 
 #include "host/calibrate/calibrate.hpp"
+#include "host/conditions/place_bindings.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/perform/perform_engine.hpp"
 #include "host/perform/perform_report.hpp"
 #include "host/scheduler/calibration.hpp"
-#include "host/study/place_bindings.hpp"
-#include "host/study/scenario.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "sim/config/sim_config.hpp"
 
@@ -118,11 +118,11 @@ std::vector<Input> allInputs() {
 // The kitchen's places as placeholder bindings for the robot: what perform binds for a kitchen
 // file from the scenario beside it (the 16-chunk utterance is not listed in any scenario).
 std::map<std::string, std::string> kitchenBindings(const Configuration& c) {
-  const study::Scenario s =
-      study::loadScenario((kSource / "examples/kitchen/kitchen.scenario.json").string());
+  const conditions::Scenario s =
+      conditions::loadScenario((kSource / "examples/kitchen/kitchen.scenario.json").string());
   const config::HardwareConfig hw = config::loadHardwareConfig(c.hardware_path);
   const model::RobotModel robot = config::loadRobot(c.urdf_path, hw);
-  return study::placeBindings(s, murml::TaskSpace(robot));
+  return conditions::placeBindings(s, murml::TaskSpace(robot));
 }
 
 // What one set of performs measured.

@@ -484,7 +484,7 @@ TEST(PerformRuntime, ARetractionStartsWhereTheArmIs) {
 TEST(PerformConditions, UnimodalStripsEveryGesture) {
   PerformOptions o;
   o.murml_path = "examples/two_handed.murml";
-  o.condition = study::Condition::kUnimodal;
+  o.condition = conditions::Condition::kUnimodal;
   o.out_dir = (fs::path(COVERBAL_PERFORM_TEST_OUT) / "two_handed-unimodal").string();
   const PerformResult r = perform(o);
   EXPECT_TRUE(r.gestures.empty());
@@ -499,9 +499,9 @@ TEST(PerformConditions, UnimodalStripsEveryGesture) {
 // unimodal one included, and no condition changes a sample of it.
 TEST(PerformConditions, EveryConditionSpeaksTheSameAudio) {
   std::vector<std::string> wavs;
-  for (const auto c : {study::Condition::kUnimodal, study::Condition::kCongruent,
-                       study::Condition::kIncongruent}) {
-    PerformOptions o = options("kitchen/instruction5", std::string("-") + study::toString(c));
+  for (const auto c : {conditions::Condition::kUnimodal, conditions::Condition::kCongruent,
+                       conditions::Condition::kIncongruent}) {
+    PerformOptions o = options("kitchen/instruction5", std::string("-") + conditions::toString(c));
     o.condition = c;
     const PerformResult r = perform(o);
     EXPECT_LE(r.max_pause_after_first_word_s, 0.30 + 1e-9);
@@ -512,7 +512,7 @@ TEST(PerformConditions, EveryConditionSpeaksTheSameAudio) {
   EXPECT_TRUE(wavs[1] == wavs[2]) << "congruent and incongruent speech differ";
   // Without the sharing the unimodal speech has no pause at all: the test can tell.
   PerformOptions o = options("kitchen/instruction5", "-unimodal-own");
-  o.condition = study::Condition::kUnimodal;
+  o.condition = conditions::Condition::kUnimodal;
   o.same_speech_across_conditions = false;
   EXPECT_FALSE(readFile(perform(o).files.at("speech")) == wavs[1]);
 }
@@ -529,7 +529,7 @@ TEST(PerformErrors, BadInputNamesFileAndLine) {
     EXPECT_NE(std::string(e.what()).find("malformed.murml:7:"), std::string::npos) << e.what();
   }
   o.murml_path = "examples/bathroom.murml";
-  o.condition = study::Condition::kIncongruent;  // no scenario names its variants
+  o.condition = conditions::Condition::kIncongruent;  // no scenario names its variants
   try {
     perform(o);
     FAIL() << "no error";

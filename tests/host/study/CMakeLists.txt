@@ -15,8 +15,6 @@ add_test(NAME study_analyze_cli_malformed
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(study_analyze_cli_malformed PROPERTIES LABELS unit
                      PASS_REGULAR_EXPRESSION "bad_responses.csv:3: error: row 2 \\(participant 'P2'\\), column 3 'sympathetic': value '7'")
-coverbal_add_test(NAME study_scenario_test SOURCES scenario_test.cpp LIBS coverbal_study coverbal_util LABELS unit)
-coverbal_add_test(NAME study_conditions_test SOURCES conditions_test.cpp LIBS coverbal_study LABELS unit)
 add_test(NAME study_check_cli COMMAND coverbal study check WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(study_check_cli PROPERTIES LABELS unit
                      PASS_REGULAR_EXPRESSION "11 utterances, 21 instruction gestures, 12 places; consistent")
@@ -24,11 +22,9 @@ add_test(NAME study_plan_cli COMMAND coverbal study plan --condition incongruent
                  --out ${CMAKE_CURRENT_BINARY_DIR}/plan_out WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(study_plan_cli PROPERTIES LABELS unit
                      PASS_REGULAR_EXPRESSION "11 of 24 gestures incongruent.*g02_deictic_upper_cupboard_right +incongruent +mirror_left_right.*wrote 11 utterances")
-coverbal_add_test(NAME study_kitchen_murml_test SOURCES kitchen_murml_test.cpp
-                  LIBS coverbal_study coverbal_murml coverbal_config LABELS unit)
 # The console through a pseudo-terminal (the real binary), killed and resumed; and in-process.
 coverbal_add_test(NAME study_wizard_console_test SOURCES wizard_console_test.cpp
-                  LIBS coverbal_study_session coverbal_study coverbal_murml coverbal_config
+                  LIBS coverbal_study_session coverbal_conditions coverbal_murml coverbal_config
                        coverbal_util LABELS "unit;sim" TIMEOUT 900)
 target_compile_definitions(study_wizard_console_test PRIVATE
                            COVERBAL_EXE="$<TARGET_FILE:coverbal>"
@@ -37,7 +33,7 @@ add_dependencies(study_wizard_console_test coverbal)
 # The console against coverbal-target --sim over DDS on loopback (the real binaries).
 include(CoverbalDds)
 coverbal_add_dds_test(NAME dds_wizard_console_test SOURCES wizard_console_dds_test.cpp
-                      LIBS coverbal_study_session coverbal_study coverbal_murml coverbal_config
+                      LIBS coverbal_study_session coverbal_conditions coverbal_murml coverbal_config
                            coverbal_util coverbal_msgs LABELS integration no-sanitizer TIMEOUT 900)
 target_compile_definitions(dds_wizard_console_test PRIVATE
                            COVERBAL_TARGET_BIN="$<TARGET_FILE:coverbal-target>"

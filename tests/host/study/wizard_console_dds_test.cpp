@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "host/conditions/place_bindings.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/perform/target_performer.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/study/dds_performer.hpp"
-#include "host/study/place_bindings.hpp"
 #include "host/study/performer.hpp"
-#include "host/study/scenario.hpp"
 #include "shared/config/hardware_config.hpp"
 #include "shared/util/json.hpp"
 #include "tests/host/study/console_test_support.hpp"
@@ -178,14 +178,14 @@ TEST(DdsPerformer, NoTargetFailsAndAnEarlyAbortMovesNothing) {
   t.play_audio = false;
   const std::unique_ptr<Performer> perf = makeDdsPerformer(dir.string(), t);
   EXPECT_EQ(perf->name(), "coverbal-target '" + settings.partition + "' over DDS");
-  const Scenario s = loadScenario("examples/kitchen/kitchen.scenario.json");
+  const conditions::Scenario s = conditions::loadScenario("examples/kitchen/kitchen.scenario.json");
   PerformRequest req;
   req.utterance = s.utterance("greeting");
   ASSERT_NE(req.utterance, nullptr);
   req.murml = readFile(req.utterance->file);
   const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
-  req.bindings =
-      placeBindings(s, murml::TaskSpace(config::loadRobot(config::referenceUrdfPath(), hw)));
+  req.bindings = conditions::placeBindings(
+      s, murml::TaskSpace(config::loadRobot(config::referenceUrdfPath(), hw)));
   std::atomic<bool> abort{false};
   const PerformResult failed = perf->perform(req, abort);
   EXPECT_EQ(failed.status, PerformResult::Status::kFailed);

@@ -20,11 +20,11 @@
 #include <thread>
 #include <vector>
 
-#include "host/study/conditions.hpp"
+#include "host/conditions/conditions.hpp"
+#include "host/conditions/place_bindings.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/study/performer.hpp"
-#include "host/study/place_bindings.hpp"
-#include "host/study/scenario.hpp"
 #include "host/study/session_log.hpp"
 #include "host/study/sim_performer.hpp"
 #include "host/study/wizard_console.hpp"
@@ -170,8 +170,9 @@ class BlockingPerformer final : public Performer {
 TEST(WizardConsole, AbortStopsTheRunningUtteranceAndDoesNotAdvance) {
   const fs::path dir = fs::temp_directory_path() / ("coverbal-abort-" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const Scenario s = loadScenario("examples/kitchen/kitchen.scenario.json");
-  const ConditionPlan plan = planCondition(s, Condition::kUnimodal);
+  const conditions::Scenario s = conditions::loadScenario("examples/kitchen/kitchen.scenario.json");
+  const conditions::ConditionPlan plan =
+      conditions::planCondition(s, conditions::Condition::kUnimodal);
   BlockingPerformer perf;
   SessionLog log((dir / "P1.jsonl").string());
   ConsoleSession cs;
@@ -222,8 +223,9 @@ TEST(WizardConsole, SimPerformerPerformsMeasuresAndAborts) {
       fs::temp_directory_path() / ("coverbal-simwoz-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   constexpr double kTimeout = 300.0;  // speech, planning and a 16 s simulation on a loaded machine
-  const Scenario s = loadScenario("examples/kitchen/kitchen.scenario.json");
-  const ConditionPlan plan = planCondition(s, Condition::kCongruent);
+  const conditions::Scenario s = conditions::loadScenario("examples/kitchen/kitchen.scenario.json");
+  const conditions::ConditionPlan plan =
+      conditions::planCondition(s, conditions::Condition::kCongruent);
   const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
   const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
   std::unique_ptr<Performer> perf = makeSimPerformer((dir / "P3-performed").string());
@@ -232,7 +234,7 @@ TEST(WizardConsole, SimPerformerPerformsMeasuresAndAborts) {
   cs.scenario = &s;
   cs.plan = &plan;
   cs.participant = "P3";
-  cs.bindings = placeBindings(s, murml::TaskSpace(robot));
+  cs.bindings = conditions::placeBindings(s, murml::TaskSpace(robot));
   cs.performer = perf.get();
   cs.log = &log;
   {

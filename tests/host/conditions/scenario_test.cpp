@@ -1,6 +1,6 @@
 // The kitchen scenario as authored in examples/kitchen/: the structure STUDY.md prescribes, the
 // places against the reference robot, and consistency with the MURML files.
-#include "host/study/scenario.hpp"
+#include "host/conditions/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 
 #include "shared/util/json.hpp"
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 namespace {
 
 const char* kScenario = "examples/kitchen/kitchen.scenario.json";
@@ -176,4 +176,4 @@ TEST_F(ScenarioErrors, NameTheProblemAndItsLocation) {
 }
 
 }  // namespace
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

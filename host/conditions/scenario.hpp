@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 
 struct Place {
   std::string name;  // bound to the MURML placeholder `$name`
@@ -95,4 +95,4 @@ Scenario loadScenario(const std::string& path);
 // chunks. Returns one message per problem (empty: consistent).
 std::vector<std::string> checkScenarioFiles(const Scenario& s);
 
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

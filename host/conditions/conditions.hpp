@@ -14,9 +14,9 @@
 #include <string_view>
 #include <vector>
 
-#include "host/study/scenario.hpp"
+#include "host/conditions/scenario.hpp"
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 
 enum class Condition { kUnimodal, kCongruent, kIncongruent };
 const char* toString(Condition c);
@@ -61,4 +61,4 @@ ConditionPlan planCondition(const Scenario& s, Condition c, const IncongruentSel
 std::string applyToMurml(std::string_view murml, const ConditionPlan& plan,
                          std::string_view utterance_id);
 
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

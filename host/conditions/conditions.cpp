@@ -1,4 +1,4 @@
-#include "host/study/conditions.hpp"
+#include "host/conditions/conditions.hpp"
 
 #include <libxml/parser.h>
 #include <libxml/tree.h>
@@ -8,7 +8,7 @@
 #include <set>
 #include <stdexcept>
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 
 namespace {
 
@@ -215,4 +215,4 @@ std::string applyToMurml(std::string_view murml, const ConditionPlan& plan,
   return text;
 }
 
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

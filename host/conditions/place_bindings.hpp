@@ -6,12 +6,12 @@
 #include <map>
 #include <string>
 
+#include "host/conditions/scenario.hpp"
 #include "host/murml/task_space.hpp"
-#include "host/study/scenario.hpp"
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 
 // One binding per place of the scenario, for murml::bind().
 std::map<std::string, std::string> placeBindings(const Scenario& s, const murml::TaskSpace& ts);
 
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

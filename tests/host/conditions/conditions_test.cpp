@@ -1,6 +1,6 @@
 // The condition transforms on the kitchen scenario's gesture list, and their application to
 // the MURML files.
-#include "host/study/conditions.hpp"
+#include "host/conditions/conditions.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <regex>
 #include <set>
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 namespace {
 
 const Scenario& kitchen() {
@@ -165,4 +165,4 @@ TEST(StudyConditions, ConditionNames) {
 }
 
 }  // namespace
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

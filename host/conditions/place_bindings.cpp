@@ -1,8 +1,8 @@
-#include "host/study/place_bindings.hpp"
+#include "host/conditions/place_bindings.hpp"
 
 #include "host/murml/values.hpp"
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 
 std::map<std::string, std::string> placeBindings(const Scenario& s, const murml::TaskSpace& ts) {
   std::map<std::string, std::string> out;
@@ -10,4 +10,4 @@ std::map<std::string, std::string> placeBindings(const Scenario& s, const murml:
   return out;
 }
 
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

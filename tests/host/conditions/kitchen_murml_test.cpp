@@ -6,13 +6,13 @@
 #include <functional>
 #include <set>
 
+#include "host/conditions/place_bindings.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/murml/parser.hpp"
 #include "host/murml/task_space.hpp"
-#include "host/study/place_bindings.hpp"
-#include "host/study/scenario.hpp"
 #include "shared/config/hardware_config.hpp"
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 namespace {
 
 const model::RobotModel& referenceRobot() {
@@ -82,4 +82,4 @@ TEST(KitchenMurml, EveryFileParsesWithoutErrorsAndBindsItsPlacesThroughTheTaskSp
 }
 
 }  // namespace
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions

@@ -1,4 +1,4 @@
-#include "host/study/scenario.hpp"
+#include "host/conditions/scenario.hpp"
 
 #include <libxml/parser.h>
 #include <libxml/tree.h>
@@ -12,7 +12,7 @@
 
 #include "shared/util/json.hpp"
 
-namespace coverbal::study {
+namespace coverbal::conditions {
 
 namespace {
 
@@ -340,4 +340,4 @@ std::vector<std::string> checkScenarioFiles(const Scenario& s) {
   return problems;
 }
 
-}  // namespace coverbal::study
+}  // namespace coverbal::conditions
