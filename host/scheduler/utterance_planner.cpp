@@ -30,7 +30,19 @@ constexpr double kPredictionWindow_s = 0.5;
 void shiftArm(GestureForm& form, int side, const Eigen::Vector3d& offset_W) {
   for (motor::ArmMovement& arm : form.spec.arms) {
     if (model::index(arm.side) != side) continue;
+    const Eigen::Vector3d p_old_W = arm.p_WH_start;
     arm.p_WH_start += offset_W;
+    // A pointing hand keeps pointing at its referent from where it now is: the hand turned by
+    // the rotation that takes the old pointing direction to the new one (the palm with it).
+    if (form.point_target_W) {
+      const Eigen::Vector3d from = *form.point_target_W - p_old_W;
+      const Eigen::Vector3d to = *form.point_target_W - arm.p_WH_start;
+      if (from.norm() > 1e-6 && to.norm() > 1e-6) {
+        const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(from, to);
+        arm.orientation.ext_finger_W = (turn * arm.orientation.ext_finger_W).normalized();
+        arm.orientation.palm_normal_W = (turn * arm.orientation.palm_normal_W).normalized();
+      }
+    }
     for (motor::MovementSegment& seg : arm.segments) {
       if (seg.p_W_end) *seg.p_W_end += offset_W;
       for (Eigen::Vector3d& v : seg.via_W) v += offset_W;
@@ -400,9 +412,57 @@ void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing
         fits = worstError(shifted) <= asked_error_m + 1e-3;
         if (!fits) fraction = 0.5 * (fraction + 1.0);
       }
+      Eigen::Vector3d offset_W = (fraction - 1.0) * to_start_W;
+      const char* along = "of the way";
+      if (!(fits && fraction <= alpha) && arm.segments.empty() && config_.use_forward_model &&
+          motor_->options().joint_space_moves) {
+        // A posture whose straight way there leaves the workspace (a reach across the body
+        // passes the shoulder), wholly or beyond the fraction the time covers: the nearer posture
+        // at that fraction of the arm's joint path from where it starts to where the IK holds
+        // the posture is reachable by construction, and the joint move it asks is that fraction
+        // of the whole; the nearer of the two is taken. Its start configuration as the planner
+        // reaches it (HeldJoints: the previous gesture's end from its start, from rest). Not for
+        // a moving stroke: measured, its shifted path then ends up just out of the onset radius
+        // (kitchen instruction 4's drawer pantomimic 11.7 mm) where it came late before.
+        const std::vector<ArmGoal> goals = armGoals(form);
+        if (!goals.empty()) {
+          const ArmGoal& goal = goals.front();
+          model::ArmJoints q_from = motor_->restJoints(arm.side);
+          if (ph.from_previous)
+            for (std::size_t k = c; k-- > 0;) {
+              if (!forms[k] || !forms[k]->p_end_W[static_cast<std::size_t>(s)]) continue;
+              for (const ArmGoal& prev : armGoals(*forms[k]))
+                if (prev.side == arm.side) {
+                  q_from = motor_->settledJoints(arm.side, q_from, prev.p_start_W, prev.R_start_W,
+                                                 prev.w_orientation_H);
+                  q_from = motor_->settledJoints(arm.side, q_from, prev.p_end_W, prev.R_start_W,
+                                                 prev.w_orientation_H);
+                }
+              break;
+            }
+          const model::ArmJoints q_goal = motor_->settledJoints(
+              arm.side, q_from, goal.p_start_W, goal.R_start_W, goal.w_orientation_H);
+          const double straight = fits ? fraction : 1.0;
+          double f = alpha;
+          for (int tries = 0; tries < 4 && f < straight; ++tries) {
+            model::ArmData ad;
+            model::forwardKinematics(robot_.arm(arm.side), q_from + f * (q_goal - q_from), ad);
+            const Eigen::Vector3d offset = ad.X_WT.translation() - goal.p_start_W;
+            GestureForm shifted = form;
+            shiftArm(shifted, s, offset);
+            if (worstError(shifted) <= asked_error_m + 1e-3) {
+              fits = true;
+              fraction = f;
+              offset_W = offset;
+              along = "of its joint path";
+              break;
+            }
+            f = 0.5 * (f + 1.0);
+          }
+        }
+      }
       if (!fits) continue;  // no nearer stroke the arm can make: it stays late
       const double alpha_used = fraction;
-      const Eigen::Vector3d offset_W = (alpha_used - 1.0) * to_start_W;
       shiftArm(form, s, offset_W);
       GestureTimingInput& g = *timing_in[c].gesture;
       const double scale = std::sqrt(alpha_used);
@@ -411,9 +471,9 @@ void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing
         if (*d > 0.0) *d = std::max(config_.forward.min_preparation_s, *d * scale);
       char why[200];
       std::snprintf(why, sizeof why,
-                    "stroke moved %.0f%% of the way nearer to where its preparation starts "
+                    "stroke moved %.0f%% %s nearer to where its preparation starts "
                     "(%.0f mm) so it meets its word",
-                    100.0 * (1.0 - alpha_used), 1000.0 * offset_W.norm());
+                    100.0 * (1.0 - alpha_used), along, 1000.0 * offset_W.norm());
       nearer_adaptations.push_back(
           {static_cast<int>(c), AdaptationKind::kNearerPosture, used_s * (1.0 - scale), why});
       nearer[c] = 1;

@@ -360,6 +360,27 @@ TEST(PerformFluency, NoPauseAfterTheFirstWordExceedsTheBound) {
   }
 }
 
+// The last resort before a late stroke, where the straight way nearer leaves the workspace:
+// kitchen instruction 3's right-arm pointing at the upper cupboard's left half, after the vase
+// iconic, needs 1.6 s at the fast limits where the words give 1 s; every point on the straight
+// line from the vase towards it passes too close to the shoulder, so it came 578 ms late. The
+// posture at that fraction of the arm's joint path is one the arm can make: the stroke is planned
+// on its word, reported, and measured (+21 ms at this commit).
+TEST(PerformFluency, ANearerPostureAlongTheJointPathWhereTheStraightWayLeavesTheWorkspace) {
+  const PerformResult r = perform(options("kitchen/instruction3", "-nearer"));
+  expectCleanRun(r);
+  bool along_joints = false;
+  for (const auto& a : r.adaptations)
+    along_joints |= a.find("nearer_posture") != std::string::npos &&
+                    a.find("of its joint path") != std::string::npos;
+  EXPECT_TRUE(along_joints);
+  ASSERT_EQ(r.gestures.size(), 2u);
+  const GestureOutcome& g07 = r.gestures[1];
+  EXPECT_NEAR(g07.planned_stroke_onset_s, g07.affiliate_onset_s, 1e-3) << "not planned late";
+  ASSERT_TRUE(g07.errorS()) << g07.note;
+  EXPECT_LT(std::abs(*g07.errorS()), 0.1);
+}
+
 TEST(PerformDeterminism, TwoRunsGiveBitIdenticalTraces) {
   const PerformResult a = run("two_handed", true, "-a");
   const PerformResult b = run("two_handed", true, "-b");

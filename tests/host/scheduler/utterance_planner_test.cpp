@@ -228,6 +228,33 @@ std::string twoPostures(const std::string& first, const std::string& second) {
     </behaviorspec></utterance></definition>)XML";
 }
 
+// A pointing posture moved nearer still points at its referent: its extended fingers aim from
+// the moved wrist at the pointTo target (they were aimed from where it was asked).
+TEST(UtterancePlanner, ANearerPointingPostureStillPointsAtItsReferent) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw, f.predicted());
+  std::string xml =
+      twoPostures("LocShoulder LocPeripheryRight LocFar", "LocBelt LocCenterRight LocNorm");
+  const std::string second = R"(value="LocBelt LocCenterRight LocNorm"/>)";
+  const auto at = xml.find(second);
+  ASSERT_NE(at, std::string::npos);
+  xml.insert(at + second.size(),
+             R"(<static slot="ExtFingerOrientation" value="1000 -800 -200" mode="pointTo"/>)");
+  const murml::Utterance u = parseUtterance(xml);
+  const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+  ASSERT_EQ(p.gestures.size(), 2u);
+  bool nearer = false;
+  for (const auto& a : p.timing.adaptations)
+    nearer |= a.kind == AdaptationKind::kNearerPosture && a.chunk == p.gestures[1].chunk;
+  ASSERT_TRUE(nearer) << "the case needs the nearer posture";
+  const GestureForm& form = p.gestures[1].form;
+  ASSERT_TRUE(form.point_target_W);
+  ASSERT_EQ(form.spec.arms.size(), 1u);
+  const motor::ArmMovement& arm = form.spec.arms.front();
+  const Eigen::Vector3d aim = (*form.point_target_W - arm.p_WH_start).normalized();
+  EXPECT_GT(arm.orientation.ext_finger_W.normalized().dot(aim), std::cos(1e-6));
+}
+
 // Two postures of one arm far apart in consecutive short chunks: after the first word speech
 // may wait only 0.3 s, the hold and a faster preparation do not make up the rest, so the second
 // posture moves nearer to the first (reported; only as far as the arm can still make it), and
@@ -263,24 +290,28 @@ TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
   EXPECT_GT(near_m, 0.2 * far_m);  // still recognisably apart
 }
 
-// A nearer posture the arm cannot make is not taken: between these two postures every nearer
-// one lies too close to the shoulder or in self-collision, so the stroke stays where it was
-// asked and follows its word (late_stroke, reported).
-TEST(UtterancePlanner, NoNearerPostureTheArmCannotMake) {
+// Between these two postures every point on the straight way nearer lies too close to the
+// shoulder or in self-collision (a nearer posture there was not taken, and the stroke came
+// late). The nearer posture at that fraction of the arm's joint path is one the arm can make: it
+// is taken, reported as such, the stroke is on its word and the posture itself is reachable.
+TEST(UtterancePlanner, ANearerPostureTheStraightWayCannotMakeIsTakenAlongTheJointPath) {
   Fixture f;
   UtterancePlanner planner(f.robot, f.hw, f.predicted());
   const murml::Utterance u = parseUtterance(
       twoPostures("LocUpperChest LocPeripheryRight LocFar", "LocBelt LocCCenterLeft LocNear"));
   const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
   ASSERT_EQ(p.gestures.size(), 2u);
-  bool late = false, nearer = false;
+  bool late = false, along_joints = false;
   for (const auto& a : p.timing.adaptations) {
     late |= a.kind == AdaptationKind::kLateStroke;
-    nearer |= a.kind == AdaptationKind::kNearerPosture;
+    along_joints |= a.kind == AdaptationKind::kNearerPosture &&
+                    a.reason.find("of its joint path") != std::string::npos;
   }
-  EXPECT_TRUE(late);
-  EXPECT_FALSE(nearer);
-  EXPECT_GT(p.gestures[1].phases.stroke_start_s, p.gestures[1].phases.affiliate_onset_s + 0.1);
+  EXPECT_FALSE(late);
+  EXPECT_TRUE(along_joints);
+  EXPECT_NEAR(p.gestures[1].phases.stroke_start_s, p.gestures[1].phases.affiliate_onset_s, 1e-9);
+  for (const auto& issue : p.motion.report().infeasible)
+    EXPECT_NE(issue.gesture, "g2") << issue.reason << " (the posture itself, not its way there)";
 }
 
 TEST(UtterancePlanner, AffiliateOnFirstWordDelaysSpeech) {
