@@ -313,10 +313,13 @@ void RuntimeScheduler::replan(int side, MoveReplan& r) {
   r.replanned = std::move(b);
   ++replanned_;
   replanned_end_s_ = std::max(replanned_end_s_, r.t1_s);
-  // Reported where it changes where the arm goes by more than the onset criterion's radius, or
-  // when it takes longer or asks more than the joints' limits.
+  // Reported where it changes where the arm goes by more than the onset criterion's radius,
+  // takes longer by a frame period or more (less than the frames' resolution: the planner's and
+  // the measured configuration differ by the IK settle's accuracy), or asks more than the
+  // joints' limits.
   const double dq0 = (q0 - a.q0).cwiseAbs().maxCoeff();
-  if (!(departs_m > config_.onset_radius_m) && lengthened_s == 0.0 && !beyond) return;
+  if (!(departs_m > config_.onset_radius_m) && !(lengthened_s >= config_.frame_period_s) && !beyond)
+    return;
   int chunk = 0;
   for (const PlannedGesture& g : plan_.gestures)
     if (g.id == r.gesture_id) chunk = g.chunk;
