@@ -28,6 +28,9 @@
 //     plan at its corrected time (before any correction: the plan's own poses at the grid times,
 //     i.e. sampling strategy 2 with every frame). A frame is final once it is handed out and due
 //     within the frame lead; corrections start at the first frame not yet final.
+//  4. with the arms' measured joints, re-plans each retraction (and, asked, each preparation
+//     from rest or a hold) from the configuration the arm is really in when its first frame is
+//     produced (observe()'s second form; kReplannedFromState).
 //
 // Deterministic: the same plan and the same measured states give the same frames and logs.
 // Host-side (allocates); observe() is called once per control tick, next()/revise() by the
