@@ -622,65 +622,65 @@ void RuntimeScheduler::observe(double t_s, const std::array<Eigen::Vector3d, 2>&
   stepBlackboards(t_s);
 }
 
-frames::TaskFrame RuntimeScheduler::frameAt(double t_s) const {
+frames::ArmGoal RuntimeScheduler::armGoal(int side, double t_s,
+                                          const motor::PlanSample& at_stamp) const {
   const motor::MotorPlan& m = plan_.motion;
   auto sampleAt = [&](double t, motor::PlanSample& ps) {
     m.evaluate(std::clamp(t, m.startTime(), m.endTime()), ps, false);
   };
+  // The arm at its own corrected time.
+  const double t_c = t_s + armLead(side, t_s);
+  motor::PlanSample shifted;
+  const motor::PlanSample* ps = &at_stamp;
+  if (t_c != t_s) {
+    sampleAt(t_c, shifted);
+    ps = &shifted;
+  }
+  const motor::ArmSample& a = ps->arm[static_cast<std::size_t>(side)];
+  frames::ArmGoal goal;
+  goal.active = a.active;
+  goal.hand = a.hand;
+  goal.p_WH = a.p_WH;
+  goal.R_WH = a.R_WH;
+  goal.w_position = 1.0;
+  goal.w_orientation_H = a.w_orientation_H;
+  if (const MoveReplan* r = replannedAt(side, t_c)) {
+    // A lengthened retraction runs past the plan's: the arm stays commanded till it ends.
+    if (!goal.active) {
+      motor::PlanSample at_end;
+      sampleAt(r->t0_s + r->planned->duration_s, at_end);
+      goal.hand = at_end.arm[static_cast<std::size_t>(side)].hand;
+      goal.w_orientation_H = r->w_orientation_H;
+    }
+    goal.active = true;
+    r->replanned->position(t_c - r->t0_s, goal.p_WH);
+    goal.R_WH = r->replanned->orientation(t_c - r->t0_s);
+  }
+  return goal;
+}
+
+frames::TaskFrame RuntimeScheduler::frameAt(double t_s) const {
+  const motor::MotorPlan& m = plan_.motion;
   frames::TaskFrame f;
   f.plan_time_ns = static_cast<std::int64_t>(std::llround(t_s * 1e9));
   if (!plan_.frames.empty()) f.utterance_id = plan_.frames.front().utterance_id;
-  motor::PlanSample now, shifted;
-  sampleAt(t_s, now);
-  f.gaze_active = now.gaze_active;
+  motor::PlanSample now;
+  m.evaluate(std::clamp(t_s, m.startTime(), m.endTime()), now, false);
+  f.gaze_active = now.gaze_active;  // the head as planned
   f.p_WG = now.p_WG;
-  for (int s = 0; s < 2; ++s) {
-    // Each arm at its own corrected time; the head as planned.
-    const double lead = armLead(s, t_s);
-    const motor::PlanSample* ps = &now;
-    if (lead != 0.0) {
-      sampleAt(t_s + lead, shifted);
-      ps = &shifted;
-    }
-    const motor::ArmSample& a = ps->arm[static_cast<std::size_t>(s)];
-    frames::ArmGoal& goal = f.arm[static_cast<std::size_t>(s)];
-    goal.active = a.active;
-    goal.hand = a.hand;
-    goal.p_WH = a.p_WH;
-    goal.R_WH = a.R_WH;
-    const double t_c = t_s + lead;
-    if (const MoveReplan* r = replannedAt(s, t_c)) {
-      // A lengthened retraction runs past the plan's: the arm stays commanded till it ends.
-      if (!goal.active) {
-        motor::PlanSample at_end;
-        sampleAt(r->t0_s + r->planned->duration_s, at_end);
-        goal.hand = at_end.arm[static_cast<std::size_t>(s)].hand;
-        goal.w_orientation_H = r->w_orientation_H;
-      }
-      goal.active = true;
-      r->replanned->position(t_c - r->t0_s, goal.p_WH);
-      goal.R_WH = r->replanned->orientation(t_c - r->t0_s);
-    }
-    goal.w_position = 1.0;
-    goal.w_orientation_H = a.w_orientation_H;
-  }
+  for (int s = 0; s < 2; ++s) f.arm[static_cast<std::size_t>(s)] = armGoal(s, t_s, now);
   return f;
 }
 
 std::optional<Eigen::Vector3d> RuntimeScheduler::commandedWrist(int side, double t_s) const {
   const motor::MotorPlan& m = plan_.motion;
   const double t_c = t_s + armLead(side, t_s);
-  Eigen::Vector3d p_W;
-  if (const MoveReplan* r = replannedAt(side, t_c)) {
-    r->replanned->position(t_c - r->t0_s, p_W);
-    return p_W;
-  }
-  if (t_c < m.startTime() || t_c > m.endTime()) return std::nullopt;
-  motor::PlanSample ps;
-  m.evaluate(t_c, ps, false);
-  const motor::ArmSample& a = ps.arm[static_cast<std::size_t>(side)];
-  if (!a.active) return std::nullopt;
-  return a.p_WH;
+  if (!replannedAt(side, t_c) && (t_c < m.startTime() || t_c > m.endTime())) return std::nullopt;
+  motor::PlanSample at_stamp;
+  m.evaluate(std::clamp(t_s, m.startTime(), m.endTime()), at_stamp, false);
+  const frames::ArmGoal goal = armGoal(side, t_s, at_stamp);
+  if (!goal.active) return std::nullopt;
+  return goal.p_WH;
 }
 
 bool RuntimeScheduler::next(frames::TaskFrame& out) {

@@ -171,6 +171,9 @@ class RuntimeScheduler {
   void replan(int side, MoveReplan& r);
   double finalLead(int side) const;
   frames::TaskFrame frameAt(double t_s) const;
+  // One arm's goal in the frame at stamp t_s: the plan at the arm's corrected time (at_stamp: the
+  // plan sampled at t_s) with re-planned moves in. frameAt() and commandedWrist() both use it.
+  frames::ArmGoal armGoal(int side, double t_s, const motor::PlanSample& at_stamp) const;
   double chunkStart(std::size_t c) const;  // its first command or word, plan time
   void stepBlackboards(double t_s);
   void measureOnsets(double t_s, const std::array<Eigen::Vector3d, 2>& p_W);
