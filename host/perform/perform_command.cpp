@@ -51,6 +51,9 @@ void performUsage(std::FILE* out) {
       "                         arm's measured joints\n"
       "  --replan-preparations  re-plan the preparations from rest or a hold from the measured\n"
       "                         joints too (experimental: docs/scheduler.md)\n"
+      "  --hold-arrival         a gesture keeps its arm till its hand has come to rest in its\n"
+      "                         stroke start before the next one's transition starts\n"
+      "                         (experimental: docs/scheduler.md)\n"
       "  --frame-rate HZ        frame sampling rate r (default 20)\n"
       "  --no-forward-model     schedule as ACE did on a virtual body (no robot lag)\n"
       "  --max-speech-pause S   longest pause inserted after the first word (default 0.30 s;\n"
@@ -130,6 +133,8 @@ int runPerform(const std::vector<std::string>& args) {
         o.replan_moves = false;
       } else if (a == "--replan-preparations") {
         o.replan_preparations = true;
+      } else if (a == "--hold-arrival") {
+        o.planner.hold_arm_through_arrival = true;
       } else if (a == "--batch") {
         o.runtime = false;
       } else if (a == "--frame-rate") {

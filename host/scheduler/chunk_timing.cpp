@@ -60,7 +60,7 @@ void validate(std::span<const ChunkTimingInput> chunks, const TimingConfig& conf
     const auto& g = *c.gesture;
     if ((g.effectors & (kLeftArm | kRightArm | kHead)) == 0) bad(i, "gesture uses no effector");
     for (double d : {g.stroke_duration_s, g.preparation_from_rest_s, g.preparation_from_previous_s,
-                     g.retraction_s})
+                     g.retraction_s, g.arrival_s})
       if (!(d >= 0.0) || !std::isfinite(d)) bad(i, "gesture durations must be finite and >= 0 s");
     if (!(g.affiliate_end_s >= g.affiliate_onset_s)) bad(i, "affiliate ends before it begins");
   }
@@ -109,17 +109,23 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
       bool from_previous = false;
       double preparation = g.preparation_from_rest_s;
       double free_s = lead;
+      const GestureTimingInput* prev_in =
+          prev >= 0 ? &*chunks[static_cast<std::size_t>(prev)].gesture : nullptr;
+      // The previous gesture holds its arm until its hold ends, and at least until its motor
+      // program's stroke has ended (its arrival after the onset, GestureTimingInput::arrival_s).
+      auto busyUntil = [&](double hold_end_s) {
+        return std::max(hold_end_s, prev_phases->stroke_end_s + prev_in->arrival_s);
+      };
       if (prev_phases) {
         // Retract fully and prepare from rest only if both fit before the stroke; otherwise the
         // retraction becomes a transition straight into this preparation.
-        const double retract_done =
-            prev_phases->hold_end_s + chunks[static_cast<std::size_t>(prev)].gesture->retraction_s;
+        const double retract_done = busyUntil(prev_phases->hold_end_s) + prev_in->retraction_s;
         if (retract_done + g.preparation_from_rest_s <= stroke_start_nominal) {
           free_s = retract_done;
         } else {
           from_previous = true;
           preparation = g.preparation_from_previous_s;
-          free_s = prev_phases->hold_end_s;
+          free_s = busyUntil(prev_phases->hold_end_s);
         }
       }
       double earliest = startOnceFree(free_s);
@@ -138,10 +144,11 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
                (!in.pause_allowed || deficit() > bound - out.pause_before_s + 1e-9);
       };
       if (beyondPause() && from_previous && prev_phases &&
-          prev_phases->hold_end_s > prev_phases->stroke_end_s) {
+          prev_phases->hold_end_s > busyUntil(prev_phases->stroke_end_s) + 1e-9) {
         // 1. The previous gesture's post-stroke hold ends early: the transition starts as soon
-        // as it is needed (never before that stroke has ended).
-        const double new_hold_end = std::max({prev_phases->stroke_end_s, preparation_start, lead});
+        // as it is needed (never before that stroke has ended, its arrival included).
+        const double new_hold_end =
+            std::max({busyUntil(prev_phases->stroke_end_s), preparation_start, lead});
         if (new_hold_end < prev_phases->hold_end_s - 1e-9) {
           plan.adaptations.push_back({prev, AdaptationKind::kShortenedHold,
                                       prev_phases->hold_end_s - new_hold_end,
@@ -152,14 +159,12 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
           earliest = startOnceFree(new_hold_end);
         }
       }
-      const GestureTimingInput* prev_in =
-          prev >= 0 ? &*chunks[static_cast<std::size_t>(prev)].gesture : nullptr;
       if (beyondPause() && from_previous && prev_phases && prev_in->fastest_stroke_s >= 0.0) {
         // 2. The previous stroke, where it outlasts its affiliate, sped up within the joints'
         // limits as far as needed (never ending before that affiliate does).
         const double floor_s = std::max(prev_phases->stroke_start_s + prev_in->fastest_stroke_s,
                                         prev_phases->affiliate_end_s);
-        const double new_end = std::max({floor_s, preparation_start, lead});
+        const double new_end = std::max({floor_s, preparation_start - prev_in->arrival_s, lead});
         const double old_end = prev_phases->stroke_end_s;
         if (new_end < old_end - 1e-9 && prev_phases->hold_end_s <= old_end + 1e-9) {
           char why[160];
@@ -173,7 +178,7 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
           prev_phases->stroke_end_s = new_end;
           prev_phases->hold_end_s = new_end;
           prev_phases->retraction_end_s = new_end;
-          earliest = startOnceFree(new_end);
+          earliest = startOnceFree(busyUntil(new_end));
         }
       }
       if (beyondPause()) {

@@ -34,6 +34,13 @@ struct GestureTimingInput {
   // it cannot be sped up. Where the next gesture on its arm needs the arm earlier, the stroke is
   // sped up towards this, never ending before its affiliate does.
   double fastest_stroke_s = -1.0;
+  // How long after the stroke onset (the hand within the onset radius of its stroke start) the
+  // motor program's stroke begins (s, >= 0): the hand's last stretch into the stroke start, a
+  // few ms into a moving stroke, a few hundred where the preparation comes to rest in a posture
+  // (UtterancePlanner finds it on the motion). The stroke and its hold come after it, so the arm
+  // is free for the next gesture only from stroke end + this: a transition that started earlier
+  // would cut the hand's way into this stroke short and it would miss its onset.
+  double arrival_s = 0.0;
 };
 
 struct ChunkTimingInput {

@@ -25,6 +25,10 @@ namespace {
 // enters the onset radius (s): the onset criterion's own window (perform::StrokeOnsetCriterion).
 constexpr double kPredictionWindow_s = 0.5;
 
+// An arrival that cuts into the next gesture's preparation by less than this (s: one 1 kHz
+// control tick) is not worth re-timing the utterance for.
+constexpr double kArrivalTolerance_s = 1e-3;
+
 // Moves one arm's whole part of a gesture (stroke start, every absolute point of its path) by
 // offset_W (W, m); relative features (directions, distances, curve shapes) are kept.
 void shiftArm(GestureForm& form, int side, const Eigen::Vector3d& offset_W) {
@@ -346,7 +350,9 @@ double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
 
 void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
                                            const std::vector<GestureForm*>& forms,
-                                           const TimingConfig& tc, TimingPlan& timing) const {
+                                           const TimingConfig& tc, TimingPlan& timing,
+                                           std::vector<char>& nearer,
+                                           std::vector<Adaptation>& nearer_adaptations) const {
   // The last resort before a stroke follows its word (the pause bound reached, nothing else left
   // to give): a nearer posture. The stroke moves towards where its preparation starts, by the
   // fraction of the way that the time there is can cover: a joint move's duration grows as the
@@ -357,8 +363,7 @@ void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing
   // animation's timing are the form itself).
   if (!config_.use_forward_model) return;
   constexpr double kMinNearerFraction = 0.25;
-  std::vector<char> nearer(forms.size(), 0);
-  std::vector<Adaptation> nearer_adaptations;
+  nearer.resize(forms.size(), 0);
   for (int pass = 0; pass < 4; ++pass) {
     bool changed = false;
     for (const Adaptation& a : timing.adaptations) {
@@ -688,59 +693,48 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   tc.command_lead_s = config_.use_forward_model ? forward_.config().servo_lag_s : 0.0;
   tc.allow_early_start = config_.allow_early_start;
   tc.max_pause_after_first_word_s = config_.max_speech_pause_s;
-  out.timing = planTiming(timing_in, tc);
-  {
-    // Where the previous stroke on a gesture's arm outlasts its affiliate and the gesture still
-    // comes late (the pause bound reached), that stroke may be sped up towards its affiliate's
-    // end (planTiming): how far the joints allow is asked only then (a motor plan and an IK
-    // pass along the stroke each), and the timing planned again with it.
-    std::vector<std::function<void()>> strokes;
-    for (const Adaptation& late : out.timing.adaptations) {
-      if (late.kind != AdaptationKind::kLateStroke) continue;
-      const auto k = static_cast<std::size_t>(late.chunk);
-      if (!out.timing.chunks[k].gesture || !out.timing.chunks[k].gesture->from_previous) continue;
-      const unsigned arms = timing_in[k].gesture->effectors & (kLeftArm | kRightArm);
-      for (std::size_t c = k; c-- > 0;) {
-        if (final_chunks[c].gesture < 0 || !(timing_in[c].gesture->effectors & arms)) continue;
-        const GestureForm* form = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
-        const GestureTimingInput& g = *timing_in[c].gesture;
-        if (form->stroke_duration_s > g.affiliate_end_s - g.affiliate_onset_s &&
-            g.fastest_stroke_s < 0.0)
-          strokes.emplace_back([this, &timing_in, c, form] {
-            timing_in[c].gesture->fastest_stroke_s = fastestStrokeDuration(*form);
-          });
-        break;  // the gesture just before on that arm
+  std::vector<char> nearer;
+  std::vector<Adaptation> nearer_adaptations;
+  auto timeChunks = [&] {
+    out.timing = planTiming(timing_in, tc);
+    {
+      // Where the previous stroke on a gesture's arm outlasts its affiliate and the gesture still
+      // comes late (the pause bound reached), that stroke may be sped up towards its affiliate's
+      // end (planTiming): how far the joints allow is asked only then (a motor plan and an IK
+      // pass along the stroke each), and the timing planned again with it.
+      std::vector<std::function<void()>> strokes;
+      for (const Adaptation& late : out.timing.adaptations) {
+        if (late.kind != AdaptationKind::kLateStroke) continue;
+        const auto k = static_cast<std::size_t>(late.chunk);
+        if (!out.timing.chunks[k].gesture || !out.timing.chunks[k].gesture->from_previous) continue;
+        const unsigned arms = timing_in[k].gesture->effectors & (kLeftArm | kRightArm);
+        for (std::size_t c = k; c-- > 0;) {
+          if (final_chunks[c].gesture < 0 || !(timing_in[c].gesture->effectors & arms)) continue;
+          const GestureForm* form =
+              &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
+          const GestureTimingInput& g = *timing_in[c].gesture;
+          if (form->stroke_duration_s > g.affiliate_end_s - g.affiliate_onset_s &&
+              g.fastest_stroke_s < 0.0)
+            strokes.emplace_back([this, &timing_in, c, form] {
+              timing_in[c].gesture->fastest_stroke_s = fastestStrokeDuration(*form);
+            });
+          break;  // the gesture just before on that arm
+        }
+      }
+      if (!strokes.empty()) {
+        runner_.run(strokes);
+        out.timing = planTiming(timing_in, tc);
       }
     }
-    if (!strokes.empty()) {
-      runner_.run(strokes);
-      out.timing = planTiming(timing_in, tc);
+    {
+      std::vector<GestureForm*> forms(final_chunks.size(), nullptr);
+      for (std::size_t c = 0; c < final_chunks.size(); ++c)
+        if (final_chunks[c].gesture >= 0)
+          forms[c] = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
+      placeNearerPostures(timing_in, forms, tc, out.timing, nearer, nearer_adaptations);
     }
-  }
-  {
-    std::vector<GestureForm*> forms(final_chunks.size(), nullptr);
-    for (std::size_t c = 0; c < final_chunks.size(); ++c)
-      if (final_chunks[c].gesture >= 0)
-        forms[c] = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
-    placeNearerPostures(timing_in, forms, tc, out.timing);
-  }
-
-  // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The
-  // audio grows once, not once per pause (each growth copies the whole utterance).
-  {
-    double total_s = 0.0;
-    for (const auto& ct : out.timing.chunks) total_s += std::max(0.0, ct.pause_before_s);
-    out.speech.pcm.reserve(out.speech.pcm.size() +
-                           static_cast<std::size_t>(std::ceil(total_s * rate)) + 16);
-  }
-  out.phrase_pauses_s.assign(sp.phrases.size(), 0.0);
-  for (std::size_t c = 0; c < final_chunks.size(); ++c) {
-    const double pause = out.timing.chunks[c].pause_before_s;
-    if (pause <= 0.0) continue;
-    if (final_chunks[c].first_phrase < out.phrase_pauses_s.size())
-      out.phrase_pauses_s[final_chunks[c].first_phrase] += pause;
-    speech::insertPauseBeforePhrase(out.speech, final_chunks[c].first_phrase, pause * 1000.0);
-  }
+  };
+  timeChunks();
 
   // 5. The motor request with the planned phase times (command time = executed − lead).
   // The stroke onset is the time the hand is at its stroke start to within the onset radius,
@@ -781,6 +775,15 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     }
     return r;
   };
+  // The arm's planned wrist at t (command time); nothing while the arm is inactive. (The plan's
+  // feasibility projection is applied once, after these re-plans; it does not move a reachable
+  // stroke start.)
+  auto wristAt = [](const motor::MotorPlan& m, int side,
+                    double t) -> std::optional<Eigen::Vector3d> {
+    const motor::MotorControlProgram& arm = m.arm(static_cast<model::Side>(side));
+    if (!arm.active(t)) return std::nullopt;
+    return arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p;
+  };
   // First time (s, command time) after from_s the arm's planned wrist is within radius of p.
   // The wrist moves at most kMaxSpeed_m_s (the speeds a plan reaches), so from a distance d it
   // cannot be inside before (d − radius) / kMaxSpeed_m_s: the scan jumps that far (at least
@@ -788,18 +791,13 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   // inside the step where it enters.
   auto entry = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W, double from_s,
                    double to_s) {
-    const motor::MotorControlProgram& arm = m.arm(static_cast<model::Side>(side));
     const double radius = config_.onset_radius_m;
     constexpr double kStep_s = 5e-3;
     const double kMaxSpeed_m_s = radius / kStep_s;
-    // Distance of the planned wrist from p at t; infinite while the arm is inactive (the plan's
-    // feasibility projection is applied once, after these re-plans; it does not move a
-    // reachable stroke start).
+    // Distance of the planned wrist from p at t; infinite while the arm is inactive.
     auto distance = [&](double t) {
-      return arm.active(t)
-                 ? (arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p - p_W)
-                       .norm()
-                 : std::numeric_limits<double>::infinity();
+      const auto p = wristAt(m, side, t);
+      return p ? (*p - p_W).norm() : std::numeric_limits<double>::infinity();
     };
     double before = from_s;
     for (double t = from_s; t < to_s;) {
@@ -828,15 +826,14 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   auto predictedArrival = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W,
                               double from_s, double to_s) -> std::optional<double> {
     constexpr double kPreroll_s = 0.5;
-    const motor::MotorControlProgram& arm = m.arm(static_cast<model::Side>(side));
     const double t0 = from_s - kPreroll_s;
     const auto n = static_cast<std::size_t>(std::ceil((to_s - t0) / servo.dt_s)) + 1;
     x_W.assign(n, Eigen::Vector3d::Constant(std::nan("")));
     std::size_t first = n;
     for (std::size_t k = 0; k < n; ++k) {
       const double t = t0 + static_cast<double>(k) * servo.dt_s;
-      if (arm.active(t)) {
-        x_W[k] = arm.point(t, motor::Channel::kPosition, motor::Derivatives::kNone).p;
+      if (const auto p = wristAt(m, side, t)) {
+        x_W[k] = *p;
         if (first == n) first = k;
       } else if (k > 0 && first < n) {
         x_W[k] = x_W[k - 1];  // held
@@ -846,14 +843,12 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     for (std::size_t k = 0; k < first; ++k) x_W[k] = x_W[first];
     return predictedEntry(servo, x_W, t0, from_s, p_W, config_.onset_radius_m);
   };
-  // The re-plans that place the arrival skip the feasibility check; the final plan takes it.
-  out.motion = motor_->plan(request(), false);
   // Secant steps on error(arrival) (the plain step arrival += error assumes a slope of -1; the
   // plan's entry moves by ~0.8 of a change of the arrival, so that converges by ~0.2 a pass).
-  std::vector<double> previous_arrival(gesture_chunks.size(), 0.0),
-      previous_error(gesture_chunks.size(), 0.0);
-  std::vector<char> has_previous(gesture_chunks.size(), 0);
-  for (int iteration = 0; iteration < 4 && config_.onset_radius_m > 0.0; ++iteration) {
+  // One step for every gesture on out.motion; returns the largest change (s).
+  std::vector<double> previous_arrival, previous_error;
+  std::vector<char> has_previous;
+  auto stepArrivals = [&] {
     double worst_s = 0.0;
     for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
       const GesturePhases& ph = *out.timing.chunks[gesture_chunks[k]].gesture;
@@ -862,7 +857,8 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       const double onset_c = ph.stroke_start_s - lead, start_c = onset_c + arrival[k];
       // Where the preparation comes to rest in the stroke's start (a posture, a keyframe
       // animation's first key), the plant's wrist enters the onset radius earlier than the
-      // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much later.
+      // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much
+      // later.
       const bool rests = config_.use_forward_model && arrivesAtRest(form);
       const double entry_target_c =
           onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
@@ -908,9 +904,67 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       worst_s = std::max(worst_s, std::abs(next - arrival[k]));
       arrival[k] = next;
     }
-    if (worst_s < 2.5e-4) break;
+    return worst_s;
+  };
+  // The re-plans that place the arrival skip the feasibility check; the final plan takes it.
+  auto placeArrivals = [&] {
     out.motion = motor_->plan(request(), false);
+    previous_arrival.assign(gesture_chunks.size(), 0.0);
+    previous_error.assign(gesture_chunks.size(), 0.0);
+    has_previous.assign(gesture_chunks.size(), 0);
+    for (int iteration = 0; iteration < 4 && config_.onset_radius_m > 0.0; ++iteration) {
+      if (stepArrivals() < 2.5e-4) break;
+      out.motion = motor_->plan(request(), false);
+    }
+  };
+  placeArrivals();
+  // The timing above assumed no arrival; where a gesture's arm is handed over to the next one
+  // before its motor program's stroke has ended (a posture comes to rest in its stroke start a
+  // few hundred ms after the onset), that transition would cut the hand's way into the stroke
+  // short: the timing is planned again with the arrivals found (the arm busy till then, what
+  // the next gesture needs then comes from its own ladder of adaptations), and the arrivals
+  // placed again. Arrivals only grow between passes, so the hand-overs it moved stay valid.
+  for (int pass = 0; pass < (config_.hold_arm_through_arrival ? 2 : 0); ++pass) {
+    bool changed = false;
+    for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
+      const std::size_t c = gesture_chunks[k];
+      GestureTimingInput& gi = *timing_in[c].gesture;
+      if (!(arrival[k] > gi.arrival_s + kArrivalTolerance_s)) continue;
+      const GesturePhases& ph = *out.timing.chunks[c].gesture;
+      const unsigned arms = gi.effectors & (kLeftArm | kRightArm);
+      for (std::size_t n = c + 1; n < final_chunks.size(); ++n) {
+        const auto& next = out.timing.chunks[n].gesture;
+        if (!next || !(timing_in[n].gesture->effectors & arms)) continue;
+        if (next->from_previous &&
+            next->preparation_start_s < ph.stroke_end_s + arrival[k] - kArrivalTolerance_s) {
+          gi.arrival_s = arrival[k];
+          changed = true;
+        }
+        break;  // the next gesture on its arm
+      }
+    }
+    if (!changed) break;
+    timeChunks();
+    placeArrivals();
   }
+
+  // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The
+  // audio grows once, not once per pause (each growth copies the whole utterance).
+  {
+    double total_s = 0.0;
+    for (const auto& ct : out.timing.chunks) total_s += std::max(0.0, ct.pause_before_s);
+    out.speech.pcm.reserve(out.speech.pcm.size() +
+                           static_cast<std::size_t>(std::ceil(total_s * rate)) + 16);
+  }
+  out.phrase_pauses_s.assign(sp.phrases.size(), 0.0);
+  for (std::size_t c = 0; c < final_chunks.size(); ++c) {
+    const double pause = out.timing.chunks[c].pause_before_s;
+    if (pause <= 0.0) continue;
+    if (final_chunks[c].first_phrase < out.phrase_pauses_s.size())
+      out.phrase_pauses_s[final_chunks[c].first_phrase] += pause;
+    speech::insertPauseBeforePhrase(out.speech, final_chunks[c].first_phrase, pause * 1000.0);
+  }
+
   // Frames are sampled beside the feasibility check, from the plan as it stands; where the check
   // moves poses (projections) they are sampled again from the projected plan.
   motor_->checkFeasibility(out.motion, &runner_, [&] {

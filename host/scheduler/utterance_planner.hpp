@@ -35,6 +35,16 @@ struct PlannerConfig {
   // program's stroke begins when the hand arrives, PlannedGesture::arrival_s later. 0: the
   // stroke onset is the arrival itself.
   double onset_radius_m = 0.01;
+  // Whether a gesture keeps its arm until its motor program's stroke has ended, its arrival
+  // included (GestureTimingInput::arrival_s), before a transition into the next gesture may
+  // start. false (as before): the arm is handed over at the planned hold's end, which for a
+  // posture whose hold is cut comes before the hand has come to rest in it (the transition cuts
+  // its way in short, and its onset comes late or is missed). Measured over the sync bench on
+  // the default plant (docs/PERFORMANCE.md, session 9): on, 5 strokes missed instead of 8 and
+  // the same 19 / 46 within ±20 ms, but the mean |error| 188 ms instead of 170 ms, as the time the
+  // postures keep is taken from the next gestures, and the calibration's test stroke 3 misses
+  // its start by 0.2 mm; so off until the hand-over is decided at run time (issue 20).
+  bool hold_arm_through_arrival = false;
   ForwardModelConfig forward;
   motor::SamplingOptions sampling;
 };
@@ -135,9 +145,12 @@ class UtterancePlanner {
   // The last resort before a late stroke: one-armed strokes moved nearer to where their
   // preparation starts (forms[c]: chunk c's gesture, null where it has none; moved in place),
   // with their preparations re-timed in timing_in and `timing` planned again.
+  // nearer / nearer_adaptations: which chunks were moved nearer and how, kept across calls (a
+  // re-timing calls it again on the moved forms; each is moved once).
   void placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
                            const std::vector<GestureForm*>& forms, const TimingConfig& tc,
-                           TimingPlan& timing) const;
+                           TimingPlan& timing, std::vector<char>& nearer,
+                           std::vector<Adaptation>& nearer_adaptations) const;
 
   model::RobotModel robot_;
   config::HardwareConfig hardware_;

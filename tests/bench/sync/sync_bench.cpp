@@ -15,7 +15,7 @@
 //
 // usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR] [--keep-all]
 //                   [--markdown FILE] [--label TEXT] [--list] [--print-bindings] [--no-replan]
-//                   [--replan-preparations]
+//                   [--replan-preparations] [--hold-arrival]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -308,6 +308,7 @@ void usage(std::FILE* out) {
       "usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR]\n"
       "                  [--keep-all] [--markdown FILE] [--label TEXT] [--list]\n"
       "                  [--print-bindings] [--no-replan] [--replan-preparations]\n"
+      "                  [--hold-arrival]\n"
       "Calibrates each configuration (plant x body) and performs every example and\n"
       "kitchen file and the 16-chunk utterance on the simulated robot, forward model on\n"
       "and off; prints strokes within +-20 ms, missed, worst and mean |onset error|,\n"
@@ -329,6 +330,8 @@ void usage(std::FILE* out) {
       "  --no-replan       perform with joint moves as planned, not re-planned from the\n"
       "                    measured joints (perform --no-replan; calibration unchanged)\n"
       "  --replan-preparations  re-plan the preparations from rest or a hold too\n"
+      "  --hold-arrival    plan with PlannerConfig::hold_arm_through_arrival (perform\n"
+      "                    --hold-arrival; calibration unchanged)\n"
       "exit: 0 everything ran, 1 a calibration or perform failed, 2 usage\n");
 }
 
@@ -336,7 +339,7 @@ void usage(std::FILE* out) {
 
 int main(int argc, char** argv) {
   bool quick = false, keep_all = false, list = false, print_bindings = false, replan = true,
-       replan_preparations = false;
+       replan_preparations = false, hold_arrival = false;
   std::string configs_arg, fm_arg, out_arg, markdown_path, label;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -369,6 +372,8 @@ int main(int argc, char** argv) {
       replan = false;
     else if (a == "--replan-preparations")
       replan_preparations = true;
+    else if (a == "--hold-arrival")
+      hold_arrival = true;
     else if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
@@ -524,6 +529,7 @@ int main(int argc, char** argv) {
         o.planner.use_forward_model = fm;
         o.replan_moves = replan;
         o.replan_preparations = replan_preparations;
+        o.planner.hold_arm_through_arrival = hold_arrival;
         if (fm) scheduler::applyCalibration(*cal.calibration, o.planner.forward);
         if (in.long_utterance) o.bindings = bindings;
         Tally* tallies[2] = {&row.all, in.long_utterance ? &row.long_utterance : nullptr};

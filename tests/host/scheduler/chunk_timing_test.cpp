@@ -186,6 +186,44 @@ TEST(ChunkTiming, PauseAfterTheFirstWordIsBounded) {
   EXPECT_NEAR(p.chunks[0].gesture->stroke_start_s, 1.0, 1e-12);
 }
 
+// A gesture whose motor program's stroke begins after its onset (the hand's last stretch into a
+// posture, GestureTimingInput::arrival_s) keeps its arm till that stroke has ended: the
+// transition into the next gesture on the arm starts no earlier, a cut hold ends no earlier, and
+// what the next gesture then lacks comes from its own adaptations (here a pause).
+TEST(ChunkTiming, TheArmIsBusyUntilItsStrokeHasEndedArrivalIncluded) {
+  // As in PauseAfterTheFirstWordIsBounded, 1.: the hold is cut to the stroke's end at 1.1 s.
+  std::vector<ChunkTimingInput> in = {chunk(0.0, 1.5, 0.8, 1.5, 0.6),
+                                      chunk(1.5, 3.0, 2.1, 2.4, 1.5)};
+  in[1].gesture->preparation_from_previous_s = 1.0;
+  TimingPlan p = planTiming(in, {});
+  EXPECT_NEAR(p.chunks[0].gesture->hold_end_s, 1.1, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->preparation_start_s, 1.1, 1e-12);
+  // The program's stroke ends 0.25 s later: the hold is cut only to 1.35 s, the transition
+  // starts there, and speech waits the 0.25 s it then lacks.
+  in[0].gesture->arrival_s = 0.25;
+  p = planTiming(in, {});
+  EXPECT_NEAR(p.chunks[0].gesture->hold_end_s, 1.35, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->preparation_start_s, 1.35, 1e-12);
+  EXPECT_NEAR(p.chunks[1].pause_before_s, 0.25, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->stroke_start_s, 2.35, 1e-12);
+  EXPECT_NEAR(p.chunks[1].gesture->affiliate_onset_s, 2.35, 1e-12);
+  // A retraction, where there is time for it, starts after the arrival too: the next gesture
+  // prepares from rest only if the retraction from 1.1 + 0.25 s and its preparation fit.
+  in[1] = chunk(1.5, 3.0, 2.9, 3.0, 0.3);
+  in[1].gesture->retraction_s = 0.5;
+  in[0].gesture->affiliate_end_s = 1.1;  // hold 0 s: the stroke ends at 1.1 s
+  in[0].gesture->arrival_s = 0.0;
+  p = planTiming(in, {});
+  EXPECT_FALSE(p.chunks[1].gesture->from_previous);  // 1.1 + 0.5 + 0.3 <= 2.9
+  in[0].gesture->arrival_s = 1.2;                    // busy till 2.3 s: 2.3 + 0.5 + 0.3 > 2.9
+  p = planTiming(in, {});
+  EXPECT_TRUE(p.chunks[1].gesture->from_previous);
+  EXPECT_GE(p.chunks[1].gesture->preparation_start_s, 2.3 - 1e-12);
+  // Negative or non-finite arrivals are refused.
+  in[0].gesture->arrival_s = -0.1;
+  EXPECT_THROW(planTiming(in, {}), std::invalid_argument);
+}
+
 // A required pause (another condition's, so that all speak the same audio) is inserted whatever
 // the chunk's own gesture needs, and what it needs comes on top within the bound.
 TEST(ChunkTiming, RequiredPausesAreInserted) {

@@ -290,6 +290,39 @@ TEST(UtterancePlanner, ANearerPostureIsTheLastResortBeforeALateStroke) {
   EXPECT_GT(near_m, 0.2 * far_m);  // still recognisably apart
 }
 
+// Two postures of one arm in consecutive short chunks, the first's hold cut for the transition
+// into the second. As planned by default, that transition starts before the hand has come to
+// rest in the first posture (its motor program's stroke begins arrival_s after the onset);
+// with PlannerConfig::hold_arm_through_arrival it starts only once that stroke has ended.
+TEST(UtterancePlanner, HoldingTheArmThroughItsArrivalHandsItOverOnlyAfterTheStroke) {
+  Fixture f;
+  const murml::Utterance u = parseUtterance(
+      twoPostures("LocShoulder LocPeripheryRight LocFar", "LocBelt LocCenterRight LocNorm"));
+  const speech::Utterance audio = speech::synthesize(UtterancePlanner::speechInput(u));
+  // How far the hand-over comes before the first gesture's program stroke ends (s; > 0: it cuts
+  // the hand's way into the posture short).
+  auto cut = [](const PlannedUtterance& p) {
+    const auto& g0 = p.gestures.at(0);
+    return g0.phases.stroke_end_s + g0.arrival_s - p.gestures.at(1).phases.preparation_start_s;
+  };
+  const PlannedUtterance handed = UtterancePlanner(f.robot, f.hw, f.predicted()).plan(u, audio);
+  ASSERT_EQ(handed.gestures.size(), 2u);
+  ASSERT_TRUE(handed.gestures[1].phases.from_previous);
+  EXPECT_GT(handed.gestures[0].arrival_s, 0.05) << "a posture: the hand comes to rest after";
+  EXPECT_GT(cut(handed), 0.05) << "the case needs a hand-over inside the arrival";
+  PlannerConfig holding = f.predicted();
+  holding.hold_arm_through_arrival = true;
+  const PlannedUtterance held = UtterancePlanner(f.robot, f.hw, holding).plan(u, audio);
+  ASSERT_EQ(held.gestures.size(), 2u);
+  EXPECT_LE(cut(held), 2e-3);
+  // The first posture keeps its onset; the second's lack is made up by its adaptations, all
+  // reported, the pause after the first word within its bound.
+  EXPECT_NEAR(held.gestures[0].phases.stroke_start_s, held.gestures[0].phases.affiliate_onset_s,
+              1e-9);
+  for (std::size_t c = 1; c < held.timing.chunks.size(); ++c)
+    EXPECT_LE(held.timing.chunks[c].pause_before_s, 0.30 + 1e-9);
+}
+
 // Between these two postures every point on the straight way nearer lies too close to the
 // shoulder or in self-collision (a nearer posture there was not taken, and the stroke came
 // late). The nearer posture at that fraction of the arm's joint path is one the arm can make: it
