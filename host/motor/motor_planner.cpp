@@ -373,6 +373,46 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
   return data.q_arm[s];
 }
 
+void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s,
+                                 std::array<std::vector<Eigen::Vector3d>, 2>& p_W) const {
+  if (!(dt_s > 0.0)) throw MotorError("trackedWrists: the step must be > 0 s");
+  const TrackingIk& tk = *tracking_ik_;
+  const double t0 = plan.startTime();
+  const std::size_t n =
+      t_end_s > t0 ? static_cast<std::size_t>(std::floor((t_end_s - t0) / dt_s)) + 1 : 1;
+  ik::IkData data(tk.model);
+  for (int s = 0; s < 2; ++s) data.q_arm[static_cast<std::size_t>(s)] = rest_q_arm_[s];
+  for (int i = 0; i < model::kHeadDof; ++i)
+    data.q_head[i] = tk.rest[static_cast<std::size_t>(model_.head().joint_index[i])];
+  tk.solver.updateKinematics(data);
+  PlanSample now, ahead;
+  plan.evaluate(t0, ahead, false);
+  for (auto& v : p_W) v.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    now = ahead;
+    plan.evaluate(t0 + static_cast<double>(k + 1) * dt_s, ahead, false);
+    for (int s = 0; s < 2; ++s) {
+      const auto su = static_cast<std::size_t>(s);
+      const ArmSample& a = now.arm[su];
+      if (a.active) {
+        ik::ArmTarget t;
+        t.p_WH = a.p_WH;
+        t.R_WH = a.R_WH.normalized();
+        t.w_position = plan.w_position_;
+        t.w_orientation_H = a.w_orientation_H;
+        if (ahead.arm[su].active) {
+          t.v_WH = (ahead.arm[su].p_WH - a.p_WH) / dt_s;
+          t.w_WH = ik::orientationError(ahead.arm[su].R_WH.normalized(), t.R_WH) / dt_s;
+        }
+        tk.solver.stepArm(static_cast<model::Side>(s), t, dt_s, data);
+      }
+      model::ArmData ad;
+      model::forwardKinematics(model_.arm(static_cast<model::Side>(s)), data.q_arm[su], ad);
+      p_W[su][k] = ad.X_WT.translation();
+    }
+  }
+}
+
 void MotorPlanner::prefetchFromRest(const GestureSpec& g) const {
   if (!options_.joint_space_moves) return;
   std::vector<ArmMovement> arms = g.arms;

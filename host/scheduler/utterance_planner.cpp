@@ -820,27 +820,42 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   // (plan time, s), after from_s, for the arm's planned commands from from_s − kPreroll_s (the
   // response starts at rest there: a servo forgets its past within a few time constants, tens of
   // ms) to to_s. Before the arm's first planned command it holds that command's pose.
+  // The response model's input is the wrist the target's IK makes of the commands
+  // (MotorPlanner::trackedWrists, at the hardware's control period), where the IK follows the
+  // plan the planned wrist itself: it starts at rest at the plan's start and holds where an arm
+  // is inactive. `tracked` is refreshed for each motor plan (trackWrists).
   const ServoModel& servo = forward_.config().servo;
   const bool predict = config_.use_forward_model && servo.valid();
+  const double control_dt_s = 1.0 / hardware_.control_rate_hz;
+  std::array<std::vector<Eigen::Vector3d>, 2> tracked;
+  double tracked_t0 = 0.0;
+  auto trackWrists = [&] {
+    if (!predict) return;
+    double t_end = out.motion.startTime();
+    for (std::size_t k = 0; k < gesture_chunks.size(); ++k)
+      t_end = std::max(t_end, out.timing.chunks[gesture_chunks[k]].gesture->stroke_start_s - lead +
+                                  arrival[k] + kPredictionWindow_s + servo.dt_s);
+    tracked_t0 = out.motion.startTime();
+    motor_->trackedWrists(out.motion, t_end, control_dt_s, tracked);
+  };
+  auto trackedAt = [&](int side, double t) {
+    const std::vector<Eigen::Vector3d>& v = tracked[static_cast<std::size_t>(side)];
+    const double u =
+        std::clamp((t - tracked_t0) / control_dt_s, 0.0, static_cast<double>(v.size() - 1));
+    const auto i = std::min(static_cast<std::size_t>(u), v.size() - 1);
+    const std::size_t j = std::min(i + 1, v.size() - 1);
+    const double f = u - static_cast<double>(i);
+    return Eigen::Vector3d((1.0 - f) * v[i] + f * v[j]);
+  };
   std::vector<Eigen::Vector3d> x_W;
-  auto predictedArrival = [&](const motor::MotorPlan& m, int side, const Eigen::Vector3d& p_W,
-                              double from_s, double to_s) -> std::optional<double> {
+  auto predictedArrival = [&](int side, const Eigen::Vector3d& p_W, double from_s,
+                              double to_s) -> std::optional<double> {
     constexpr double kPreroll_s = 0.5;
     const double t0 = from_s - kPreroll_s;
     const auto n = static_cast<std::size_t>(std::ceil((to_s - t0) / servo.dt_s)) + 1;
-    x_W.assign(n, Eigen::Vector3d::Constant(std::nan("")));
-    std::size_t first = n;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double t = t0 + static_cast<double>(k) * servo.dt_s;
-      if (const auto p = wristAt(m, side, t)) {
-        x_W[k] = *p;
-        if (first == n) first = k;
-      } else if (k > 0 && first < n) {
-        x_W[k] = x_W[k - 1];  // held
-      }
-    }
-    if (first == n) return std::nullopt;
-    for (std::size_t k = 0; k < first; ++k) x_W[k] = x_W[first];
+    x_W.resize(n);
+    for (std::size_t k = 0; k < n; ++k)
+      x_W[k] = trackedAt(side, t0 + static_cast<double>(k) * servo.dt_s);
     return predictedEntry(servo, x_W, t0, from_s, p_W, config_.onset_radius_m);
   };
   // Secant steps on error(arrival) (the plain step arrival += error assumes a slope of -1; the
@@ -872,7 +887,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
           const unsigned bit = side == 0 ? kLeftArm : kRightArm;
           if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
           const auto e =
-              predictedArrival(out.motion, side, at.arm[static_cast<std::size_t>(side)].p_WH,
+              predictedArrival(side, at.arm[static_cast<std::size_t>(side)].p_WH,
                                ph.preparation_start_s - lead, start_c + kPredictionWindow_s);
           if (e && (!latest || *e > *latest)) latest = e;
         }
@@ -909,12 +924,14 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   // The re-plans that place the arrival skip the feasibility check; the final plan takes it.
   auto placeArrivals = [&] {
     out.motion = motor_->plan(request(), false);
+    trackWrists();
     previous_arrival.assign(gesture_chunks.size(), 0.0);
     previous_error.assign(gesture_chunks.size(), 0.0);
     has_previous.assign(gesture_chunks.size(), 0);
     for (int iteration = 0; iteration < 4 && config_.onset_radius_m > 0.0; ++iteration) {
       if (stepArrivals() < 2.5e-4) break;
       out.motion = motor_->plan(request(), false);
+      trackWrists();
     }
   };
   placeArrivals();
