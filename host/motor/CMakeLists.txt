@@ -8,4 +8,4 @@ target_include_directories(coverbal_motor PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverbal_motor PRIVATE COVERBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(coverbal_motor
   PUBLIC coverbal_model coverbal_config coverbal_frames coverbal_ik Eigen3::Eigen
-  PRIVATE coverbal_util coverbal_host_util coverbal_flags)
+  PRIVATE coverbal_limits coverbal_util coverbal_host_util coverbal_flags)

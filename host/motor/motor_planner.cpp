@@ -16,6 +16,7 @@
 #include "host/motor/symmetry.hpp"
 #include "host/util/job_runner.hpp"
 #include "shared/ik/tracking_config.hpp"
+#include "shared/limits/joint_limiter.hpp"
 #include "shared/model/kinematics.hpp"
 
 namespace coverbal::motor {
@@ -82,9 +83,13 @@ OrientationPriority priorityOf(const ArmMovement& a) {
 
 struct MotorPlanner::TrackingIk {
   explicit TrackingIk(const model::RobotModel& m, const std::vector<double>& rest_q)
-      : model(m), solver(model, config()), rest(rest_q) {}
-  static ik::IkConfig config() {
-    ik::IkConfig c = ik::trackingIkConfig();
+      : model(m),
+        solver(model, config(m, rest_q)),
+        limiter(model, limits::kDefaultPositionMarginRad),
+        rest(rest_q) {}
+  static ik::IkConfig config(const model::RobotModel& m, const std::vector<double>& rest_q) {
+    // The target's tracking IK, its null-space pull toward the rest posture included.
+    ik::IkConfig c = ik::withRestPosture(ik::trackingIkConfig(), m, rest_q);
     c.solve_restarts = 0;  // stay on the seed's branch, as the target's continuation does
     c.solve_orientation_tolerance_rad = 3.2;  // position first; settling does the rest
     // The solve only brings the wrist near the goal for the settling steps, which decide where
@@ -96,6 +101,7 @@ struct MotorPlanner::TrackingIk {
   }
   model::RobotModel model;
   ik::IkSolver solver;
+  limits::JointLimiter limiter;  // the target's, at its default margin and speed
   std::vector<double> rest;
   // settledJoints() memo: the scheduler's estimate and each of its re-plans (the arrival
   // iterations) ask for the same poses. Exact keys; the oldest entries go first.
@@ -380,11 +386,12 @@ void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_end_s, double d
   const double t0 = plan.startTime();
   const std::size_t n =
       t_end_s > t0 ? static_cast<std::size_t>(std::floor((t_end_s - t0) / dt_s)) + 1 : 1;
+  // As target::Controller::track: the IK integrates from the previous limited command, the
+  // joint limiter turns its output into the next command.
+  limits::LimiterState cmd;
+  tk.limiter.reset(tk.rest.data(), cmd);
+  std::vector<double> target(tk.rest);
   ik::IkData data(tk.model);
-  for (int s = 0; s < 2; ++s) data.q_arm[static_cast<std::size_t>(s)] = rest_q_arm_[s];
-  for (int i = 0; i < model::kHeadDof; ++i)
-    data.q_head[i] = tk.rest[static_cast<std::size_t>(model_.head().joint_index[i])];
-  tk.solver.updateKinematics(data);
   PlanSample now, ahead;
   plan.evaluate(t0, ahead, false);
   for (auto& v : p_W) v.resize(n);
@@ -392,23 +399,50 @@ void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_end_s, double d
     now = ahead;
     plan.evaluate(t0 + static_cast<double>(k + 1) * dt_s, ahead, false);
     for (int s = 0; s < 2; ++s) {
+      const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));
+      for (int i = 0; i < model::kArmDof; ++i)
+        data.q_arm[static_cast<std::size_t>(s)][i] =
+            cmd.q_rad[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])];
+    }
+    for (int i = 0; i < model::kHeadDof; ++i)
+      data.q_head[i] = cmd.q_rad[static_cast<std::size_t>(
+          model_.head().joint_index[static_cast<std::size_t>(i)])];
+    tk.solver.updateKinematics(data);
+    for (std::size_t i = 0; i < target.size(); ++i) target[i] = cmd.q_rad[i];
+    for (int s = 0; s < 2; ++s) {
       const auto su = static_cast<std::size_t>(s);
       const ArmSample& a = now.arm[su];
-      if (a.active) {
-        ik::ArmTarget t;
-        t.p_WH = a.p_WH;
-        t.R_WH = a.R_WH.normalized();
-        t.w_position = plan.w_position_;
-        t.w_orientation_H = a.w_orientation_H;
-        if (ahead.arm[su].active) {
-          t.v_WH = (ahead.arm[su].p_WH - a.p_WH) / dt_s;
-          t.w_WH = ik::orientationError(ahead.arm[su].R_WH.normalized(), t.R_WH) / dt_s;
-        }
-        tk.solver.stepArm(static_cast<model::Side>(s), t, dt_s, data);
+      if (!a.active) continue;
+      ik::ArmTarget t;
+      t.p_WH = a.p_WH;
+      t.R_WH = a.R_WH.normalized();
+      t.w_position = plan.w_position_;
+      t.w_orientation_H = a.w_orientation_H;
+      if (ahead.arm[su].active) {
+        t.v_WH = (ahead.arm[su].p_WH - a.p_WH) / dt_s;
+        t.w_WH = ik::orientationError(ahead.arm[su].R_WH.normalized(), t.R_WH) / dt_s;
       }
+      tk.solver.stepArm(static_cast<model::Side>(s), t, dt_s, data);
+      const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));
+      for (int i = 0; i < model::kArmDof; ++i)
+        target[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])] =
+            data.q_arm[su][i];
+    }
+    if (now.gaze_active) {  // the head's capsules are obstacles to the arms
+      tk.solver.stepHead(ik::GazeTarget{true, now.p_WG}, dt_s, data);
+      for (int i = 0; i < model::kHeadDof; ++i)
+        target[static_cast<std::size_t>(model_.head().joint_index[static_cast<std::size_t>(i)])] =
+            data.q_head[i];
+    }
+    tk.limiter.step(target.data(), dt_s, cmd);
+    for (int s = 0; s < 2; ++s) {
+      const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));
+      model::ArmJoints q;
+      for (int i = 0; i < model::kArmDof; ++i)
+        q[i] = cmd.q_rad[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])];
       model::ArmData ad;
-      model::forwardKinematics(model_.arm(static_cast<model::Side>(s)), data.q_arm[su], ad);
-      p_W[su][k] = ad.X_WT.translation();
+      model::forwardKinematics(ch, q, ad);
+      p_W[static_cast<std::size_t>(s)][k] = ad.X_WT.translation();
     }
   }
 }

@@ -108,17 +108,18 @@ class MotorPlanner {
                                  const Eigen::Vector3d& p_WH, const Eigen::Quaterniond& R_WH,
                                  const Eigen::Vector3d& w_orientation_H,
                                  const model::ArmJoints* other_q = nullptr) const;
-  // The wrists (W, m) the target's tracking IK makes of the plan's arm poses, as
-  // target::Controller::track makes them: both arms stepped together every dt_s (the target's
-  // control period) from the rest configuration at the plan's start, each active arm toward the
-  // plan's pose and weights at that time with the reference's motion over the next step as its
-  // feed-forward (target::FrameBuffer's), an inactive arm holding its joints. Out of it: where
-  // the IK cannot follow the plan (a self-collision constraint holding the wrists apart, an
-  // orientation a 5-DOF arm trades against the position, a joint at its bound, the IK's own
-  // damping on a fast path). Left out: the joint limiter's speed and acceleration clamps (the
-  // planner keeps its moves within a fraction of them) and the head (its capsules stay at
-  // rest). p_W[s][k] is arm s's wrist at plan.startTime() + k dt_s, up to t_end_s.
-  // Precondition: dt_s > 0.
+  // The wrists (W, m) the target commands for the plan's arm poses, as target::Controller::track
+  // makes them: the tracking IK (its null-space pull toward rest included) integrates each active
+  // arm from the previous limited command toward the plan's pose and weights at that time, with
+  // the reference's motion over the next step as its feed-forward (target::FrameBuffer's); the
+  // head turns to the plan's gaze (its capsules are obstacles to the arms); the joint limiter
+  // (shared/limits, at the target's default margin and speed) turns that into the command, from
+  // the rest pose at the plan's start, every dt_s (the target's control period). Out of it: where
+  // the command cannot follow the plan (a self-collision constraint holding the wrists apart, an
+  // orientation a 5-DOF arm trades against the position, a joint at its bound, the IK's damping
+  // or the joints' acceleration limit on a fast path). The frames' interpolation (within the
+  // sampler's tolerance of the plan) is left out. p_W[s][k] is the wrist of arm s's commanded
+  // joints at plan.startTime() + k dt_s, up to t_end_s. Precondition: dt_s > 0.
   void trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s,
                      std::array<std::vector<Eigen::Vector3d>, 2>& p_W) const;
   // settledJoints() remembers its answers (the scheduler asks for the same poses in each re-plan

@@ -110,6 +110,14 @@ ik::IkConfig heldOrientationIkConfig() {
   return c;
 }
 
+// The forward model's model of the target's tracking IK with the target's null-space pull
+// toward the rest posture (ik::withRestPosture).
+ForwardModelConfig withRestPosture(ForwardModelConfig c, const model::RobotModel& robot,
+                                   const config::HardwareConfig& hardware) {
+  c.tracking_ik = ik::withRestPosture(c.tracking_ik, robot, config::restPose(robot, hardware));
+  return c;
+}
+
 }  // namespace
 
 UtterancePlanner::UtterancePlanner(const model::RobotModel& robot,
@@ -118,7 +126,7 @@ UtterancePlanner::UtterancePlanner(const model::RobotModel& robot,
       hardware_(hardware),
       config_(config),
       task_space_(robot_),
-      forward_(robot_, config.forward),
+      forward_(robot_, withRestPosture(config.forward, robot, hardware)),
       rest_q_(config::restPose(robot_, hardware_)),
       ik_(robot_),
       ik_held_(robot_, heldOrientationIkConfig()) {
@@ -858,55 +866,62 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       x_W[k] = trackedAt(side, t0 + static_cast<double>(k) * servo.dt_s);
     return predictedEntry(servo, x_W, t0, from_s, p_W, config_.onset_radius_m);
   };
+  std::vector<double> previous_arrival, previous_error;
+  std::vector<char> has_previous;
+  // Gesture k's onset − the latest of its arms' (predicted) entries into the onset radius on
+  // out.motion (s; > 0: in too early); nothing where no arm arrives.
+  auto onsetError = [&](std::size_t k) -> std::optional<double> {
+    const GesturePhases& ph = *out.timing.chunks[gesture_chunks[k]].gesture;
+    const GestureForm& form =
+        pending[static_cast<std::size_t>(final_chunks[gesture_chunks[k]].gesture)].form;
+    const double onset_c = ph.stroke_start_s - lead, start_c = onset_c + arrival[k];
+    // Where the preparation comes to rest in the stroke's start (a posture, a keyframe
+    // animation's first key), the plant's wrist enters the onset radius earlier than the
+    // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much
+    // later.
+    const bool rests = config_.use_forward_model && arrivesAtRest(form);
+    const double entry_target_c = onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
+    motor::PlanSample at;
+    out.motion.evaluate(start_c, at);
+    double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
+    if (predict) {
+      // The executed onset is the latest arm's predicted entry; it goes on the stroke onset.
+      std::optional<double> latest;
+      for (int side = 0; side < 2; ++side) {
+        const unsigned bit = side == 0 ? kLeftArm : kRightArm;
+        if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
+        const auto e =
+            predictedArrival(side, at.arm[static_cast<std::size_t>(side)].p_WH,
+                             ph.preparation_start_s - lead, start_c + kPredictionWindow_s);
+        if (e && (!latest || *e > *latest)) latest = e;
+      }
+      if (latest)
+        error_s = ph.stroke_start_s -
+                  (*latest + (arrivesAtRest(form) ? forward_.config().entry_bias_rest_s
+                                                  : forward_.config().entry_bias_moving_s));
+    } else {
+      for (int side = 0; side < 2; ++side) {
+        const unsigned bit = side == 0 ? kLeftArm : kRightArm;
+        if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
+        const double from = ph.preparation_start_s - lead;
+        error_s =
+            std::max(error_s, entry_target_c - entry(out.motion, side,
+                                                     at.arm[static_cast<std::size_t>(side)].p_WH,
+                                                     from, start_c + 1e-9));
+      }
+    }
+    if (error_s == -1e300) return std::nullopt;  // no arm: nothing arrives
+    return error_s;
+  };
   // Secant steps on error(arrival) (the plain step arrival += error assumes a slope of -1; the
   // plan's entry moves by ~0.8 of a change of the arrival, so that converges by ~0.2 a pass).
   // One step for every gesture on out.motion; returns the largest change (s).
-  std::vector<double> previous_arrival, previous_error;
-  std::vector<char> has_previous;
   auto stepArrivals = [&] {
     double worst_s = 0.0;
     for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
-      const GesturePhases& ph = *out.timing.chunks[gesture_chunks[k]].gesture;
-      const GestureForm& form =
-          pending[static_cast<std::size_t>(final_chunks[gesture_chunks[k]].gesture)].form;
-      const double onset_c = ph.stroke_start_s - lead, start_c = onset_c + arrival[k];
-      // Where the preparation comes to rest in the stroke's start (a posture, a keyframe
-      // animation's first key), the plant's wrist enters the onset radius earlier than the
-      // lagged command (ForwardModelConfig::rest_arrival_early_s): the plan enters that much
-      // later.
-      const bool rests = config_.use_forward_model && arrivesAtRest(form);
-      const double entry_target_c =
-          onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
-      motor::PlanSample at;
-      out.motion.evaluate(start_c, at);
-      double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
-      if (predict) {
-        // The executed onset is the latest arm's predicted entry; it goes on the stroke onset.
-        std::optional<double> latest;
-        for (int side = 0; side < 2; ++side) {
-          const unsigned bit = side == 0 ? kLeftArm : kRightArm;
-          if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
-          const auto e =
-              predictedArrival(side, at.arm[static_cast<std::size_t>(side)].p_WH,
-                               ph.preparation_start_s - lead, start_c + kPredictionWindow_s);
-          if (e && (!latest || *e > *latest)) latest = e;
-        }
-        if (latest)
-          error_s = ph.stroke_start_s -
-                    (*latest + (arrivesAtRest(form) ? forward_.config().entry_bias_rest_s
-                                                    : forward_.config().entry_bias_moving_s));
-      } else {
-        for (int side = 0; side < 2; ++side) {
-          const unsigned bit = side == 0 ? kLeftArm : kRightArm;
-          if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
-          const double from = ph.preparation_start_s - lead;
-          error_s =
-              std::max(error_s, entry_target_c - entry(out.motion, side,
-                                                       at.arm[static_cast<std::size_t>(side)].p_WH,
-                                                       from, start_c + 1e-9));
-        }
-      }
-      if (error_s == -1e300) continue;  // no arm: nothing arrives
+      const std::optional<double> error = onsetError(k);
+      if (!error) continue;
+      const double error_s = *error;
       double step = error_s;
       if (has_previous[k] && std::abs(arrival[k] - previous_arrival[k]) > 1e-9) {
         const double slope = (error_s - previous_error[k]) / (arrival[k] - previous_arrival[k]);
@@ -915,7 +930,14 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       previous_arrival[k] = arrival[k];
       previous_error[k] = error_s;
       has_previous[k] = 1;
-      const double next = std::max(0.0, arrival[k] + step);
+      // A negative arrival: the arm comes into a moving stroke behind its commands by more than
+      // the command lead (the target's IK behind a fast path), so the stroke's program starts
+      // before the onset; its preparation keeps at least min_preparation_s (the timing gives it
+      // back below).
+      const GesturePhases& ph = *out.timing.chunks[gesture_chunks[k]].gesture;
+      const double floor_s = std::min(
+          0.0, config_.forward.min_preparation_s - (ph.stroke_start_s - ph.preparation_start_s));
+      const double next = std::max(floor_s, arrival[k] + step);
       worst_s = std::max(worst_s, std::abs(next - arrival[k]));
       arrival[k] = next;
     }
@@ -935,15 +957,32 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     }
   };
   placeArrivals();
-  // The timing above assumed no arrival; where a gesture's arm is handed over to the next one
-  // before its motor program's stroke has ended (a posture comes to rest in its stroke start a
-  // few hundred ms after the onset), that transition would cut the hand's way into the stroke
-  // short: the timing is planned again with the arrivals found (the arm busy till then, what
-  // the next gesture needs then comes from its own ladder of adaptations), and the arrivals
-  // placed again. Arrivals only grow between passes, so the hand-overs it moved stay valid.
-  for (int pass = 0; pass < (config_.hold_arm_through_arrival ? 2 : 0); ++pass) {
+  // The timing above took the preparations' durations from the forward model's estimates of
+  // the joints' moves. A negative arrival (the arm behind a fast path by more than the command
+  // lead) starts the stroke's program that much before the onset, out of its preparation's
+  // time: the timing is planned again with each preparation longer by that much (earlier, or
+  // what the gesture's adaptations give where it cannot start earlier) and the arrivals placed
+  // again, so the program's preparation keeps the duration the joints need.
+  // And, with PlannerConfig::hold_arm_through_arrival: the timing assumed no arrival; where a
+  // gesture's arm is handed over to the next one before its motor program's stroke has ended (a
+  // posture comes to rest in its stroke start a few hundred ms after the onset), that transition
+  // would cut the hand's way into the stroke short: the arm is kept busy till then. Arrivals
+  // only grow between passes, so the hand-overs it moved stay valid.
+  std::vector<double> given_back(gesture_chunks.size(), 0.0);  // s added to each preparation
+  for (int pass = 0; pass < 2 && config_.onset_radius_m > 0.0; ++pass) {
     bool changed = false;
     for (std::size_t k = 0; k < gesture_chunks.size(); ++k) {
+      const double more = -arrival[k] - given_back[k];
+      if (!(more > kArrivalTolerance_s)) continue;
+      const std::size_t c = gesture_chunks[k];
+      GestureTimingInput& gi = *timing_in[c].gesture;
+      for (double* d : {&gi.preparation_from_previous_s, &gi.fast_preparation_from_previous_s,
+                        &gi.preparation_from_rest_s, &gi.fast_preparation_from_rest_s})
+        if (*d >= 0.0) *d += more;
+      given_back[k] += more;
+      changed = true;
+    }
+    for (std::size_t k = 0; k < gesture_chunks.size() && config_.hold_arm_through_arrival; ++k) {
       const std::size_t c = gesture_chunks[k];
       GestureTimingInput& gi = *timing_in[c].gesture;
       if (!(arrival[k] > gi.arrival_s + kArrivalTolerance_s)) continue;

@@ -4,7 +4,11 @@
 // configuration where it settles) and must use the same numbers.
 #pragma once
 
+#include <cstddef>
+#include <vector>
+
 #include "shared/ik/dls_ik.hpp"
+#include "shared/model/robot_model.hpp"
 
 namespace coverbal::ik {
 
@@ -13,6 +17,22 @@ namespace coverbal::ik {
 inline IkConfig trackingIkConfig() {
   IkConfig c;
   c.orientation_task_scale = 0.02;
+  return c;
+}
+
+// c with each arm's preferred posture (the null-space pull's goal) at the rest pose where c
+// leaves it unset: the target's RT loop tracks with it (a redundant arm stays near where it
+// hangs), so the host's models of that IK must too. rest_q: every joint (rad, model order).
+inline IkConfig withRestPosture(IkConfig c, const model::RobotModel& m,
+                                const std::vector<double>& rest_q) {
+  for (int a = 0; a < model::kNumArms; ++a) {
+    std::vector<double>& pref =
+        a == 0 ? c.preferred_posture_left_rad : c.preferred_posture_right_rad;
+    if (!pref.empty()) continue;
+    for (int i = 0; i < model::kArmDof; ++i)
+      pref.push_back(rest_q[static_cast<std::size_t>(
+          m.arm(static_cast<model::Side>(a)).joint_index[static_cast<std::size_t>(i)])]);
+  }
   return c;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "shared/msgs/idl/coverbal.h"
 
@@ -12,17 +13,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-ik::IkConfig withRestPosture(ik::IkConfig c, const model::RobotModel& m,
-                             const std::vector<double>& rest) {
-  for (int a = 0; a < model::kNumArms; ++a) {
-    std::vector<double>& pref =
-        a == 0 ? c.preferred_posture_left_rad : c.preferred_posture_right_rad;
-    if (!pref.empty()) continue;
-    for (int i = 0; i < model::kArmDof; ++i)
-      pref.push_back(rest[static_cast<std::size_t>(
-          m.arm(static_cast<model::Side>(a)).joint_index[static_cast<std::size_t>(i)])]);
-  }
-  // The IK's bounds sit just inside the limiter's, so the limiter never has to cut an IK step.
+// The IK's bounds sit just inside the limiter's, so the limiter never has to cut an IK step.
+ik::IkConfig trackingConfig(ik::IkConfig c, const model::RobotModel& m,
+                            const std::vector<double>& rest) {
+  c = ik::withRestPosture(std::move(c), m, rest);
   c.position_margin_rad = std::max(c.position_margin_rad, 0.0);
   return c;
 }
@@ -74,7 +68,7 @@ Controller::Controller(const model::RobotModel& model, const config::HardwareCon
       config_(std::move(config)),
       dt_s_(config_.rate_hz > 0 ? 1.0 / config_.rate_hz : 0.0),
       limiter_(model, config_.position_margin_rad, config_.velocity_scale),
-      ik_(model, withRestPosture(config_.ik, model, config::restPose(model, hw))),
+      ik_(model, trackingConfig(config_.ik, model, config::restPose(model, hw))),
       ikd_(model),
       n_(model.numJoints()),
       monotonic_clock_(config_.monotonic_clock ? config_.monotonic_clock

@@ -40,10 +40,15 @@
 #include "shared/rt/spsc_ring.hpp"
 #include "target/dds/rt_port.hpp"
 #include "target/rt/frame_buffer.hpp"
-#include "target/rt/joint_limiter.hpp"
+#include "shared/limits/joint_limiter.hpp"
 #include "target/rt/rt_thread.hpp"
 
 namespace coverbal::target {
+
+using limits::JointLimit;
+using limits::JointLimiter;
+using limits::kMaxJoints;
+using limits::LimiterState;
 
 enum class SupervisorState : std::uint8_t {
   kStarting = 0,
@@ -66,8 +71,8 @@ struct ControllerConfig {
   std::int64_t stream_timeout_ns = 100'000'000;
   std::int64_t rest_delay_ns = 2'000'000'000;  // hold this long after a stop before resting
   double rest_speed_rad_s = 0.3;               // joint speed cap of the move to rest
-  double position_margin_rad = 0.02;           // command stays this far inside the URDF limits
-  double velocity_scale = 1.0;                 // fraction of the URDF velocity limits
+  double position_margin_rad = limits::kDefaultPositionMarginRad;  // inside the URDF limits
+  double velocity_scale = 1.0;  // fraction of the URDF velocity limits
   FrameLimits frame_limits;
   ik::IkConfig ik = trackingIkConfig();  // preferred posture defaults to the rest pose
   // Stamps the first accepted frame of each utterance (ControllerStatus::first_frame_*), read

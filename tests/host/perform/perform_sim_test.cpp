@@ -6,7 +6,10 @@
 #include <libxml/parser.h>
 #include <libxml/tree.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -19,7 +22,9 @@
 #include "host/perform/trace_series.hpp"
 #include "host/scheduler/calibration.hpp"
 #include "host/scheduler/forward_model.hpp"
+#include "host/scheduler/utterance_planner.hpp"
 #include "shared/config/hardware_config.hpp"
+#include "shared/model/kinematics.hpp"
 #include "shared/util/json.hpp"
 
 namespace coverbal::perform {
@@ -354,8 +359,14 @@ TEST(PerformFluency, NoPauseAfterTheFirstWordExceedsTheBound) {
     for (const auto& g : r.gestures)
       if (g.planned_stroke_onset_s > g.affiliate_onset_s + 1e-3) {
         EXPECT_TRUE(late) << file << " " << g.id << ": late without a late_stroke adaptation";
-        ASSERT_TRUE(g.errorS()) << g.id;
-        EXPECT_GT(*g.errorS(), 0.0) << g.id;  // the error is against the affiliate
+        // The error is against the affiliate. (Instruction 4's drawer pantomimic, planned 1.45 s
+        // late, comes within 11 mm of its stroke start at best: missed, which the summary says,
+        // a stroke the arm cannot make (issue 21).)
+        if (g.errorS()) {
+          EXPECT_GT(*g.errorS(), 0.0) << g.id;
+        } else {
+          EXPECT_NE(g.note.find("MISSED"), std::string::npos) << g.id;
+        }
       }
   }
 }
@@ -379,6 +390,74 @@ TEST(PerformFluency, ANearerPostureAlongTheJointPathWhereTheStraightWayLeavesThe
   EXPECT_NEAR(g07.planned_stroke_onset_s, g07.affiliate_onset_s, 1e-3) << "not planned late";
   ASSERT_TRUE(g07.errorS()) << g07.note;
   EXPECT_LT(std::abs(*g07.errorS()), 0.1);
+}
+
+// The planner's emulation of what the target commands for a plan (MotorPlanner::trackedWrists:
+// its IK, head and joint limiter) against what the target's controller commanded in the lock-step
+// sim for the batch plan's frames. Measured at this commit: right wrist RMS 4.7 mm against the
+// commands (the target follows the frames' interpolation, within the sampler's 2 mm of the plan,
+// and the IK carries such differences along its null space) where the planned wrist itself is
+// 16.9 mm off (the winding path's fast turns: the joints' acceleration limit, the IK's damping).
+TEST(PerformForwardModel, TheEmulatedCommandsAreWhatTheTargetCommands) {
+  PerformOptions o = options("iconic_path", "-commands");
+  o.runtime = false;  // the batch plan's frames: the plan is what the target got
+  const PerformResult r = perform(o);
+  expectCleanRun(r);
+  // The same plan perform made (deterministic), with the planner that made it.
+  const PreparedUtterance prepared = prepareUtterance(o);
+  const motor::MotorPlan& motion = prepared.plan.motion;
+  const model::RobotModel& robot = *prepared.robot;
+  const double dt = 1.0 / prepared.hw.control_rate_hz;
+  std::array<std::vector<Eigen::Vector3d>, 2> emulated;
+  prepared.planner->motorPlanner().trackedWrists(motion, motion.endTime(), dt, emulated);
+  // The trace's commanded right-arm joints, by name.
+  std::ifstream in(r.files.at("trace"));
+  std::string line;
+  std::vector<std::string> names;
+  const model::ArmChain& arm = robot.arm(model::Side::kRight);
+  double sum_emulated_m2 = 0.0, sum_planned_m2 = 0.0;
+  std::size_t compared = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+    if (names.empty()) {
+      names = f;
+      continue;
+    }
+    auto column = [&](const std::string& n) {
+      const auto it = std::find(names.begin(), names.end(), n);
+      EXPECT_NE(it, names.end()) << n;
+      return static_cast<std::size_t>(it - names.begin());
+    };
+    auto at = [&](const std::string& n) { return std::stod(f[column(n)]); };
+    if (f[column("supervisor")] != "tracking") continue;
+    const double t = at("t_s") - r.epoch_s;  // plan time of the tick
+    if (t < motion.startTime() || t > motion.endTime()) continue;
+    model::ArmJoints q;
+    for (int i = 0; i < model::kArmDof; ++i)
+      q[i] = at("cmd_" + arm.joint_names[static_cast<std::size_t>(i)]);
+    model::ArmData ad;
+    model::forwardKinematics(arm, q, ad);
+    const auto k = static_cast<std::size_t>(std::llround((t - motion.startTime()) / dt));
+    ASSERT_LT(k, emulated[1].size());
+    motor::PlanSample ps;
+    motion.evaluate(t, ps, false);
+    if (!ps.arm[1].active) continue;
+    sum_emulated_m2 += (emulated[1][k] - ad.X_WT.translation()).squaredNorm();
+    sum_planned_m2 += (ps.arm[1].p_WH - ad.X_WT.translation()).squaredNorm();
+    ++compared;
+  }
+  ASSERT_GT(compared, 1000u);
+  const double rms_emulated_m = std::sqrt(sum_emulated_m2 / static_cast<double>(compared));
+  const double rms_planned_m = std::sqrt(sum_planned_m2 / static_cast<double>(compared));
+  std::printf(
+      "right wrist RMS against what the target commanded: emulated %.2f mm, planned %.2f "
+      "mm (%zu ticks)\n",
+      rms_emulated_m * 1e3, rms_planned_m * 1e3, compared);
+  EXPECT_LT(rms_emulated_m, 0.006);
+  EXPECT_LT(rms_emulated_m, 0.4 * rms_planned_m);
 }
 
 TEST(PerformDeterminism, TwoRunsGiveBitIdenticalTraces) {

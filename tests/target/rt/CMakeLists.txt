@@ -1,5 +1,3 @@
-coverbal_add_test(NAME joint_limiter_test SOURCES joint_limiter_test.cpp
-                  LIBS coverbal_target_rt coverbal_config LABELS unit)
 coverbal_add_test(NAME frame_buffer_test SOURCES frame_buffer_test.cpp
                   LIBS coverbal_target_rt coverbal_config LABELS unit)
 # HostileFramesNeverViolateLimits runs 10^5 frames in release (~3 s) and 5 000 under the sanitizer

@@ -9,6 +9,8 @@
 // so the three limits hold together at every tick for any requested target, NaN included
 // (a non-finite target is treated as "hold": decelerate to a stop).
 // Model/Data split: JointLimiter is configuration, LimiterState the previous command. RT-safe.
+// The target's RT loop applies it (target::Controller); the host's planner runs it where it
+// predicts the target's commands (motor::MotorPlanner::trackedWrists).
 #pragma once
 
 #include <array>
@@ -16,9 +18,11 @@
 
 #include "shared/model/robot_model.hpp"
 
-namespace coverbal::target {
+namespace coverbal::limits {
 
 inline constexpr int kMaxJoints = 32;
+// The target's default: commands stay this far inside the URDF's position limits (rad).
+inline constexpr double kDefaultPositionMarginRad = 0.02;
 
 struct JointLimit {
   double lower_rad = 0.0;  // with the margin applied
@@ -67,4 +71,4 @@ class JointLimiter {
   std::array<JointLimit, kMaxJoints> limits_{};
 };
 
-}  // namespace coverbal::target
+}  // namespace coverbal::limits

@@ -1,4 +1,4 @@
-#include "target/rt/joint_limiter.hpp"
+#include "shared/limits/joint_limiter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "shared/config/hardware_config.hpp"
 
-namespace coverbal::target {
+namespace coverbal::limits {
 namespace {
 
 const model::RobotModel& robot() {
@@ -136,4 +136,4 @@ TEST(JointLimiter, RejectsBadConfiguration) {
 }
 
 }  // namespace
-}  // namespace coverbal::target
+}  // namespace coverbal::limits

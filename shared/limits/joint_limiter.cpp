@@ -1,4 +1,4 @@
-#include "target/rt/joint_limiter.hpp"
+#include "shared/limits/joint_limiter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace coverbal::target {
+namespace coverbal::limits {
 namespace {
 
 // Largest speed v >= 0 toward a bound at distance dist >= 0 with q_prev + v dt + v^2/(2a) <= bound.
@@ -114,4 +114,4 @@ bool JointLimiter::stopped(const LimiterState& s) {
   return true;
 }
 
-}  // namespace coverbal::target
+}  // namespace coverbal::limits
