@@ -39,11 +39,11 @@ struct PlannerConfig {
   // included (GestureTimingInput::arrival_s), before a transition into the next gesture may
   // start. false (as before): the arm is handed over at the planned hold's end, which for a
   // posture whose hold is cut comes before the hand has come to rest in it (the transition cuts
-  // its way in short, and its onset comes late or is missed). Measured over the sync bench on
-  // the default plant (docs/PERFORMANCE.md, session 9): on, 5 strokes missed instead of 8 and
-  // the same 19 / 46 within ±20 ms, but the mean |error| 188 ms instead of 170 ms, as the time the
-  // postures keep is taken from the next gestures, and the calibration's test stroke 3 misses
-  // its start by 0.2 mm; so off until the hand-over is decided at run time (issue 20).
+  // its way in short, and its onset comes late or is missed). Measured over the sync bench
+  // (docs/PERFORMANCE.md, session 9): on, fewer strokes missed on 9 of 11 configurations
+  // (default 8 -> 6) but more within on only 6, and the mean |error| about doubles (default
+  // 80 -> 172 ms), as the time the postures keep is taken from the next gestures; so off until
+  // the hand-over is decided at run time (issue 20).
   bool hold_arm_through_arrival = false;
   ForwardModelConfig forward;
   motor::SamplingOptions sampling;
