@@ -593,7 +593,12 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
 
   // 5. Measure, from the trace.
   report("measure");
-  const TraceSeries ts = readTraceSeries(run.trace_path);
+  // The hands' preset steps are slewed by the limiter by design: not counted as limits.
+  std::vector<std::string> hands;
+  for (const model::Side s : {model::Side::kLeft, model::Side::kRight})
+    if (const int j = prepared.robot->handJoint(s); j >= 0)
+      hands.push_back(prepared.robot->joints()[static_cast<std::size_t>(j)].name);
+  const TraceSeries ts = readTraceSeries(run.trace_path, 1e-6, hands);
   r.limited_ticks = ts.limited_ticks;
   r.limit_episodes = ts.limit_episodes.size();
   {

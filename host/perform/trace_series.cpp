@@ -1,5 +1,7 @@
 #include "host/perform/trace_series.hpp"
 
+#include <algorithm>
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -37,7 +39,8 @@ double number(std::string_view s, const std::string& where) {
 
 }  // namespace
 
-TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad) {
+TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad,
+                            const std::vector<std::string>& slewed_joints) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": error: cannot open the trace");
   TraceSeries ts;
@@ -88,6 +91,8 @@ TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad)
       for (const auto& n : names)
         if (n.rfind("ik_", 0) == 0) {
           const std::string joint = n.substr(3);
+          if (std::find(slewed_joints.begin(), slewed_joints.end(), joint) != slewed_joints.end())
+            continue;
           ik_cmd.emplace_back(col[n], need("cmd_" + joint));
           joint_names.push_back(joint);
         }

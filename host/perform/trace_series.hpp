@@ -46,6 +46,10 @@ struct TraceSeries {
 
 // Reads a trace file. `limit_tolerance_rad`: |cmd − ik| above this counts as limited. Throws
 // std::runtime_error naming file:line for a malformed trace.
-TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad = 1e-6);
+// slewed_joints: joints whose command the limiter slews to a step target by design (the hands'
+// presets: a hand shape change is a jump the limiter turns into a braked approach); their
+// |ik - cmd| is not counted as a limit.
+TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad = 1e-6,
+                            const std::vector<std::string>& slewed_joints = {});
 
 }  // namespace coverbal::perform

@@ -54,8 +54,9 @@ void JointLimiter::reset(const double* q_rad, LimiterState& s) const {
 }
 
 int JointLimiter::step(const double* target_rad, double dt, LimiterState& s, double cap,
-                       std::uint32_t approach_mask) const {
+                       std::uint32_t approach_mask, std::uint32_t* changed_mask) const {
   int changed = 0;
+  std::uint32_t mask = 0;
   for (int i = 0; i < n_; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     const JointLimit& l = limits_[k];
@@ -90,10 +91,14 @@ int JointLimiter::step(const double* target_rad, double dt, LimiterState& s, dou
       }
     }
     const double v = std::clamp(v_req, v_lo, v_hi);
-    if (v != v_req || (std::isfinite(t) && (t < l.lower_rad || t > l.upper_rad))) ++changed;
+    if (v != v_req || (std::isfinite(t) && (t < l.lower_rad || t > l.upper_rad))) {
+      ++changed;
+      mask |= std::uint32_t{1} << i;
+    }
     s.q_rad[k] = q0 + v * dt;
     s.v_rad_s[k] = v;
   }
+  if (changed_mask) *changed_mask = mask;
   return changed;
 }
 

@@ -56,10 +56,11 @@ class JointLimiter {
   // set in approach_mask treat their target as a point to stop at (braking in time, no overshoot
   // of a static target such as a hand preset or the rest pose); leave it clear for a moving
   // reference such as the IK's output. Writes the new command into s (q and v). Returns the
-  // number of joints whose request was changed by a limit.
+  // number of joints whose request was changed by a limit; changed_mask (if given) gets their
+  // bits.
   static constexpr std::uint32_t kApproachAll = ~std::uint32_t{0};
   int step(const double* target_rad, double dt_s, LimiterState& s, double velocity_cap_rad_s = 0.0,
-           std::uint32_t approach_mask = 0) const;
+           std::uint32_t approach_mask = 0, std::uint32_t* changed_mask = nullptr) const;
 
   // Decelerates every joint to zero velocity within its acceleration limit (hold).
   void brake(double dt_s, LimiterState& s) const;

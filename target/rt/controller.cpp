@@ -1,6 +1,7 @@
 #include "target/rt/controller.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -274,10 +275,15 @@ void Controller::tick(std::int64_t now_ns, const TickTiming& timing) {
       // Nothing is commanded: the drives keep (or, after a fault, are held at) their position.
       q_send_.fill(kNaN);
       break;
-    case SupervisorState::kTracking:
+    case SupervisorState::kTracking: {
       track(plan_ns_);
-      limited = limiter_.step(target_.data(), dt_s_, cmd_, 0.0, hand_mask_);
+      // A hand's preset step is slewed by design (approach): only the arms' and head's
+      // requests cut by a limit count as limited.
+      std::uint32_t changed = 0;
+      limiter_.step(target_.data(), dt_s_, cmd_, 0.0, hand_mask_, &changed);
+      limited = std::popcount(changed & ~hand_mask_);
       break;
+    }
     case SupervisorState::kStopping:
       limiter_.brake(dt_s_, cmd_);
       if (JointLimiter::stopped(cmd_)) {

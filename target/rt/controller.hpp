@@ -93,7 +93,7 @@ struct ControllerCounters {
   std::uint64_t stream_timeouts = 0;  // detected by the loop or raised by the bridge
   std::uint64_t drive_faults = 0;
   std::uint64_t drive_not_ready = 0;  // ticks with the drives not ready after start-up
-  std::uint64_t limited_ticks = 0;    // ticks where a joint limit changed the request
+  std::uint64_t limited_ticks = 0;    // ticks where a limit cut an arm's or the head's request
   std::uint64_t ik_invalid = 0;       // IK refused a target (cannot happen after the checks)
   std::uint64_t ik_collision_ticks = 0;
   std::uint64_t rt_overruns = 0;

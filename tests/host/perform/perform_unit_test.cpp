@@ -135,6 +135,9 @@ TEST(TraceSeries, ReadsTransitionsAndLimits) {
   ASSERT_EQ(ts.limit_episodes.size(), 1u);
   EXPECT_EQ(ts.limit_episodes[0].joint, "j1");
   EXPECT_NEAR(ts.p_act_W[1][2].x(), 1.5, 1e-12);
+  // A joint the limiter slews by design (a hand's preset step) is not a limit.
+  EXPECT_EQ(readTraceSeries(path, 1e-6, {"j1"}).limited_ticks, 0);
+  EXPECT_TRUE(readTraceSeries(path, 1e-6, {"j1"}).limit_episodes.empty());
   std::remove(path.c_str());
 }
 

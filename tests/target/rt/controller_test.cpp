@@ -169,6 +169,31 @@ TEST(Controller, TracksAnUtteranceAndEndsCleanly) {
       0.75, 1e-9);
 }
 
+// A hand shape change is a step the limiter slews to by design (a braked approach to the
+// preset): with the arm held still it is no limited tick, though the hand's command moves.
+TEST(Controller, AHandsPresetStepIsNoLimitedTick) {
+  Rig rig;
+  rig.tick(3);
+  const std::int64_t epoch = rig.now + 100 * kMs;
+  rig.command(msgs::CommandKind::kStart, 1, epoch);
+  const auto hand = static_cast<std::size_t>(rig.model.handJoint(model::Side::kLeft));
+  int next = 0;
+  for (int k = 0; k < 1900; ++k) {  // plan time <= 1.8 s: within the stream
+    const std::int64_t plan = rig.now - epoch;
+    while (next <= 40 && next * 50 * kMs < plan + 200 * kMs) {
+      frames::TaskFrame f = rig.frame(1, next * 50 * kMs, 0.0);  // the rest pose, held
+      f.gaze_active = false;
+      f.arm[0].hand = next < 10 ? frames::HandShape::kOpen : frames::HandShape::kClosed;
+      ASSERT_TRUE(rig.ctl.pushFrame(f));
+      ++next;
+    }
+    rig.tick();
+  }
+  ASSERT_EQ(rig.ctl.state(), SupervisorState::kTracking);
+  EXPECT_NEAR(rig.ctl.command().q_rad[hand], rig.hw.hand_presets.closed_rad, 1e-9);
+  EXPECT_EQ(rig.ctl.status().counters.limited_ticks, 0u);
+}
+
 TEST(Controller, StreamTimeoutDeceleratesHoldsThenRests) {
   Rig rig;
   rig.tick(3);
