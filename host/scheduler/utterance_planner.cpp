@@ -828,10 +828,11 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   // (plan time, s), after from_s, for the arm's planned commands from from_s − kPreroll_s (the
   // response starts at rest there: a servo forgets its past within a few time constants, tens of
   // ms) to to_s. Before the arm's first planned command it holds that command's pose.
-  // The response model's input is the wrist the target's IK makes of the commands
-  // (MotorPlanner::trackedWrists, at the hardware's control period), where the IK follows the
-  // plan the planned wrist itself: it starts at rest at the plan's start and holds where an arm
-  // is inactive. `tracked` is refreshed for each motor plan (trackWrists).
+  // The response model's input is the wrist the target will command for the plan: its tracking
+  // IK, head and joint limiter emulated at the hardware's control period
+  // (MotorPlanner::trackedWrists; where they follow the plan, the planned wrist itself), from
+  // rest at the plan's start, held where an arm is inactive. `tracked` is refreshed for each
+  // motor plan (trackWrists).
   const ServoModel& servo = forward_.config().servo;
   const bool predict = config_.use_forward_model && servo.valid();
   const double control_dt_s = 1.0 / hardware_.control_rate_hz;
@@ -1051,8 +1052,9 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   out.warnings.insert(out.warnings.end(), out.motion.report().warnings.begin(),
                       out.motion.report().warnings.end());
   for (const auto& issue : out.motion.report().infeasible)
-    out.warnings.push_back("gesture '" + issue.gesture + "': infeasible wrist poses from " +
-                           std::to_string(issue.t_begin_s) + " s to " +
+    out.warnings.push_back("gesture '" + issue.gesture + "': infeasible " +
+                           (issue.side == model::Side::kLeft ? "left" : "right") +
+                           " wrist poses from " + std::to_string(issue.t_begin_s) + " s to " +
                            std::to_string(issue.t_end_s) + " s (" + issue.reason + ", up to " +
                            std::to_string(issue.worst_position_error_m * 1000.0) +
                            " mm); projected to the nearest reachable pose");
