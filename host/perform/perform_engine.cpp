@@ -569,6 +569,7 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   const std::string what = o.murml_path + " (utterance " + std::to_string(o.utterance + 1) + ")";
   if (o.runtime) {
     scheduler::RuntimeConfig rc = runtimeConfig(o, -r.epoch_s, 0.0);
+    rc.control_period_s = 1.0 / prepared.hw.control_rate_hz;
     rc.end_s = run.duration_s - r.epoch_s;  // the sim's last tick, plan time
     live.emplace(p, prepared.planner->forwardModel().config(), rc,
                  &prepared.planner->motorPlanner());

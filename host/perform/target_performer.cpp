@@ -148,7 +148,8 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   // --feedback, re-time the preparations; the frames come from it. --batch: the plan's frames.
   std::optional<scheduler::RuntimeScheduler> live;
   if (o.runtime) {
-    const scheduler::RuntimeConfig rc = runtimeConfig(o, -t.lead_s, t.frame_lead_s);
+    scheduler::RuntimeConfig rc = runtimeConfig(o, -t.lead_s, t.frame_lead_s);
+    rc.control_period_s = 1.0 / prepared.hw.control_rate_hz;
     live.emplace(p, prepared.planner->forwardModel().config(), rc,
                  &prepared.planner->motorPlanner());
     r.runtime = true;

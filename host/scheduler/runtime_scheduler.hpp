@@ -54,6 +54,10 @@ namespace coverbal::scheduler {
 
 struct RuntimeConfig {
   double frame_period_s = 0.05;  // 1 / r: frames and feedback checks (PlannerConfig::sampling)
+  // The target's control period (s; the hardware file's control rate): with a motor planner,
+  // the response model runs on the commands the target makes of the plan, emulated at it
+  // (MotorPlanner::trackedWrists), as the planner placed the arrivals.
+  double control_period_s = 1e-3;
   // Frames reach the target this long before their plan time: the target's Hermite interpolation
   // needs frame i+2 by the time of frame i (two periods), plus a margin.
   double frame_lead_s = 0.105;
