@@ -16,6 +16,7 @@
 #include "host/motor/symmetry.hpp"
 #include "host/util/job_runner.hpp"
 #include "shared/ik/tracking_config.hpp"
+#include "shared/ik/tracking_step.hpp"
 #include "shared/limits/joint_limiter.hpp"
 #include "shared/model/kinematics.hpp"
 
@@ -379,9 +380,21 @@ model::ArmJoints MotorPlanner::settledJoints(model::Side side, const model::ArmJ
   return data.q_arm[s];
 }
 
+Eigen::Vector3d MotorPlanner::TrackedWrists::at(int side, double t_s) const {
+  const std::vector<Eigen::Vector3d>& v = p_W[static_cast<std::size_t>(side)];
+  const double u = std::clamp((t_s - t0_s) / dt_s, 0.0, static_cast<double>(v.size() - 1));
+  const auto i = static_cast<std::size_t>(u);
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  const double f = u - static_cast<double>(i);
+  return (1.0 - f) * v[i] + f * v[j];
+}
+
 void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s,
-                                 std::array<std::vector<Eigen::Vector3d>, 2>& p_W) const {
+                                 TrackedWrists& out) const {
   if (!(dt_s > 0.0)) throw MotorError("trackedWrists: the step must be > 0 s");
+  out.t0_s = plan.startTime();
+  out.dt_s = dt_s;
+  std::array<std::vector<Eigen::Vector3d>, 2>& p_W = out.p_W;
   const TrackingIk& tk = *tracking_ik_;
   const double t0 = plan.startTime();
   const std::size_t n =
@@ -390,50 +403,34 @@ void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_end_s, double d
   // joint limiter turns its output into the next command.
   limits::LimiterState cmd;
   tk.limiter.reset(tk.rest.data(), cmd);
-  std::vector<double> target(tk.rest);
+  std::vector<double> target(tk.rest.size());
   ik::IkData data(tk.model);
   PlanSample now, ahead;
   plan.evaluate(t0, ahead, false);
   for (auto& v : p_W) v.resize(n);
+  std::array<bool, 2> active{};
+  std::array<ik::ArmTarget, 2> arm{};
   for (std::size_t k = 0; k < n; ++k) {
     now = ahead;
     plan.evaluate(t0 + static_cast<double>(k + 1) * dt_s, ahead, false);
-    for (int s = 0; s < 2; ++s) {
-      const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));
-      for (int i = 0; i < model::kArmDof; ++i)
-        data.q_arm[static_cast<std::size_t>(s)][i] =
-            cmd.q_rad[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])];
-    }
-    for (int i = 0; i < model::kHeadDof; ++i)
-      data.q_head[i] = cmd.q_rad[static_cast<std::size_t>(
-          model_.head().joint_index[static_cast<std::size_t>(i)])];
-    tk.solver.updateKinematics(data);
-    for (std::size_t i = 0; i < target.size(); ++i) target[i] = cmd.q_rad[i];
-    for (int s = 0; s < 2; ++s) {
-      const auto su = static_cast<std::size_t>(s);
-      const ArmSample& a = now.arm[su];
+    for (std::size_t s = 0; s < 2; ++s) {
+      const ArmSample& a = now.arm[s];
+      active[s] = a.active;
       if (!a.active) continue;
-      ik::ArmTarget t;
+      ik::ArmTarget& t = arm[s];
+      t = ik::ArmTarget{};
       t.p_WH = a.p_WH;
       t.R_WH = a.R_WH.normalized();
       t.w_position = plan.w_position_;
       t.w_orientation_H = a.w_orientation_H;
-      if (ahead.arm[su].active) {
-        t.v_WH = (ahead.arm[su].p_WH - a.p_WH) / dt_s;
-        t.w_WH = ik::orientationError(ahead.arm[su].R_WH.normalized(), t.R_WH) / dt_s;
+      if (ahead.arm[s].active) {
+        t.v_WH = (ahead.arm[s].p_WH - a.p_WH) / dt_s;
+        t.w_WH = ik::orientationError(ahead.arm[s].R_WH.normalized(), t.R_WH) / dt_s;
       }
-      tk.solver.stepArm(static_cast<model::Side>(s), t, dt_s, data);
-      const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));
-      for (int i = 0; i < model::kArmDof; ++i)
-        target[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])] =
-            data.q_arm[su][i];
     }
-    if (now.gaze_active) {  // the head's capsules are obstacles to the arms
-      tk.solver.stepHead(ik::GazeTarget{true, now.p_WG}, dt_s, data);
-      for (int i = 0; i < model::kHeadDof; ++i)
-        target[static_cast<std::size_t>(model_.head().joint_index[static_cast<std::size_t>(i)])] =
-            data.q_head[i];
-    }
+    // The head's capsules are obstacles to the arms.
+    ik::trackingStep(tk.solver, cmd.q_rad.data(), active, arm,
+                     ik::GazeTarget{now.gaze_active, now.p_WG}, dt_s, data, target.data());
     tk.limiter.step(target.data(), dt_s, cmd);
     for (int s = 0; s < 2; ++s) {
       const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));

@@ -120,8 +120,13 @@ class MotorPlanner {
   // or the joints' acceleration limit on a fast path). The frames' interpolation (within the
   // sampler's tolerance of the plan) is left out. p_W[s][k] is the wrist of arm s's commanded
   // joints at plan.startTime() + k dt_s, up to t_end_s. Precondition: dt_s > 0.
-  void trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s,
-                     std::array<std::vector<Eigen::Vector3d>, 2>& p_W) const;
+  struct TrackedWrists {
+    double t0_s = 0.0, dt_s = 1e-3;
+    std::array<std::vector<Eigen::Vector3d>, 2> p_W;  // at least one step each
+    // Arm side's wrist at t (s): linear between the steps, the first or last outside them.
+    Eigen::Vector3d at(int side, double t_s) const;
+  };
+  void trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s, TrackedWrists& out) const;
   // settledJoints() remembers its answers (the scheduler asks for the same poses in each re-plan
   // of an utterance); this forgets them. Answers do not depend on it.
   void clearSettledCache() const;

@@ -102,22 +102,13 @@ RuntimeScheduler::RuntimeScheduler(const PlannedUtterance& plan, const ForwardMo
   if (motor_ && config_.control_period_s > 0.0 && use_model_) {
     // What the target commands for the plan (its IK and joint limiter), where the plan is
     // active: the input the planner's arrivals were placed on.
-    std::array<std::vector<Eigen::Vector3d>, 2> tracked;
+    motor::MotorPlanner::TrackedWrists tracked;
     motor_->trackedWrists(m, m.endTime(), config_.control_period_s, tracked);
     for (int s = 0; s < 2; ++s) {
-      const std::vector<Eigen::Vector3d>& v = tracked[static_cast<std::size_t>(s)];
       std::vector<Eigen::Vector3d>& x = command_W_[static_cast<std::size_t>(s)];
       const std::vector<char>& active = active_[static_cast<std::size_t>(s)];
-      for (std::size_t k = 0; k < x.size() && !v.empty(); ++k) {
-        if (!active[k]) continue;
-        const double u = std::clamp(
-            (t0_s_ + static_cast<double>(k) * dt_s_ - m.startTime()) / config_.control_period_s,
-            0.0, static_cast<double>(v.size() - 1));
-        const auto i = static_cast<std::size_t>(u);
-        const std::size_t j = std::min(i + 1, v.size() - 1);
-        const double f = u - static_cast<double>(i);
-        x[k] = (1.0 - f) * v[i] + f * v[j];
-      }
+      for (std::size_t k = 0; k < x.size(); ++k)
+        if (active[k]) x[k] = tracked.at(s, t0_s_ + static_cast<double>(k) * dt_s_);
     }
   }
   for (int s = 0; s < 2; ++s) {

@@ -836,25 +836,14 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   const ServoModel& servo = forward_.config().servo;
   const bool predict = config_.use_forward_model && servo.valid();
   const double control_dt_s = 1.0 / hardware_.control_rate_hz;
-  std::array<std::vector<Eigen::Vector3d>, 2> tracked;
-  double tracked_t0 = 0.0;
+  motor::MotorPlanner::TrackedWrists tracked;
   auto trackWrists = [&] {
     if (!predict) return;
     double t_end = out.motion.startTime();
     for (std::size_t k = 0; k < gesture_chunks.size(); ++k)
       t_end = std::max(t_end, out.timing.chunks[gesture_chunks[k]].gesture->stroke_start_s - lead +
                                   arrival[k] + kPredictionWindow_s + servo.dt_s);
-    tracked_t0 = out.motion.startTime();
     motor_->trackedWrists(out.motion, t_end, control_dt_s, tracked);
-  };
-  auto trackedAt = [&](int side, double t) {
-    const std::vector<Eigen::Vector3d>& v = tracked[static_cast<std::size_t>(side)];
-    const double u =
-        std::clamp((t - tracked_t0) / control_dt_s, 0.0, static_cast<double>(v.size() - 1));
-    const auto i = std::min(static_cast<std::size_t>(u), v.size() - 1);
-    const std::size_t j = std::min(i + 1, v.size() - 1);
-    const double f = u - static_cast<double>(i);
-    return Eigen::Vector3d((1.0 - f) * v[i] + f * v[j]);
   };
   std::vector<Eigen::Vector3d> x_W;
   auto predictedArrival = [&](int side, const Eigen::Vector3d& p_W, double from_s,
@@ -864,7 +853,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     const auto n = static_cast<std::size_t>(std::ceil((to_s - t0) / servo.dt_s)) + 1;
     x_W.resize(n);
     for (std::size_t k = 0; k < n; ++k)
-      x_W[k] = trackedAt(side, t0 + static_cast<double>(k) * servo.dt_s);
+      x_W[k] = tracked.at(side, t0 + static_cast<double>(k) * servo.dt_s);
     return predictedEntry(servo, x_W, t0, from_s, p_W, config_.onset_radius_m);
   };
   std::vector<double> previous_arrival, previous_error;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "shared/ik/tracking_step.hpp"
 #include "shared/msgs/idl/coverbal.h"
 
 namespace coverbal::target {
@@ -323,43 +324,16 @@ void Controller::tick(std::int64_t now_ns, const TickTiming& timing) {
 
 void Controller::track(std::int64_t plan_ns) {
   (void)plan_ns;
-  // The IK integrates from the previous (limited) command, so it never drifts from what the
-  // drives were told.
-  for (int a = 0; a < model::kNumArms; ++a) {
-    const model::ArmChain& ch = model_.arm(static_cast<model::Side>(a));
-    for (int i = 0; i < model::kArmDof; ++i)
-      ikd_.q_arm[static_cast<std::size_t>(a)][i] =
-          cmd_.q_rad[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])];
-  }
-  for (int i = 0; i < model::kHeadDof; ++i)
-    ikd_.q_head[i] = cmd_.q_rad[static_cast<std::size_t>(
-        model_.head().joint_index[static_cast<std::size_t>(i)])];
-  ik_.updateKinematics(ikd_);
-  for (int i = 0; i < n_; ++i)
-    target_[static_cast<std::size_t>(i)] = cmd_.q_rad[static_cast<std::size_t>(i)];
-
+  const std::array<ik::IkStatus, model::kNumArms> st = ik::trackingStep(
+      ik_, cmd_.q_rad.data(), ref_.arm_active, ref_.arm, ref_.gaze, dt_s_, ikd_, target_.data());
   for (int a = 0; a < model::kNumArms; ++a) {
     const std::size_t as = static_cast<std::size_t>(a);
-    const model::Side s = static_cast<model::Side>(a);
-    if (ref_.arm_active[as]) {
-      const ik::IkStatus st = ik_.stepArm(s, ref_.arm[as], dt_s_, ikd_);
-      if (st == ik::IkStatus::kInvalidTarget) ++counters_.ik_invalid;
-      if (st == ik::IkStatus::kCollisionLimited) ++counters_.ik_collision_ticks;
-      const model::ArmChain& ch = model_.arm(s);
-      for (int i = 0; i < model::kArmDof; ++i)
-        target_[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])] =
-            ikd_.q_arm[as][i];
-      const int hj = hand_joint_[as];
-      if (hj >= 0)
-        target_[static_cast<std::size_t>(hj)] =
-            hand_preset_[static_cast<std::size_t>(ref_.hand[as])];
-    }
-  }
-  if (ref_.gaze.active) {
-    ik_.stepHead(ref_.gaze, dt_s_, ikd_);
-    for (int i = 0; i < model::kHeadDof; ++i)
-      target_[static_cast<std::size_t>(model_.head().joint_index[static_cast<std::size_t>(i)])] =
-          ikd_.q_head[i];
+    if (!ref_.arm_active[as]) continue;
+    if (st[as] == ik::IkStatus::kInvalidTarget) ++counters_.ik_invalid;
+    if (st[as] == ik::IkStatus::kCollisionLimited) ++counters_.ik_collision_ticks;
+    const int hj = hand_joint_[as];
+    if (hj >= 0)
+      target_[static_cast<std::size_t>(hj)] = hand_preset_[static_cast<std::size_t>(ref_.hand[as])];
   }
 }
 

@@ -408,7 +408,7 @@ TEST(PerformForwardModel, TheEmulatedCommandsAreWhatTheTargetCommands) {
   const motor::MotorPlan& motion = prepared.plan.motion;
   const model::RobotModel& robot = *prepared.robot;
   const double dt = 1.0 / prepared.hw.control_rate_hz;
-  std::array<std::vector<Eigen::Vector3d>, 2> emulated;
+  motor::MotorPlanner::TrackedWrists emulated;
   prepared.planner->motorPlanner().trackedWrists(motion, motion.endTime(), dt, emulated);
   // The trace's commanded right-arm joints, by name.
   std::ifstream in(r.files.at("trace"));
@@ -441,11 +441,11 @@ TEST(PerformForwardModel, TheEmulatedCommandsAreWhatTheTargetCommands) {
     model::ArmData ad;
     model::forwardKinematics(arm, q, ad);
     const auto k = static_cast<std::size_t>(std::llround((t - motion.startTime()) / dt));
-    ASSERT_LT(k, emulated[1].size());
+    ASSERT_LT(k, emulated.p_W[1].size());
     motor::PlanSample ps;
     motion.evaluate(t, ps, false);
     if (!ps.arm[1].active) continue;
-    sum_emulated_m2 += (emulated[1][k] - ad.X_WT.translation()).squaredNorm();
+    sum_emulated_m2 += (emulated.p_W[1][k] - ad.X_WT.translation()).squaredNorm();
     sum_planned_m2 += (ps.arm[1].p_WH - ad.X_WT.translation()).squaredNorm();
     ++compared;
   }

@@ -169,17 +169,11 @@ TEST(UtterancePlanner, PredictedEntryIsOnTheOnset) {
     // The response model runs on the wrist the target commands for the plan (its IK and joint
     // limiter, MotorPlanner::trackedWrists at the control period), sampled at the model's step.
     const double dt = 1.0 / f.hw.control_rate_hz;
-    std::array<std::vector<Eigen::Vector3d>, 2> commanded;
+    motor::MotorPlanner::TrackedWrists commanded;
     planner.motorPlanner().trackedWrists(p.motion, onset_c + g.arrival_s + 0.6, dt, commanded);
     std::vector<Eigen::Vector3d> x;
-    for (double t = t0; t <= onset_c + g.arrival_s + 0.5; t += m.dt_s) {
-      const double u = std::clamp((t - p.motion.startTime()) / dt, 0.0,
-                                  static_cast<double>(commanded[1].size() - 1));
-      const auto i = static_cast<std::size_t>(u);
-      const std::size_t j = std::min(i + 1, commanded[1].size() - 1);
-      x.push_back((1.0 - (u - static_cast<double>(i))) * commanded[1][i] +
-                  (u - static_cast<double>(i)) * commanded[1][j]);
-    }
+    for (double t = t0; t <= onset_c + g.arrival_s + 0.5; t += m.dt_s)
+      x.push_back(commanded.at(1, t));
     const auto entry = predictedEntry(m, x, t0, from, at.arm[1].p_WH, config.onset_radius_m);
     ASSERT_TRUE(entry);
     const double bias =
