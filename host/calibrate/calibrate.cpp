@@ -127,7 +127,9 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
   c.hardware_path = o.hardware_path.empty() ? config::referenceHardwarePath() : o.hardware_path;
   {
     const config::HardwareConfig hw = config::loadHardwareConfig(c.hardware_path);
-    c.robot = config::loadRobot(c.urdf_path, hw).name();
+    const model::RobotModel robot = config::loadRobot(c.urdf_path, hw);
+    c.robot = robot.name();
+    r.robot_warnings = robot.warnings();
   }
   try {
     c.plant = o.on_target ? targetPlantName(o.target) : simPlantName(o.sim_config_path);

@@ -55,6 +55,10 @@ struct CalibrateResult {
   scheduler::ForwardCalibration calibration;
   std::vector<CalibrationStroke> strokes;
   std::vector<std::string> warnings;
+  // What loading the body warned of (model::RobotModel::warnings(): approximated collision
+  // geometry, no self-collision capsules), apart from warnings: coverbal calibrate prints them;
+  // a caller that loads the body itself too (perform) has its own copy to show.
+  std::vector<std::string> robot_warnings;
 };
 
 // The test moves shipped with the source tree.

@@ -101,6 +101,7 @@ int runCalibrate(const std::vector<std::string>& args) {
         std::fflush(stderr);
       };
     const calibrate::CalibrateResult r = calibrate::calibrate(o, log);
+    for (const auto& w : r.robot_warnings) std::fprintf(stderr, "%s\n", w.c_str());
     for (const auto& w : r.warnings) std::fprintf(stderr, "%s\n", w.c_str());
     if (out_path.empty())
       out_path = calibrate::calibrationPathFor(

@@ -53,6 +53,7 @@ int runRobot(const std::vector<std::string>& args) {
   try {
     const config::HardwareConfig hw = config::loadHardwareConfig(hardware);
     const model::RobotModel m = config::loadRobot(urdf, hw);
+    for (const auto& w : m.warnings()) std::fprintf(stderr, "%s\n", w.c_str());
     const auto rest = config::restPose(m, hw);
     std::printf("robot '%s' from %s (%d actuated joints, base link '%s')\n", m.name().c_str(),
                 urdf.c_str(), m.numJoints(), m.baseLink().c_str());

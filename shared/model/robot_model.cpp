@@ -5,11 +5,13 @@
 #include <libxml/xmlerror.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
+#include "shared/model/capsule_fit.hpp"
 #include "shared/model/kinematics.hpp"
 
 namespace coverbal::model {
@@ -340,31 +342,188 @@ class ModelBuilder {
     return {-1, 0};
   }
 
+  // A link's structural segment, in its frame, for a capsule guessed without its geometry: from
+  // its origin (the frame of the joint that moves it) along the mean direction of its child joint
+  // origins, as far as the farthest of them reaches along it (one child: the segment to it; a
+  // torso's symmetric shoulders and neck: straight up, to the neck); a link without child joints
+  // away from its origin (a hand, a head, a shoulder housing) reaches twice its centre of mass (a
+  // uniform body's centre of mass lies midway along it). Length 0 when all of these sit at the
+  // origin.
+  struct StructuralSegment {
+    Eigen::Vector3d end = Eigen::Vector3d::Zero();
+    double length_m = 0.0;
+    std::string from;  // for the warning: what the segment was fitted from
+  };
+  StructuralSegment structuralSegment(const urdf::Link& link) const {
+    StructuralSegment s;
+    const auto& kids = link.child_joints;
+    if (!kids.empty()) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero(), farthest = Eigen::Vector3d::Zero();
+      std::string names;
+      for (const auto& j : kids) {
+        const Eigen::Vector3d p = toIsometry(j->parent_to_joint_origin_transform).translation();
+        mean += p;
+        if (p.norm() > farthest.norm()) farthest = p;
+        names += (names.empty() ? "'" : ", '") + j->name + "'";
+      }
+      mean /= static_cast<double>(kids.size());
+      s.from = kids.size() == 1 ? "its child joint origin (" + names + ")"
+                                : "its child joint origins (" + names + ")";
+      if (farthest.norm() > 0.0) {
+        // Children spread evenly about the origin (hips on a pelvis) have no mean direction:
+        // then the farthest child's.
+        const Eigen::Vector3d dir =
+            mean.norm() > 1e-6 * farthest.norm() ? mean.normalized() : farthest.normalized();
+        for (const auto& j : kids)
+          s.length_m = std::max(
+              s.length_m, toIsometry(j->parent_to_joint_origin_transform).translation().dot(dir));
+        s.end = s.length_m * dir;
+      }
+    }
+    if (s.length_m == 0.0 && link.inertial) {
+      const Eigen::Vector3d com = toIsometry(link.inertial->origin).translation();
+      if (com.norm() > 0.0) {
+        s.from = "its centre of mass";
+        s.end = 2.0 * com;
+        s.length_m = s.end.norm();
+      }
+    }
+    return s;
+  }
+
+  // A capsule guessed from the structure for a link whose geometry is unknown: its structural
+  // segment, radius L_ref / 6 with L_ref = max(its segment, its parent link's): a human upper
+  // arm or forearm is about six times as long as its radius (some 0.30 m and 0.05 m, 0.26 m and
+  // 0.04 m), and a link much shorter than its parent (a hand after the forearm, a wrist or
+  // shoulder housing) is about as thick as the limb it continues, not a sixth of its own
+  // length. Where both are 0 (a link at its joint without children or centre of mass: a sphere
+  // at the joint), the nearest ancestor's nonzero segment. Returns false when there is none.
+  bool guessCapsule(const urdf::Link& link, Capsule& c, std::string& how) const {
+    const StructuralSegment seg = structuralSegment(link);
+    double ref = seg.length_m;
+    std::string ref_link = link.name;
+    bool first = true;
+    for (urdf::LinkConstSharedPtr l =
+             link.parent_joint ? urdf_->getLink(link.parent_joint->parent_link_name) : nullptr;
+         l && (first || ref == 0.0);
+         l = l->parent_joint ? urdf_->getLink(l->parent_joint->parent_link_name) : nullptr) {
+      const double len = structuralSegment(*l).length_m;
+      if (len > ref) {
+        ref = len;
+        ref_link = l->name;
+      }
+      first = false;
+    }
+    if (!(ref > 0.0)) return false;
+    c.p_FA = Eigen::Vector3d::Zero();
+    c.p_FB = seg.end;
+    c.radius_m = ref / 6.0;
+    char buf[160];
+    if (seg.length_m > 0.0) {
+      std::snprintf(buf, sizeof buf, ": %.3f m long, radius %.3f m", seg.length_m, c.radius_m);
+      how = "from the link frame and " + seg.from + buf;
+    } else {
+      std::snprintf(buf, sizeof buf, "%.3f m", c.radius_m);
+      how = "as a sphere at the link frame, radius " + std::string(buf) +
+            " (a sixth of the segment of link '" + ref_link + "')";
+    }
+    return true;
+  }
+
+  std::string warningAt(int line) const {
+    return source_ + ":" + std::to_string(line) + ": warning: ";
+  }
+
   void collectCapsules(RobotModel& m) {
     std::vector<urdf::LinkSharedPtr> links;
     urdf_->getLinks(links);
     std::sort(links.begin(), links.end(),
               [](const auto& a, const auto& b) { return a->name < b->name; });
+    const std::filesystem::path urdf_dir = std::filesystem::path(source_).parent_path();
     for (const auto& link : links) {
+      std::vector<Capsule> made;
+      std::string unread;  // "file: why; ..." of the meshes that could not be used
       for (const auto& col : link->collision_array) {
         if (!col || !col->geometry) continue;
         Capsule c;
         c.link = link->name;
         const Eigen::Isometry3d X_LC = toIsometry(col->origin);
-        if (col->geometry->type == urdf::Geometry::CYLINDER) {
+        const int type = col->geometry->type;
+        if (type == urdf::Geometry::CYLINDER) {
           const auto& cyl = static_cast<const urdf::Cylinder&>(*col->geometry);
           c.radius_m = cyl.radius;
           c.p_FA = X_LC * Eigen::Vector3d(0, 0, 0.5 * cyl.length);
           c.p_FB = X_LC * Eigen::Vector3d(0, 0, -0.5 * cyl.length);
-        } else if (col->geometry->type == urdf::Geometry::SPHERE) {
+        } else if (type == urdf::Geometry::SPHERE) {
           c.radius_m = static_cast<const urdf::Sphere&>(*col->geometry).radius;
           c.p_FA = c.p_FB = X_LC.translation();
+        } else if (type == urdf::Geometry::BOX) {
+          const auto& dim = static_cast<const urdf::Box&>(*col->geometry).dim;
+          const Eigen::Vector3d size(dim.x, dim.y, dim.z);
+          if (!size.allFinite() || !(size.minCoeff() >= 0.0) || !(size.maxCoeff() > 0.0))
+            throw ModelError(where(source_, linkLine(link->name)) + "link '" + link->name +
+                             "': <box size> must be finite and >= 0 m with one edge > 0 m");
+          const FittedCapsule f = boxCapsule(size);
+          c.radius_m = f.radius_m;
+          c.p_FA = X_LC * f.p_A;
+          c.p_FB = X_LC * f.p_B;
+        } else if (type == urdf::Geometry::MESH) {
+          const auto& mesh = static_cast<const urdf::Mesh&>(*col->geometry);
+          std::string why;
+          const std::filesystem::path file = resolveMeshPath(mesh.filename, urdf_dir, &why);
+          MeshVertices mv;
+          if (!file.empty()) mv = readMeshVertices(file);
+          if (!file.empty() && mv.error.empty()) {
+            const Eigen::Vector3d scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+            if (!scale.allFinite())
+              throw ModelError(where(source_, linkLine(link->name)) + "link '" + link->name +
+                               "': mesh '" + mesh.filename + "' has a non-finite scale");
+            for (Eigen::Vector3d& v : mv.vertices) v = v.cwiseProduct(scale);
+            const FittedCapsule f = fitEnclosingCapsule(mv.vertices);
+            if (f.radius_m > 0.0) {
+              c.radius_m = f.radius_m;
+              c.p_FA = X_LC * f.p_A;
+              c.p_FB = X_LC * f.p_B;
+            } else {
+              why = "its vertices lie on one line (or its scale is 0)";
+            }
+          } else if (!file.empty()) {
+            why = mv.error;
+          }
+          if (!(c.radius_m > 0.0)) {
+            unread += (unread.empty() ? "" : "; ") + mesh.filename + ": " + why;
+            continue;
+          }
         } else {
-          continue;  // boxes and meshes are not used for self-collision avoidance
+          continue;
         }
         if (!(c.radius_m > 0.0))
           throw ModelError(where(source_, linkLine(link->name)) + "link '" + link->name +
                            "': collision radius must be > 0 m");
+        made.push_back(c);
+      }
+      if (!unread.empty()) {
+        const std::string at = warningAt(linkLine(link->name)) + "link '" + link->name + "'";
+        if (!made.empty()) {
+          m.warnings_.push_back(at + ": collision mesh left out (" + unread +
+                                "); its self-collision capsules are its other collision "
+                                "geometry's");
+        } else {
+          Capsule c;
+          c.link = link->name;
+          std::string how;
+          if (guessCapsule(*link, c, how)) {
+            made.push_back(c);
+            m.warnings_.push_back(at + " has only mesh collision geometry (" + unread +
+                                  "); its self-collision capsule was fitted " + how);
+          } else {
+            m.warnings_.push_back(at + " has only mesh collision geometry (" + unread +
+                                  "); it has no self-collision capsule (no child joint, centre "
+                                  "of mass or parent link to size one from)");
+          }
+        }
+      }
+      for (Capsule& c : made) {
         Eigen::Isometry3d X_FL;
         const auto [chain, segment] = attachment(m, link->name, X_FL);
         c.chain = chain;
@@ -374,6 +533,11 @@ class ModelBuilder {
         m.capsules_.push_back(c);
       }
     }
+    if (m.capsules_.empty())
+      m.warnings_.push_back(warningAt(lines_.robot) + "robot '" + m.name_ +
+                            "' has no self-collision capsules (no link has collision geometry "
+                            "they could be made from); self-collision avoidance is off for this "
+                            "body");
   }
 
   std::string source_;

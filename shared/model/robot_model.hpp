@@ -89,8 +89,12 @@ using HeadChain = KinematicChain<kHeadDof>;
 
 // A capsule: the set of points within radius_m of segment AB. A, B are in the frame it is
 // attached to: W (chain < 0) or joint frame J_segment of chain `chain` (0 left arm, 1 right arm,
-// 2 head). URDF <cylinder> collisions become capsules along the cylinder's z axis; <sphere>s
-// become capsules of zero length.
+// 2 head). One per URDF <collision>: a <cylinder> becomes the capsule along the cylinder's z axis
+// (same length and radius); a <sphere> one of zero length; a <box> and a readable <mesh> (STL or
+// OBJ, its scale applied) the capsule that encloses its corners or vertices (capsule_fit.hpp:
+// along the major axis, or a sphere for round shapes). A link whose collision geometry is only
+// meshes none of which can be read gets one capsule guessed from the kinematic structure (see
+// RobotModel::warnings()).
 struct Capsule {
   std::string link;
   int chain = -1;
@@ -115,10 +119,12 @@ struct RobotModelOptions {
 
 class RobotModel {
  public:
-  // Loads and validates a URDF file. Throws ModelError.
+  // Loads and validates a URDF file. Throws ModelError. Collision mesh files are looked for
+  // relative to the file's folder (capsule_fit.hpp, resolveMeshPath).
   static RobotModel load(const std::filesystem::path& urdf_path,
                          const RobotModelOptions& options = {});
-  // Same from a string; source_name appears in messages.
+  // Same from a string; source_name appears in messages, and mesh files are looked for relative
+  // to its folder, as if the string were that file.
   static RobotModel fromString(std::string_view urdf_xml, std::string_view source_name,
                                const RobotModelOptions& options = {});
 
@@ -137,6 +143,13 @@ class RobotModel {
   const std::vector<Capsule>& capsules() const { return capsules_; }
   // Capsules index by link name; -1 when the link has none.
   int capsuleIndex(std::string_view link) const;
+  // What the loader approximated or left out, one message per link, as file:line: warning: ...
+  // (the <link>'s line): a link whose only collision geometry is meshes that cannot be read
+  // (its capsule then is fitted from its frame and its child joint origins, or its centre of
+  // mass, and says so), a mesh left out beside other collision geometry, and a body without any
+  // capsule (self-collision avoidance off). Empty for the reference body. The loader does not
+  // print them; the programs do, once, when they load the body.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   // Overrides acceleration limits (from the hardware file); throws for unknown joints or
   // non-positive values.
@@ -154,6 +167,7 @@ class RobotModel {
   std::array<int, kNumArms> hand_joint_{-1, -1};
   std::vector<Joint> joints_;
   std::vector<Capsule> capsules_;
+  std::vector<std::string> warnings_;
 
   friend class ModelBuilder;
 };

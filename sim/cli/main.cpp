@@ -179,6 +179,8 @@ int main(int argc, char** argv) {
         std::fflush(stderr);
       };
     }
+    for (const auto& w : harness.model().warnings())
+      std::fprintf(stderr, "coverbal-sim: %s\n", w.c_str());
     for (const auto& n : harness.rig().plant().notes())
       std::fprintf(stderr, "coverbal-sim: note: %s\n", n.c_str());
     const sim::SimRunResult r = harness.run(*controller, *frames, options);

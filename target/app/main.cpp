@@ -136,6 +136,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "coverbal-target: error: %s\n", e.what());
     return kExitUsage;
   }
+  // What loading the body approximated (collision geometry), once; a --sim plant loads it again
+  // and says nothing.
+  for (const auto& w : app.model().warnings())
+    std::fprintf(stderr, "coverbal-target: %s\n", w.c_str());
   try {
     return run(app, signals);
   } catch (const std::exception& e) {
