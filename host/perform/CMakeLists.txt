@@ -1,7 +1,7 @@
 # `coverbal perform`: MURML → speech → plan → the simulated robot (or a coverbal-target over
 # DDS) → measurements, plots (SVG) and the summary.
 add_library(coverbal_perform STATIC
-  svg_writer.cpp trace_series.cpp stroke_onset.cpp planned_frame_source.cpp
+  svg_writer.cpp trace_series.cpp stroke_onset.cpp stroke_fidelity.cpp planned_frame_source.cpp
   sim_controller_factory.cpp perform_engine.cpp perform_plots.cpp perform_report.cpp
   target_performer.cpp)
 target_include_directories(coverbal_perform PUBLIC ${PROJECT_SOURCE_DIR})

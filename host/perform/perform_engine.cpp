@@ -282,6 +282,10 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
     out.robot = std::make_unique<model::RobotModel>(config::loadRobot(out.urdf_path, out.hw));
     out.planner = std::make_unique<scheduler::UtterancePlanner>(*out.robot, out.hw, pc);
   }
+  // The body's own warnings (collision geometry approximated, none at all) belong to every run
+  // on it: its summary says what the self-collision avoidance was made from.
+  out.warnings.insert(out.warnings.end(), out.robot->warnings().begin(),
+                      out.robot->warnings().end());
   // 1. MURML, after the condition's transform; placeholders bound.
   UtteranceSource source(o);
   const murml::Utterance u =
@@ -355,8 +359,12 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     out.arrives_at_rest = g.arrives_at_rest;
     // The planned stroke start: where the motor program's stroke begins (the preparation's
     // arrival, g.arrival_s after the onset in command time).
-    motor::PlanSample at_stroke;
+    motor::PlanSample at_stroke, at_stroke_end;
     p.motion.evaluate(g.phases.stroke_start_s - g.command_lead_s + g.arrival_s, at_stroke);
+    // The motor program's stroke in executed time: [stroke_start, stroke_end] + arrival.
+    const double stroke_from_s = g.phases.stroke_start_s + g.arrival_s;
+    const double stroke_to_s = g.phases.stroke_end_s + g.arrival_s;
+    p.motion.evaluate(stroke_to_s - g.command_lead_s, at_stroke_end);
     bool missed = false;
     for (int s = 0; s < 2; ++s) {
       const unsigned bit = s == 0 ? scheduler::kLeftArm : scheduler::kRightArm;
@@ -373,6 +381,21 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
                    std::max(g.phases.hold_end_s, g.phases.stroke_start_s + 0.02)));
       if (a.path_lag_s && (!out.path_lag_s || *a.path_lag_s > *out.path_lag_s))
         out.path_lag_s = a.path_lag_s;
+      a.stroke = measureStrokeFidelity(t_plan, p_act_W[su], p_plan_W[su],
+                                       at_stroke_end.arm[su].p_WH, stroke_from_s, stroke_to_s,
+                                       a.measured.onset_s.value_or(stroke_from_s), criterion);
+      out.stroke_rms_m = std::max(out.stroke_rms_m, a.stroke.rms_m);
+      out.stroke_max_m = std::max(out.stroke_max_m, a.stroke.max_m);
+      if (a.stroke.endMissed()) out.stroke_end_missed = true;
+      if (const auto e = a.stroke.endErrorS();
+          e && (!out.stroke_end_error_s || std::abs(*e) > std::abs(*out.stroke_end_error_s)))
+        out.stroke_end_error_s = e;
+      if (a.stroke.executed_end_s &&
+          (!out.executed_stroke_end_s || *a.stroke.executed_end_s > *out.executed_stroke_end_s))
+        out.executed_stroke_end_s = a.stroke.executed_end_s;
+      if (a.stroke.path_lag_s &&
+          (!out.stroke_path_lag_s || *a.stroke.path_lag_s > *out.stroke_path_lag_s))
+        out.stroke_path_lag_s = a.stroke.path_lag_s;
       if (!a.measured.onset_s) {
         missed = true;
       } else if (!out.executed_stroke_onset_s ||
@@ -397,6 +420,18 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
       for (const auto& a : out.arms)
         if (a.measured.inside_at_search_start)
           out.note = "a wrist was already within the radius when its preparation began";
+    }
+    if (out.stroke_end_missed) {
+      out.executed_stroke_end_s.reset();
+      out.stroke_end_error_s.reset();
+      for (const auto& a : out.arms)
+        if (a.stroke.endMissed())
+          out.note += std::string(out.note.empty() ? "" : "; ") + "STROKE END MISSED: the " +
+                      (a.side == 0 ? "left" : "right") + " wrist never came within " +
+                      fmt("%.0f mm", criterion.radius_m * 1000.0) + " of its stroke end by " +
+                      fmt("%.3f s", a.stroke.planned_end_s + criterion.window_after_s) +
+                      fmt(" (closest %.1f mm at %.3f s)", a.stroke.end_closest_m * 1000.0,
+                          a.stroke.end_closest_at_s);
     }
     r.gestures.push_back(std::move(out));
   }

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <initializer_list>
 #include <map>
@@ -26,6 +27,7 @@
 
 #include "host/conditions/conditions.hpp"
 #include "host/perform/sim_controller_factory.hpp"
+#include "host/perform/stroke_fidelity.hpp"
 #include "host/perform/stroke_onset.hpp"
 #include "host/scheduler/runtime_scheduler.hpp"
 #include "host/scheduler/utterance_planner.hpp"
@@ -84,6 +86,7 @@ struct ArmOnset {
   Eigen::Vector3d p_star_W = Eigen::Vector3d::Zero();
   StrokeOnsetMeasurement measured;
   std::optional<double> path_lag_s;  // velocityAlignmentLag over the preparation (s, + late)
+  StrokeFidelity stroke;             // the stroke phase (stroke_fidelity.hpp)
 };
 
 struct GestureOutcome {
@@ -103,6 +106,19 @@ struct GestureOutcome {
   // The executed preparation's timing independent of static position error (stroke_onset.hpp):
   // the latest arm's velocity-alignment lag behind the plan, s.
   std::optional<double> path_lag_s;
+  // The stroke's fidelity over its arms (stroke_fidelity.hpp): the latest arm's executed stroke
+  // end, the error of the arm farthest from its planned end (s, + late), the worst arm's
+  // stroke-phase wrist RMS and max (m) and the latest arm's stroke path lag. The stroke end is
+  // nullopt where an arm missed it or the stroke is shorter than the onset criterion's radius.
+  std::optional<double> executed_stroke_end_s, stroke_end_error_s, stroke_path_lag_s;
+  bool stroke_end_missed = false;
+  double stroke_rms_m = 0.0, stroke_max_m = 0.0;
+  // Within issue 21's goals: stroke RMS ≤ 15 mm and stroke end within ±30 ms (where it has one).
+  bool strokeFaithful() const {
+    if (arms.empty()) return true;
+    if (stroke_end_missed || stroke_rms_m > kStrokeRmsGoal_m) return false;
+    return !stroke_end_error_s || std::abs(*stroke_end_error_s) <= kStrokeEndGoal_s;
+  }
   std::string note;  // why there is no executed onset, or what is special
   // The sync error: executed stroke onset minus the affiliate's onset (s; + late). Where the
   // scheduler had to plan the stroke late (a late_stroke adaptation) that lateness is in it.

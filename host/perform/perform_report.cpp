@@ -20,6 +20,13 @@ constexpr const char* kLagDefinition =
     "path lag: the shift that best aligns the actual wrist velocity with the plan's over the "
     "preparation, independent of static position error";
 
+constexpr const char* kStrokeDefinition =
+    "stroke: its end is reached when the actual wrist comes within 10 mm of the planned "
+    "stroke-end position as often as the plan does over its stroke (never: missed); the executed "
+    "stroke end is the planned one plus the velocity-alignment lag over the stroke's last 300 ms "
+    "and 150 ms after; RMS and max of the wrist error over the planned stroke phase; the path lag "
+    "over it. Goals: RMS <= 15 mm, end within +-30 ms";
+
 std::string ms(double s) {
   char b[32];
   std::snprintf(b, sizeof b, "%.1f", s * 1000.0);
@@ -94,10 +101,32 @@ std::string summaryText(const PerformResult& r) {
         std::snprintf(b, sizeof b, "  path lag %+.0f ms", 1000.0 * *g.path_lag_s);
         o << b;
       }
+      bool stroke_moves = false;
+      for (const auto& a : g.arms) stroke_moves |= a.stroke.samples > 0;
+      if (!g.arms.empty() && !stroke_moves) {
+        o << "\n      stroke: none (a posture: its hand comes to rest in the stroke start)";
+      } else if (!g.arms.empty()) {
+        o << "\n      stroke: end ";
+        if (g.stroke_end_error_s) {
+          std::snprintf(b, sizeof b, "%s (%+.0f ms)", ms(*g.executed_stroke_end_s).c_str(),
+                        1000.0 * *g.stroke_end_error_s);
+          o << b;
+        } else {
+          o << (g.stroke_end_missed ? "MISSED" : "n/a (shorter than the radius)");
+        }
+        std::snprintf(b, sizeof b, ", wrist RMS %.1f mm, max %.1f mm", 1000.0 * g.stroke_rms_m,
+                      1000.0 * g.stroke_max_m);
+        o << b;
+        if (g.stroke_path_lag_s) {
+          std::snprintf(b, sizeof b, ", path lag %+.0f ms", 1000.0 * *g.stroke_path_lag_s);
+          o << b;
+        }
+        o << (g.strokeFaithful() ? "  ok" : "  OUTSIDE the stroke goals");
+      }
       if (!g.note.empty()) o << "\n      " << g.note;
       o << "\n";
     }
-    o << "  (" << kOnsetDefinition << "; " << kLagDefinition << ")\n";
+    o << "  (" << kOnsetDefinition << "; " << kLagDefinition << "; " << kStrokeDefinition << ")\n";
   }
   for (const auto& t : r.tracking) {
     std::snprintf(b, sizeof b,
@@ -136,6 +165,8 @@ std::string summaryText(const PerformResult& r) {
 
 std::string summaryJson(const PerformResult& r) {
   std::ostringstream o;
+  std::size_t faithful = 0;
+  for (const auto& g : r.gestures) faithful += !g.arms.empty() && g.strokeFaithful();
   o << "{\n  \"murml\": " << json::quote(r.murml_path) << ",\n  \"robot\": " << json::quote(r.robot)
     << ",\n  \"condition\": " << json::quote(r.condition)
     << ",\n  \"forward_model\": " << (r.forward_model ? "true" : "false")
@@ -161,7 +192,8 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"path_lag_definition\": " << json::quote(kLagDefinition)
     << ",\n  \"stroke_onset_bound_ms\": " << jms(kStrokeOnsetBound_s)
     << ",\n  \"all_within_bound\": " << (strokeOnsetsWithinBound(r) ? "true" : "false")
-    << ",\n  \"gestures\": [";
+    << ",\n  \"stroke_definition\": " << json::quote(kStrokeDefinition)
+    << ",\n  \"strokes_faithful\": " << faithful << ",\n  \"gestures\": [";
   for (std::size_t i = 0; i < r.gestures.size(); ++i) {
     const auto& g = r.gestures[i];
     const double nan = std::nan("");
@@ -179,7 +211,14 @@ std::string summaryJson(const PerformResult& r) {
       << ", \"retraction_end_ms\": " << jms(g.retraction_end_s)
       << ", \"retracts\": " << (g.retracts ? "true" : "false")
       << ", \"arrives_at_rest\": " << (g.arrives_at_rest ? "true" : "false")
-      << ", \"note\": " << json::quote(g.note) << ",\n     \"arms\": [";
+      << ",\n     \"executed_stroke_end_ms\": " << jms(g.executed_stroke_end_s.value_or(nan))
+      << ", \"stroke_end_error_ms\": " << jms(g.stroke_end_error_s.value_or(nan))
+      << ", \"stroke_end_missed\": " << (g.stroke_end_missed ? "true" : "false")
+      << ", \"stroke_rms_mm\": " << jnum(g.stroke_rms_m * 1000.0)
+      << ", \"stroke_max_mm\": " << jnum(g.stroke_max_m * 1000.0)
+      << ", \"stroke_path_lag_ms\": " << jms(g.stroke_path_lag_s.value_or(nan))
+      << ", \"stroke_faithful\": " << (g.strokeFaithful() ? "true" : "false")
+      << ",\n     \"note\": " << json::quote(g.note) << ",\n     \"arms\": [";
     for (std::size_t k = 0; k < g.arms.size(); ++k) {
       const auto& a = g.arms[k];
       o << (k ? ", " : "") << "{\"side\": \"" << sideName(a.side) << "\", \"stroke_start_W_m\": ["
@@ -187,7 +226,21 @@ std::string summaryJson(const PerformResult& r) {
         << "], \"executed_stroke_onset_ms\": " << jms(a.measured.onset_s.value_or(nan))
         << ", \"path_lag_ms\": " << jms(a.path_lag_s.value_or(nan))
         << ", \"closest_mm\": " << jnum(a.measured.closest_m * 1000.0)
-        << ", \"closest_at_ms\": " << jms(a.measured.closest_at_s) << "}";
+        << ", \"closest_at_ms\": " << jms(a.measured.closest_at_s) << ",\n       \"stroke\": {"
+        << "\"planned_start_ms\": " << jms(a.stroke.planned_start_s)
+        << ", \"planned_end_ms\": " << jms(a.stroke.planned_end_s)
+        << ", \"end_entries\": " << a.stroke.planned_entries
+        << ", \"planned_end_entry_ms\": " << jms(a.stroke.planned_end_entry_s.value_or(nan))
+        << ", \"end_reached_ms\": " << jms(a.stroke.end_reached_s.value_or(nan))
+        << ", \"end_lag_ms\": " << jms(a.stroke.end_lag_s.value_or(nan))
+        << ", \"executed_end_ms\": " << jms(a.stroke.executed_end_s.value_or(nan))
+        << ", \"end_error_ms\": " << jms(a.stroke.endErrorS().value_or(nan))
+        << ", \"end_closest_mm\": " << jnum(a.stroke.end_closest_m * 1000.0)
+        << ", \"samples\": " << a.stroke.samples
+        << ", \"rms_mm\": " << jnum(a.stroke.rms_m * 1000.0)
+        << ", \"max_mm\": " << jnum(a.stroke.max_m * 1000.0)
+        << ", \"max_at_ms\": " << jms(a.stroke.max_at_s)
+        << ", \"path_lag_ms\": " << jms(a.stroke.path_lag_s.value_or(nan)) << "}}";
     }
     o << "]}";
   }

@@ -130,6 +130,7 @@ int runPlan(const std::vector<std::string>& args) {
     }
     const config::HardwareConfig hw = config::loadHardwareConfig(hardware);
     const model::RobotModel robot = config::loadRobot(urdf, hw);
+    for (const auto& w : robot.warnings()) std::fprintf(stderr, "%s\n", w.c_str());
     if (cfg.use_forward_model) {
       calibration.urdf_path = urdf;
       calibration.hardware_path = hardware;

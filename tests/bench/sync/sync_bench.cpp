@@ -128,6 +128,11 @@ std::map<std::string, std::string> kitchenBindings(const Configuration& c) {
 // What one set of performs measured.
 struct Tally {
   int strokes = 0, within = 0, missed = 0;
+  // Stroke fidelity (issue 21 item 2) over the gestures whose stroke moves (not postures):
+  // faithful = stroke-phase wrist RMS ≤ 15 mm and stroke end within ±30 ms, reached.
+  int moving_strokes = 0, faithful = 0, rms_within = 0, end_within = 0, end_missed = 0;
+  double worst_rms_m = 0.0;
+  std::string worst_rms_where;
   double worst_abs_s = 0.0, sum_abs_s = 0.0;
   std::string worst_where;
   double pause_after_s = 0.0, pause_before_s = 0.0;
@@ -140,6 +145,20 @@ struct Tally {
     for (const perform::GestureOutcome& g : r.gestures) {
       if (g.arms.empty()) continue;  // head only: no wrist onset
       ++strokes;
+      bool moves = false;
+      for (const auto& a : g.arms) moves |= a.stroke.samples > 0;
+      if (moves) {
+        ++moving_strokes;
+        faithful += g.strokeFaithful();
+        rms_within += g.stroke_rms_m <= perform::kStrokeRmsGoal_m;
+        end_within +=
+            g.stroke_end_error_s && std::abs(*g.stroke_end_error_s) <= perform::kStrokeEndGoal_s;
+        end_missed += g.stroke_end_missed;
+        if (g.stroke_rms_m >= worst_rms_m) {
+          worst_rms_m = g.stroke_rms_m;
+          worst_rms_where = name + " " + g.id;
+        }
+      }
       const std::optional<double> e = g.errorS();  // the sync error
       if (!e) {
         ++missed;
@@ -210,6 +229,13 @@ std::string worstText(const Tally& t, bool where) {
 std::string meanText(const Tally& t) {
   return t.measured() == 0 ? "—" : ms(t.sum_abs_s / t.measured());
 }
+std::string fidelityText(const Tally& t) {
+  if (t.moving_strokes == 0) return "—";
+  return std::to_string(t.faithful) + " / " + std::to_string(t.moving_strokes) + " (RMS " +
+         std::to_string(t.rms_within) + ", end " + std::to_string(t.end_within) + ", end missed " +
+         std::to_string(t.end_missed) + "; worst RMS " + fmt("%.0f mm", 1e3 * t.worst_rms_m) +
+         (t.worst_rms_where.empty() ? "" : " " + t.worst_rms_where) + ")";
+}
 std::string longText(const Tally& t) {
   if (t.performed == 0) return t.failed ? "failed" : "—";
   return std::to_string(t.within) + "/" + std::to_string(t.strokes) + ", " +
@@ -259,18 +285,21 @@ std::string markdown(const std::vector<CalibrationRow>& cals, const std::vector<
     << "onset against its affiliate) is within ±20 ms; missed: no executed onset; head-only "
     << "gestures are left out. The errors are over the "
     << "measured strokes; the pauses are the longest of any file. Goal per row (issue 20): ≥ 95 % "
-    << "within, none missed, no inserted pause after the first word above 0.30 s. Deterministic "
+    << "within, none missed, no inserted pause after the first word above 0.30 s. Strokes "
+    << "faithful (issue 21 item 2; over the gestures whose stroke moves, postures left out): "
+    << "stroke-phase wrist RMS ≤ 15 mm and stroke end reached and within ±30 ms "
+    << "(perform's stroke_fidelity.hpp); in brackets how many meet each part. Deterministic "
     << "but for the wall time (informational). Measured " << date
     << (label.empty() ? "" : " at " + label) << "; the whole run took "
     << fmt("%.0f s", total_wall_s) << ".\n\n";
   o << "| configuration | forward model | within ±20 ms | missed | worst \\|error\\| | mean "
        "\\|error\\| | 16-chunk utterance | longest pause after the first word | longest pause "
-       "before it | goal met? | wall |\n";
-  o << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "before it | goal met? | strokes faithful | wall |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
     o << "| " << escapeCell(r.config->name) << " | " << (r.forward_model ? "on" : "off") << " | ";
     if (!r.ran) {
-      o << "not run: the calibration failed | | | | | | | — | |\n";
+      o << "not run: the calibration failed | | | | | | | — | | |\n";
       continue;
     }
     const Tally& t = r.all;
@@ -282,7 +311,7 @@ std::string markdown(const std::vector<CalibrationRow>& cals, const std::vector<
               : " (" + escapeCell(t.pause_after_where) + ")")
       << " | " << fmt("%.2f s", t.pause_before_s) << " | " << (t.goalMet() ? "**yes**" : "**no**")
       << (t.failed ? " (" + std::to_string(t.failed) + " failed)" : "") << " | "
-      << fmt("%.0f s", t.wall_s) << " |\n";
+      << escapeCell(fidelityText(t)) << " | " << fmt("%.0f s", t.wall_s) << " |\n";
   }
   o << "\nCalibration per configuration (forward model on uses it):\n\n"
     << "| configuration | what | calibration | wall |\n|---|---|---|---|\n";
@@ -547,10 +576,10 @@ int main(int argc, char** argv) {
             }
           std::printf(
               "     %-26s %2d strokes %2d within %d missed  worst %8s  pauses before %.2f s, "
-              "after %.2f s  (%.1f s)\n",
+              "after %.2f s, strokes faithful %d/%d  (%.1f s)\n",
               in.name.c_str(), one.strokes, one.within, one.missed,
               one.measured() ? ms(one.worst_abs_s).c_str() : "—", r.pause_before_first_word_s,
-              r.max_pause_after_first_word_s, wall);
+              r.max_pause_after_first_word_s, one.faithful, one.moving_strokes, wall);
           if (!keep_all) {
             std::error_code ec;
             for (const char* role : {"trace", "speech"})

@@ -32,7 +32,13 @@ perform_cli_test(perform_cli_incongruent_needs_scenario
                  "needs the study scenario")
 perform_cli_test(perform_cli_json
                  "perform examples/beat.murml --json --quiet --out ${_out}/beat" 0
-                 "\"stroke_onset_error_ms\": (-?[0-9]|null).*\"path_lag_ms\": -?[0-9]")
+                 "\"stroke_onset_error_ms\": (-?[0-9]|null).*\"path_lag_ms\": -?[0-9].*\"stroke_end_error_ms\": -?[0-9].*\"stroke_rms_mm\": [0-9].*\"stroke\": {\"planned_start_ms\"")
+# A body whose URDF has only mesh collision geometry performs, and says which links' capsules
+# were guessed (issue 21 item 5).
+set(_mesh ${PROJECT_SOURCE_DIR}/tests/fixtures/bodies/mesh_only/coverbal_upper_body_mesh_only)
+perform_cli_test(perform_cli_mesh_only_body
+                 "perform examples/beat.murml --urdf ${_mesh}.urdf --hardware ${_mesh}.hardware.json --quiet --out ${_out}/mesh_only" 0
+                 "mesh_only.urdf:[0-9]+: warning: link 'l_forearm' has only mesh collision geometry")
 # --help and exit codes of every subcommand.
 foreach(cmd robot check say buses analyze plan study perform calibrate)
   perform_cli_test(cli_help_${cmd} "${cmd} --help" 0 "usage: coverbal ${cmd}")

@@ -4,9 +4,11 @@
 #include <libxml/parser.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
+#include "host/perform/stroke_fidelity.hpp"
 #include "host/perform/stroke_onset.hpp"
 #include "host/perform/svg_writer.hpp"
 #include "host/perform/trace_series.hpp"
@@ -111,6 +113,96 @@ TEST(VelocityAlignmentLag, RecoversTheLagIgnoringAStaticOffset) {
   EXPECT_FALSE(velocityAlignmentLag(t, still, plan, 0.0, 0.9));
   // A plan that does not move in the window: nothing to time.
   EXPECT_FALSE(velocityAlignmentLag(t, act, still, 0.0, 0.9));
+}
+
+// Stroke fidelity (stroke_fidelity.hpp) on synthetic strokes sampled at 1 ms. The stroke phase
+// is [0.2, 1.0] s; before it the wrist holds the stroke start, after it the end.
+struct SyntheticStroke {
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> plan, act;
+  Eigen::Vector3d end() const { return plan[1000]; }  // the plan at S1 = 1.0 s
+};
+template <class Path>
+SyntheticStroke strokeOf(Path path, double lag_s, const Eigen::Vector3d& offset_W) {
+  SyntheticStroke s;
+  for (int i = 0; i <= 1600; ++i) {
+    const double t = i * 1e-3;
+    s.t.push_back(t);
+    s.plan.push_back(path(std::clamp((t - 0.2) / 0.8, 0.0, 1.0)));
+    s.act.push_back(path(std::clamp((t - 0.2 - lag_s) / 0.8, 0.0, 1.0)) + offset_W);
+  }
+  return s;
+}
+double minJerk(double s) {
+  return 10 * s * s * s - 15 * s * s * s * s + 6 * s * s * s * s * s;
+}
+Eigen::Vector3d sweep(double s) {  // 0.3 m along y
+  return {0.3, -0.15 + 0.3 * minJerk(s), 0.2};
+}
+
+// A stroke executed 42 ms late and 6 mm low (the sag the onset criterion tolerates): the end is
+// reached, its timing is the lag whatever the offset, and the stroke-phase error is the offset
+// plus the lag's share.
+TEST(StrokeFidelity, ALateSaggingStrokeIsTimedByItsLagNotItsOffset) {
+  const auto s = strokeOf(sweep, 0.042, Eigen::Vector3d(0, 0, -0.006));
+  const auto f = measureStrokeFidelity(s.t, s.act, s.plan, s.end(), 0.2, 1.0, 0.2);
+  EXPECT_EQ(f.planned_entries, 1);
+  ASSERT_TRUE(f.end_reached_s);
+  ASSERT_TRUE(f.endErrorS());
+  EXPECT_NEAR(*f.endErrorS(), 0.042, 0.002);
+  ASSERT_TRUE(f.path_lag_s);
+  EXPECT_NEAR(*f.path_lag_s, 0.042, 0.002);
+  EXPECT_GT(f.rms_m, 0.006);
+  EXPECT_LT(f.rms_m, 0.030);
+  EXPECT_EQ(f.samples, 801u);
+  // The same stroke with no offset and no lag is perfect.
+  const auto p = strokeOf(sweep, 0.0, Eigen::Vector3d::Zero());
+  const auto g = measureStrokeFidelity(p.t, p.act, p.plan, p.end(), 0.2, 1.0, 0.2);
+  ASSERT_TRUE(g.endErrorS());
+  EXPECT_NEAR(*g.endErrorS(), 0.0, 0.001);
+  EXPECT_NEAR(g.rms_m, 0.0, 1e-12);
+}
+
+// A wrist that stops 49 mm short of the stroke end (a joint at its bound) has missed it, and
+// says how close it came.
+TEST(StrokeFidelity, AStrokeCutShortMissesItsEnd) {
+  const auto s =
+      strokeOf([](double u) { return sweep(std::min(u, 0.7)); }, 0.0, Eigen::Vector3d::Zero());
+  SyntheticStroke plan = strokeOf(sweep, 0.0, Eigen::Vector3d::Zero());
+  const auto f = measureStrokeFidelity(s.t, s.act, plan.plan, plan.end(), 0.2, 1.0, 0.2);
+  EXPECT_TRUE(f.endMissed());
+  EXPECT_FALSE(f.endErrorS());
+  EXPECT_GT(f.end_closest_m, 0.010);
+  EXPECT_GT(f.max_m, 0.010);
+}
+
+// A wave out and back through its end (stroke start == stroke end): the plan enters the end's
+// ball once, after leaving it; an actual that only goes half way out and back, never leaving the
+// ball by more than the hysteresis, has not performed the stroke's return, and one that goes all
+// the way is timed.
+TEST(StrokeFidelity, AClosedStrokeCountsItsReturnThroughTheEnd) {
+  auto wave = [](double u) {
+    return Eigen::Vector3d(0.3, -0.1 + 0.2 * std::sin(M_PI * minJerk(u)), 0.2);
+  };
+  const auto s = strokeOf(wave, 0.030, Eigen::Vector3d::Zero());
+  const auto f = measureStrokeFidelity(s.t, s.act, s.plan, s.end(), 0.2, 1.0, 0.2);
+  EXPECT_EQ(f.planned_entries, 1);
+  ASSERT_TRUE(f.end_reached_s);
+  EXPECT_GT(*f.end_reached_s, 0.9);  // the return, not the start
+  ASSERT_TRUE(f.endErrorS());
+  EXPECT_NEAR(*f.endErrorS(), 0.030, 0.002);
+  // The actual barely moves (5 mm out and back): its return never counts as an entry.
+  auto tiny = [&](double u) {
+    return Eigen::Vector3d(0.3, -0.1 + 0.005 * std::sin(M_PI * minJerk(u)), 0.2);
+  };
+  const auto t = strokeOf(tiny, 0.0, Eigen::Vector3d::Zero());
+  const auto g = measureStrokeFidelity(t.t, t.act, s.plan, s.end(), 0.2, 1.0, 0.2);
+  EXPECT_TRUE(g.endMissed());
+  // A stroke that never leaves the radius of its end has no end to time, and is not missed.
+  const auto h = measureStrokeFidelity(t.t, t.act, t.plan, t.end(), 0.2, 1.0, 0.2);
+  EXPECT_EQ(h.planned_entries, 0);
+  EXPECT_FALSE(h.endMissed());
+  EXPECT_FALSE(h.endErrorS());
 }
 
 TEST(TraceSeries, ReadsTransitionsAndLimits) {
