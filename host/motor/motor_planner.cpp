@@ -391,18 +391,36 @@ Eigen::Vector3d MotorPlanner::TrackedWrists::at(int side, double t_s) const {
 
 void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s,
                                  TrackedWrists& out) const {
+  trackedWristsFrom(plan, plan.startTime(), tracking_ik_->rest, t_end_s, dt_s, out);
+}
+
+void MotorPlanner::trackedWrists(const MotorPlan& plan, double t_begin_s,
+                                 const std::array<model::ArmJoints, 2>& q_arm_start, double t_end_s,
+                                 double dt_s, TrackedWrists& out) const {
+  std::vector<double> q = tracking_ik_->rest;
+  for (int s = 0; s < 2; ++s) {
+    const model::ArmChain& ch = model_.arm(static_cast<model::Side>(s));
+    for (int i = 0; i < model::kArmDof; ++i)
+      q[static_cast<std::size_t>(ch.joint_index[static_cast<std::size_t>(i)])] =
+          q_arm_start[static_cast<std::size_t>(s)][i];
+  }
+  trackedWristsFrom(plan, t_begin_s, q, t_end_s, dt_s, out);
+}
+
+void MotorPlanner::trackedWristsFrom(const MotorPlan& plan, double t0,
+                                     const std::vector<double>& q_start_rad, double t_end_s,
+                                     double dt_s, TrackedWrists& out) const {
   if (!(dt_s > 0.0)) throw MotorError("trackedWrists: the step must be > 0 s");
-  out.t0_s = plan.startTime();
+  out.t0_s = t0;
   out.dt_s = dt_s;
   std::array<std::vector<Eigen::Vector3d>, 2>& p_W = out.p_W;
   const TrackingIk& tk = *tracking_ik_;
-  const double t0 = plan.startTime();
   const std::size_t n =
       t_end_s > t0 ? static_cast<std::size_t>(std::floor((t_end_s - t0) / dt_s)) + 1 : 1;
   // As target::Controller::track: the IK integrates from the previous limited command, the
   // joint limiter turns its output into the next command.
   limits::LimiterState cmd;
-  tk.limiter.reset(tk.rest.data(), cmd);
+  tk.limiter.reset(q_start_rad.data(), cmd);
   std::vector<double> target(tk.rest.size());
   ik::IkData data(tk.model);
   PlanSample now, ahead;

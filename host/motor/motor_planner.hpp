@@ -127,6 +127,11 @@ class MotorPlanner {
     Eigen::Vector3d at(int side, double t_s) const;
   };
   void trackedWrists(const MotorPlan& plan, double t_end_s, double dt_s, TrackedWrists& out) const;
+  // The same from t_begin_s with both arms' commands at q_arm_start (rad, chain order; at rest
+  // velocity), the other joints at rest: a phase on its own, from where the arm will be.
+  void trackedWrists(const MotorPlan& plan, double t_begin_s,
+                     const std::array<model::ArmJoints, 2>& q_arm_start, double t_end_s,
+                     double dt_s, TrackedWrists& out) const;
   // settledJoints() remembers its answers (the scheduler asks for the same poses in each re-plan
   // of an utterance); this forgets them. Answers do not depend on it.
   void clearSettledCache() const;
@@ -150,6 +155,8 @@ class MotorPlanner {
   double forearmLength(model::Side s) const { return forearm_m_[model::index(s)]; }
 
  private:
+  void trackedWristsFrom(const MotorPlan& plan, double t0_s, const std::vector<double>& q_start_rad,
+                         double t_end_s, double dt_s, TrackedWrists& out) const;
   struct Segment;
   struct Timing;
   struct TwoArmed;

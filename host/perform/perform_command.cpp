@@ -51,6 +51,8 @@ void performUsage(std::FILE* out) {
       "                         arm's measured joints\n"
       "  --replan-preparations  re-plan the preparations from rest or a hold from the measured\n"
       "                         joints too (experimental: docs/scheduler.md)\n"
+      "  --no-stroke-fit        every stroke as given, even where the robot's joints cannot\n"
+      "                         follow it (default: slowed, else smaller, each reported)\n"
       "  --hold-arrival         a gesture keeps its arm till its hand has come to rest in its\n"
       "                         stroke start before the next one's transition starts\n"
       "                         (experimental: docs/scheduler.md)\n"
@@ -133,6 +135,8 @@ int runPerform(const std::vector<std::string>& args) {
         o.replan_moves = false;
       } else if (a == "--replan-preparations") {
         o.replan_preparations = true;
+      } else if (a == "--no-stroke-fit") {
+        o.planner.fit_strokes = false;
       } else if (a == "--hold-arrival") {
         o.planner.hold_arm_through_arrival = true;
       } else if (a == "--batch") {

@@ -1,5 +1,5 @@
 add_library(coverbal_scheduler blackboard.cpp calibration.cpp chunk_timing.cpp forward_model.cpp gesture_form.cpp servo_model.cpp
-            runtime_scheduler.cpp utterance_planner.cpp)
+            runtime_scheduler.cpp stroke_fit.cpp utterance_planner.cpp)
 target_include_directories(coverbal_scheduler PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_scheduler PUBLIC coverbal_model coverbal_config coverbal_murml coverbal_motor
                       coverbal_speech coverbal_ik coverbal_host_util PRIVATE coverbal_util coverbal_flags)

@@ -32,6 +32,10 @@ const char* toString(AdaptationKind k) {
       return "feedback_retime";
     case AdaptationKind::kReplannedFromState:
       return "replanned_from_state";
+    case AdaptationKind::kSlowerStroke:
+      return "slower_stroke";
+    case AdaptationKind::kSmallerStroke:
+      return "smaller_stroke";
   }
   return "?";
 }

@@ -106,6 +106,9 @@ enum class AdaptationKind {
   kFeedbackRetime,      // run time: the rest of a preparation re-timed from the measured wrist
                         // (amount: s its arm's commands moved ahead; < 0 behind)
   kReplannedFromState,  // run time: a joint move re-planned from the arm's measured joints
+  kSlowerStroke,        // the stroke time-scaled for the body to follow it (amount: s added)
+  kSmallerStroke,       // the stroke's path reduced about its centre (amount: 0; the reason
+                        // gives the scale)
 };
 const char* toString(AdaptationKind k);
 

@@ -13,6 +13,7 @@
 #include "host/motor/motor_error.hpp"
 #include "host/motor/time_law.hpp"
 #include "host/motor/virtual_human.hpp"
+#include "host/scheduler/stroke_fit.hpp"
 #include "host/speech/pause_insertion.hpp"
 #include "shared/model/kinematics.hpp"
 #include "shared/util/json.hpp"
@@ -20,6 +21,17 @@
 namespace coverbal::scheduler {
 
 namespace {
+
+std::string fmtS(double s) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.3f s", s);
+  return b;
+}
+std::string fmtMm(double m) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.1f mm", m * 1000.0);
+  return b;
+}
 
 // How far past the planned stroke start the response model is asked where the executed wrist
 // enters the onset radius (s): the onset criterion's own window (perform::StrokeOnsetCriterion).
@@ -307,11 +319,18 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
 }
 
 double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
-  if (!config_.use_forward_model || form.spec.keyframes || !(form.stroke_duration_s > 0.0))
-    return -1.0;
+  if (!config_.use_forward_model) return -1.0;
+  const double k = strokeSpeedMargin(form, forward_.config().fast_limit_fraction);
+  if (!(k > 1.0)) return -1.0;
+  return std::isfinite(k) ? form.stroke_duration_s / k : -1.0;
+}
+
+double UtterancePlanner::strokeSpeedMargin(const GestureForm& form, double fraction) const {
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  if (form.spec.keyframes || !(form.stroke_duration_s > 0.0)) return kNone;
   bool moves = false;
   for (const motor::ArmMovement& a : form.spec.arms) moves |= !a.segments.empty();
-  if (!moves) return -1.0;
+  if (!moves) return kNone;
   // The stroke alone, prepared from rest well before it (its path does not depend on when).
   constexpr double kStrokeStart_s = 10.0;
   motor::MotorRequest r;
@@ -324,7 +343,7 @@ double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
   try {
     plan = motor_->plan(r, false);
   } catch (const coverbal::motor::MotorError&) {
-    return -1.0;  // plan() reports it with the gesture's name
+    return kNone;  // plan() reports it with the gesture's name
   }
   const double T = form.stroke_duration_s;
   // Half the forward model's path samples: a stroke is shorter than a preparation, and at 30
@@ -350,10 +369,9 @@ double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
         motor_->settledJoints(side, motor_->restJoints(side), p_W.front(), R_W.front(), w);
     const model::Side other = side == model::Side::kLeft ? model::Side::kRight : model::Side::kLeft;
     k = std::min(k, forward_.pathSpeedMargin(side, p_W, R_W, w, q_start, motor_->restJoints(other),
-                                             T, forward_.config().fast_limit_fraction));
+                                             T, fraction));
   }
-  if (!(k > 1.0)) return -1.0;
-  return std::isfinite(k) ? T / k : -1.0;
+  return k;
 }
 
 void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
@@ -550,6 +568,38 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   }
   std::stable_sort(pending.begin(), pending.end(),
                    [](const Pending& a, const Pending& b) { return a.onset_s < b.onset_s; });
+  // Strokes the body can follow (stroke_fit.hpp): each moving stroke time-scaled, else reduced
+  // about its centre, where the target's commands would fall behind its path — before anything
+  // is timed around it.
+  // fits_within[i]: the fit that stays within the affiliate, for where the longer one would make
+  // the next gesture on its arm late (below, after the first timing); unfitted[i]: the form
+  // before, to fit again from.
+  std::vector<StrokeFit> fits(pending.size()), fits_within(pending.size());
+  std::vector<std::optional<GestureForm>> unfitted(pending.size());
+  if (config_.fit_strokes) {
+    StrokeFitConfig fc;
+    fc.bound_m = config_.onset_radius_m > 0.0 ? config_.onset_radius_m : fc.bound_m;
+    fc.control_period_s = 1.0 / hardware_.control_rate_hz;
+    std::vector<std::function<void()>> jobs;
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      jobs.emplace_back([this, &fits, &fits_within, &pending, i, fc] {
+        fits[i] = fitStroke(*motor_, pending[i].form, fc, pending[i].end_s - pending[i].onset_s,
+                            &fits_within[i]);
+      });
+    runner_.run(jobs);
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      if (fits[i].changed()) unfitted[i] = pending[i].form;
+      applyStrokeFit(fits[i], pending[i].form);
+      const StrokeFit& f = fits[i];
+      if (f.checked && !f.withinBound(fc))
+        out.warnings.push_back(
+            "gesture '" + pending[i].form.spec.id + "': the target's commands would leave its " +
+            "stroke's path by " + fmtMm(f.fitted_error_m) + " RMS (bound " + fmtMm(fc.bound_m) +
+            ")" + (f.changed() ? " even slowed and reduced" : "") +
+            ": its IK cannot follow the path here (a joint bound, the self-collision clearance " +
+            "or an orientation the arm trades), not its speed");
+    }
+  }
 
   // 2. Chunks: by chunk-border markers, else by the TTS's intonation phrases; a chunk holding a
   // second gesture is split at that gesture's affiliate (no pause possible there).
@@ -689,6 +739,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       estimates.emplace_back([this, &timing_in, at, form = &p.form] {
         timing_in[at].gesture->retraction_s = retractionDuration(*form);
       });
+
       in.gesture = g;
       for (int b = 0; b < 3; ++b)
         if (p.form.effectors & (1u << b)) previous_on[b] = &p.form;
@@ -741,7 +792,92 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
           forms[c] = &pending[static_cast<std::size_t>(final_chunks[c].gesture)].form;
       placeNearerPostures(timing_in, forms, tc, out.timing, nearer, nearer_adaptations);
     }
+    // The strokes fitted to the body (stroke_fit.hpp), and where their end now lies against
+    // the affiliate's.
+    for (std::size_t c = 0; c < final_chunks.size(); ++c) {
+      if (final_chunks[c].gesture < 0 || !out.timing.chunks[c].gesture) continue;
+      const StrokeFit& f = fits[static_cast<std::size_t>(final_chunks[c].gesture)];
+      if (!f.changed()) continue;
+      const GesturePhases& ph = *out.timing.chunks[c].gesture;
+      const double past = ph.stroke_end_s - ph.affiliate_end_s;
+      const std::string errors = "the target's commands predicted " + fmtMm(f.error_m) +
+                                 " RMS off its path, " + fmtMm(f.fitted_error_m) + " now";
+      if (f.duration_s > f.natural_s + 1e-9)
+        out.timing.adaptations.push_back(
+            {static_cast<int>(c), AdaptationKind::kSlowerStroke, f.duration_s - f.natural_s,
+             "stroke time-scaled from " + fmtS(f.natural_s) + " to " + fmtS(f.duration_s) +
+                 " for the joints' speed and acceleration limits (" + errors + "); " +
+                 (past > 1e-6
+                      ? "it now ends " + fmtS(past) + " after its affiliate, at " +
+                            fmtS(ph.stroke_end_s)
+                      : "it still ends within its affiliate, at " + fmtS(ph.stroke_end_s))});
+      if (f.amplitude < 1.0)
+        out.timing.adaptations.push_back(
+            {static_cast<int>(c), AdaptationKind::kSmallerStroke, 0.0,
+             "stroke path reduced to " +
+                 std::to_string(static_cast<int>(std::lround(100.0 * f.amplitude))) +
+                 " % about its centre: " +
+                 (f.duration_s > f.natural_s + 1e-9
+                      ? "slowing it to " + fmtS(f.duration_s) + " was not enough"
+                      : "slowing it did not help") +
+                 " (" + errors + ")"});
+    }
   };
+  {
+    // A stroke lengthened past its affiliate that makes the next gesture on its arm late: it
+    // keeps within its affiliate instead (slower only that far, then smaller), and the chunks
+    // are estimated and timed again — kept only where that makes the strokes less late in all
+    // (a smaller stroke can start the next preparation from a worse place: two hands brought
+    // nearer each other, a wrist nearer a joint bound).
+    // Judged on the timing alone (planTiming, before nearer postures, which would move
+    // strokes for one choice only).
+    auto lateness = [&] {
+      double late = 0.0;
+      for (const Adaptation& a : planTiming(timing_in, tc).adaptations)
+        if (a.kind == AdaptationKind::kLateStroke) late += a.amount_s;
+      return late;
+    };
+    const TimingPlan first = planTiming(timing_in, tc);
+    struct Switched {
+      std::size_t chunk, gesture;
+      GestureForm form;
+      StrokeFit fit;
+    };
+    std::vector<Switched> switched;
+    for (std::size_t c = 0; c < final_chunks.size(); ++c) {
+      if (final_chunks[c].gesture < 0) continue;
+      const auto i = static_cast<std::size_t>(final_chunks[c].gesture);
+      if (!unfitted[i] || fits_within[i].duration_s >= fits[i].duration_s - 1e-9) continue;
+      const unsigned arms = timing_in[c].gesture->effectors & (kLeftArm | kRightArm);
+      bool next_late = false;
+      for (std::size_t d = c + 1; d < final_chunks.size(); ++d) {
+        if (final_chunks[d].gesture < 0 || !(timing_in[d].gesture->effectors & arms)) continue;
+        for (const Adaptation& a : first.adaptations)
+          next_late |= a.kind == AdaptationKind::kLateStroke && a.chunk == static_cast<int>(d);
+        break;  // the next gesture on that arm
+      }
+      if (!next_late) continue;
+      switched.push_back({c, i, pending[i].form, fits[i]});
+      pending[i].form = *unfitted[i];
+      fits[i] = fits_within[i];
+      applyStrokeFit(fits[i], pending[i].form);
+      timing_in[c].gesture->stroke_duration_s = pending[i].form.stroke_duration_s;
+    }
+    if (!switched.empty()) {
+      double late_before = 0.0;
+      for (const Adaptation& a : first.adaptations)
+        if (a.kind == AdaptationKind::kLateStroke) late_before += a.amount_s;
+      runner_.run(estimates);
+      if (lateness() > late_before - 1e-6) {
+        for (Switched& w : switched) {
+          pending[w.gesture].form = std::move(w.form);
+          fits[w.gesture] = w.fit;
+          timing_in[w.chunk].gesture->stroke_duration_s = pending[w.gesture].form.stroke_duration_s;
+        }
+        runner_.run(estimates);
+      }
+    }
+  }
   timeChunks();
 
   // 5. The motor request with the planned phase times (command time = executed − lead).

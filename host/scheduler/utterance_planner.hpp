@@ -45,6 +45,10 @@ struct PlannerConfig {
   // 80 -> 172 ms), as the time the postures keep is taken from the next gestures; so off until
   // the hand-over is decided at run time (issue 20).
   bool hold_arm_through_arrival = false;
+  // Strokes the body can follow (stroke_fit.hpp, issue 21): each moving stroke whose commands
+  // the target's IK and joint limiter would not keep on its path is slowed, else made smaller
+  // (slower_stroke, smaller_stroke adaptations). false: every stroke as given (for comparison).
+  bool fit_strokes = true;
   ForwardModelConfig forward;
   motor::SamplingOptions sampling;
 };
@@ -142,6 +146,11 @@ class UtterancePlanner {
   // meets them; negative where the stroke cannot go faster (a posture, keyframes, a stroke
   // already at the limits).
   double fastestStrokeDuration(const GestureForm& form) const;
+  // How much faster (> 1) or slower (< 1) than planned a moving stroke may run at `fraction` of
+  // the joints' limits (ForwardModel::pathSpeedMargin over its arms, the smallest); infinite
+  // where no joint moves, NaN where there is no moving stroke (a posture, keyframes, a plan
+  // that fails).
+  double strokeSpeedMargin(const GestureForm& form, double fraction) const;
   // The last resort before a late stroke: one-armed strokes moved nearer to where their
   // preparation starts (forms[c]: chunk c's gesture, null where it has none; moved in place),
   // with their preparations re-timed in timing_in and `timing` planned again.

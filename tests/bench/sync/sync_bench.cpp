@@ -337,7 +337,7 @@ void usage(std::FILE* out) {
       "usage: sync_bench [--quick] [--configs NAME,...] [--fm on|off|both] [--out DIR]\n"
       "                  [--keep-all] [--markdown FILE] [--label TEXT] [--list]\n"
       "                  [--print-bindings] [--no-replan] [--replan-preparations]\n"
-      "                  [--hold-arrival]\n"
+      "                  [--hold-arrival] [--no-stroke-fit]\n"
       "Calibrates each configuration (plant x body) and performs every example and\n"
       "kitchen file and the 16-chunk utterance on the simulated robot, forward model on\n"
       "and off; prints strokes within +-20 ms, missed, worst and mean |onset error|,\n"
@@ -361,6 +361,8 @@ void usage(std::FILE* out) {
       "  --replan-preparations  re-plan the preparations from rest or a hold too\n"
       "  --hold-arrival    plan with PlannerConfig::hold_arm_through_arrival (perform\n"
       "                    --hold-arrival; calibration unchanged)\n"
+      "  --no-stroke-fit   every stroke as given (perform --no-stroke-fit; calibration\n"
+      "                    unchanged)\n"
       "exit: 0 everything ran, 1 a calibration or perform failed, 2 usage\n");
 }
 
@@ -368,7 +370,7 @@ void usage(std::FILE* out) {
 
 int main(int argc, char** argv) {
   bool quick = false, keep_all = false, list = false, print_bindings = false, replan = true,
-       replan_preparations = false, hold_arrival = false;
+       replan_preparations = false, hold_arrival = false, fit_strokes = true;
   std::string configs_arg, fm_arg, out_arg, markdown_path, label;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -403,6 +405,8 @@ int main(int argc, char** argv) {
       replan_preparations = true;
     else if (a == "--hold-arrival")
       hold_arrival = true;
+    else if (a == "--no-stroke-fit")
+      fit_strokes = false;
     else if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
@@ -559,6 +563,7 @@ int main(int argc, char** argv) {
         o.replan_moves = replan;
         o.replan_preparations = replan_preparations;
         o.planner.hold_arm_through_arrival = hold_arrival;
+        o.planner.fit_strokes = fit_strokes;
         if (fm) scheduler::applyCalibration(*cal.calibration, o.planner.forward);
         if (in.long_utterance) o.bindings = bindings;
         Tally* tallies[2] = {&row.all, in.long_utterance ? &row.long_utterance : nullptr};

@@ -37,7 +37,7 @@ perform_cli_test(perform_cli_json
 # were guessed (issue 21 item 5).
 set(_mesh ${PROJECT_SOURCE_DIR}/tests/fixtures/bodies/mesh_only/coverbal_upper_body_mesh_only)
 perform_cli_test(perform_cli_mesh_only_body
-                 "perform examples/beat.murml --urdf ${_mesh}.urdf --hardware ${_mesh}.hardware.json --quiet --out ${_out}/mesh_only" 0
+                 "perform examples/beat.murml --urdf ${_mesh}.urdf --hardware ${_mesh}.hardware.json --calibration none --quiet --out ${_out}/mesh_only" 0
                  "mesh_only.urdf:[0-9]+: warning: link 'l_forearm' has only mesh collision geometry")
 # --help and exit codes of every subcommand.
 foreach(cmd robot check say buses analyze plan study perform calibrate)

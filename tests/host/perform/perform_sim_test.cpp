@@ -376,9 +376,12 @@ TEST(PerformFluency, NoPauseAfterTheFirstWordExceedsTheBound) {
 // iconic, needs 1.6 s at the fast limits where the words give 1 s; every point on the straight
 // line from the vase towards it passes too close to the shoulder, so it came 578 ms late. The
 // posture at that fraction of the arm's joint path is one the arm can make: the stroke is planned
-// on its word, reported, and measured (+21 ms at this commit).
+// on its word, reported, and measured (+21 ms at this commit). The vase as given: the stroke fit
+// (issue 21) makes it smaller, and from its smaller end the straight way nearer is open.
 TEST(PerformFluency, ANearerPostureAlongTheJointPathWhereTheStraightWayLeavesTheWorkspace) {
-  const PerformResult r = perform(options("kitchen/instruction3", "-nearer"));
+  PerformOptions o = options("kitchen/instruction3", "-nearer");
+  o.planner.fit_strokes = false;
+  const PerformResult r = perform(o);
   expectCleanRun(r);
   bool along_joints = false;
   for (const auto& a : r.adaptations)
