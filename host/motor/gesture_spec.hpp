@@ -90,6 +90,9 @@ struct Keyframe {
 struct KeyframeAnimation {
   std::vector<Keyframe> frames;
   frames::HandShape hand_shape = frames::HandShape::kOpen;
+  // The keys' wrist positions scaled by this about their mean (1: as the postures give them;
+  // < 1: a smaller animation at the same key times, for a body that cannot follow it in time).
+  double amplitude = 1.0;
 };
 
 // Phase times, plan time in s. Only the stroke onset is required.

@@ -814,6 +814,14 @@ std::vector<MotorPlanner::KeyPose> MotorPlanner::keyframeWristPoses(
     k.R_WH = handRotation(o, OrientationPriority::kPalm);
     out.push_back(k);
   }
+  const double alpha = g.keyframes->amplitude;
+  if (!(alpha > 0.0 && alpha <= 1.0)) fail(g, "keyframe amplitude must be in (0, 1]");
+  if (alpha < 1.0 && !out.empty()) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const KeyPose& k : out) c += k.p_WH;
+    c /= static_cast<double>(out.size());
+    for (KeyPose& k : out) k.p_WH = c + alpha * (k.p_WH - c);
+  }
   return out;
 }
 

@@ -21,7 +21,8 @@ constexpr double kStrokeStart_s = 10.0;
 constexpr double kClearlyBetter = 0.75;
 
 bool movesAStroke(const GestureForm& form) {
-  if (form.spec.keyframes || !(form.stroke_duration_s > 0.0)) return false;
+  if (!(form.stroke_duration_s > 0.0)) return false;
+  if (form.spec.keyframes) return form.spec.keyframes->frames.size() > 1;
   for (const motor::ArmMovement& a : form.spec.arms)
     if (!a.segments.empty()) return true;
   return false;
@@ -68,6 +69,11 @@ double predictedError(const motor::MotorPlanner& motor, const GestureForm& form,
   motor::GestureSpec& g = r.gestures.back();
   if (alpha < 1.0)
     for (motor::ArmMovement& a : g.arms) scaleArm(a, alpha);
+  if (g.keyframes) {
+    // Key times are relative to the stroke onset (the scheduler shifts them so too).
+    for (motor::Keyframe& k : g.keyframes->frames) k.time_s += kStrokeStart_s;
+    g.keyframes->amplitude *= alpha;
+  }
   const double stroke_end_s = kStrokeStart_s + form.stroke_duration_s * scale;
   g.timing = motor::PhaseTimes{};
   g.timing.stroke_start_s = kStrokeStart_s;
@@ -153,8 +159,9 @@ StrokeFit fitStroke(const motor::MotorPlanner& motor, const GestureForm& form,
       if (e < best.error_m) best = {scale, alpha, e};
       return e <= c.bound_m;
     };
-    // 1. Slower, in quarters of the natural duration, the last step to max_scale itself.
-    if (max_scale > 1.0 + 1e-9) {
+    // 1. Slower, in quarters of the natural duration, the last step to max_scale itself. A
+    // keyframe animation keeps its keys' times (its rhythm is its meaning: a wave, a nod).
+    if (max_scale > 1.0 + 1e-9 && !form.spec.keyframes) {
       std::vector<double> scales;
       for (double s = 1.25; s < max_scale - 1e-9; s += 0.25) scales.push_back(s);
       scales.push_back(max_scale);
@@ -165,8 +172,10 @@ StrokeFit fitStroke(const motor::MotorPlanner& motor, const GestureForm& form,
     const double at_scale = best.error_m <= kClearlyBetter * e0 ? best.scale : 1.0;
     for (double alpha : {0.75, 0.5})
       if (take(at_scale, alpha)) return best;
-    // 3. Neither is enough: the best, if clearly better.
-    return best.error_m <= kClearlyBetter * e0 ? best : Candidate{1.0, 1.0, e0};
+    // 3. Neither is enough: the best, if clearly better — not for keyframes, whose smaller
+    // animation starts elsewhere (a longer preparation) and is still not the gesture.
+    return best.error_m <= kClearlyBetter * e0 && !form.spec.keyframes ? best
+                                                                       : Candidate{1.0, 1.0, e0};
   };
   auto asFit = [&](const Candidate& k) {
     StrokeFit f = fit;
@@ -189,6 +198,7 @@ StrokeFit fitStroke(const motor::MotorPlanner& motor, const GestureForm& form,
 void applyStrokeFit(const StrokeFit& fit, GestureForm& form) {
   if (!fit.changed()) return;
   form.stroke_duration_s = fit.duration_s;
+  if (fit.amplitude < 1.0 && form.spec.keyframes) form.spec.keyframes->amplitude *= fit.amplitude;
   if (fit.amplitude < 1.0) {
     for (motor::ArmMovement& a : form.spec.arms) {
       const Eigen::Vector3d c = pathCentre(a);

@@ -17,6 +17,8 @@
 //   3. else (neither helps: the IK, not speed, limits it) the candidate with the least error if it
 //      is clearly better than the original (error × kClearlyBetter), else unchanged — and the
 //      caller warns.
+// A keyframe animation keeps its keys' times (its rhythm is what it means: a wave, a nod): only
+// its amplitude is reduced, to half at most (KeyframeAnimation::amplitude).
 // Deterministic in its inputs; configure-time (a few motor plans and emulations per stroke).
 #pragma once
 
@@ -39,11 +41,11 @@ struct StrokeFitConfig {
 };
 
 struct StrokeFit {
-  bool checked = false;     // a moving stroke was emulated (not a posture, keyframes, a failure)
-  double natural_s = 0.0;   // the form's stroke duration before the fit
-  double duration_s = 0.0;  // after
-  double amplitude = 1.0;   // the path's scale about its centre (1: unchanged)
-  double error_m = 0.0;     // predicted command RMS over the stroke, as given
+  bool checked = false;         // a moving stroke was emulated (not a posture, a failure)
+  double natural_s = 0.0;       // the form's stroke duration before the fit
+  double duration_s = 0.0;      // after
+  double amplitude = 1.0;       // the path's scale about its centre (1: unchanged)
+  double error_m = 0.0;         // predicted command RMS over the stroke, as given
   double fitted_error_m = 0.0;  // with the fit
   bool changed() const { return duration_s > natural_s + 1e-9 || amplitude < 1.0; }
   bool withinBound(const StrokeFitConfig& c) const { return fitted_error_m <= c.bound_m; }

@@ -595,9 +595,13 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
         out.warnings.push_back(
             "gesture '" + pending[i].form.spec.id + "': the target's commands would leave its " +
             "stroke's path by " + fmtMm(f.fitted_error_m) + " RMS (bound " + fmtMm(fc.bound_m) +
-            ")" + (f.changed() ? " even slowed and reduced" : "") +
-            ": its IK cannot follow the path here (a joint bound, the self-collision clearance " +
-            "or an orientation the arm trades), not its speed");
+            ")" +
+            (pending[i].form.spec.keyframes
+                 ? ": a keyframe animation keeps its keys' times, and at half its size it still "
+                   "asks more of the joints than they can give"
+                 : std::string(f.changed() ? " even slowed and reduced" : "") +
+                       ": its IK cannot follow the path here (a joint bound, the self-collision "
+                       "clearance or an orientation the arm trades), not its speed"));
     }
   }
 
