@@ -51,6 +51,19 @@ struct FeasibilityIssue {
   std::string reason;
 };
 
+// One key of a keyframed head (a keyframe animation naming the virtual human's neck or skull
+// joints), as planned: the face's forward direction taken as the robot head's pan and tilt.
+struct HeadKey {
+  std::string gesture;
+  int index = 0;                                          // 0-based, in the animation's order
+  double t_s = 0.0;                                       // plan time (commands) of the key
+  model::HeadJoints q = model::HeadJoints::Zero();        // the head's joints, rad (clamped)
+  model::HeadJoints q_asked = model::HeadJoints::Zero();  // before clamping to the limits
+  double roll_rad = 0.0;  // the virtual head's roll about its forward direction (dropped)
+  Eigen::Vector3d p_WG = Eigen::Vector3d::Zero();  // the gaze point that turns the head to q
+  bool clamped = false;
+};
+
 struct PlanReport {
   std::vector<FeasibilityIssue> infeasible;  // positions projected to the nearest reachable ones
   // Poses whose position is reachable but whose held orientation is not (a 5-DOF arm): reported,
@@ -72,6 +85,9 @@ class MotorPlan {
   bool projected() const { return !projections_[0].empty() || !projections_[1].empty(); }
   // Where the head looks from (its tip frame at rest, W): gaze errors are angles seen from here.
   const Eigen::Vector3d& gazeOrigin_W() const { return gaze_origin_W_; }
+  // The keys of every keyframed head, in plan-time order (a later gesture's preparation cutting
+  // into an animation drops the keys after it).
+  const std::vector<HeadKey>& headKeys() const { return head_keys_; }
 
   // The plan at t (s): MCP states, with infeasible wrist poses replaced by the nearest reachable
   // ones (projected = true). The planner's scan stores the checker's projection at every scan
@@ -95,6 +111,7 @@ class MotorPlan {
   Eigen::Vector3d gaze_origin_W_ = Eigen::Vector3d::Zero();
   double t_start_s_ = 0.0, t_end_s_ = 0.0;
   PlanReport report_;
+  std::vector<HeadKey> head_keys_;
   // Correction of one infeasible stretch, sampled at the planner's scan times.
   struct Projection {
     std::vector<double> t_s;

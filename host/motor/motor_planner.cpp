@@ -6,6 +6,7 @@
 #include <mutex>
 #include <optional>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <set>
@@ -231,6 +232,14 @@ MotorPlanner::MotorPlanner(const model::RobotModel& model, const std::vector<dou
   if (!(head_speed_rad_s_ > 0.0)) {
     throw MotorError("motor planner: the head's joints need velocity limits > 0");
   }
+  // Head keys stay within the bounds the target's IK and joint limiter hold the head in.
+  const double margin =
+      std::max(ik::trackingIkConfig().position_margin_rad, limits::kDefaultPositionMarginRad);
+  for (int j = 0; j < model::kHeadDof; ++j) {
+    const auto& l = head.limits[static_cast<std::size_t>(j)];
+    head_lower_[j] = std::min(l.lower_rad + margin, 0.5 * (l.lower_rad + l.upper_rad));
+    head_upper_[j] = std::max(l.upper_rad - margin, 0.5 * (l.lower_rad + l.upper_rad));
+  }
 }
 
 std::vector<MotorPlanner::Segment> MotorPlanner::buildSegments(const GestureSpec& g,
@@ -294,7 +303,7 @@ std::vector<MotorPlanner::Segment> MotorPlanner::buildSegments(const GestureSpec
 
 MotorPlanner::Timing MotorPlanner::timing(const GestureSpec& g,
                                           const std::vector<std::vector<Segment>>& arm_segments,
-                                          const std::vector<model::Side>& keyframe_sides) const {
+                                          bool keyframed) const {
   Timing t;
   const PhaseTimes& pt = g.timing;
   if (!std::isfinite(pt.stroke_start_s)) fail(g, "stroke onset is not a finite time");
@@ -305,7 +314,7 @@ MotorPlanner::Timing MotorPlanner::timing(const GestureSpec& g,
     for (const auto& s : segs) d += s.duration_s;
     natural = std::max(natural, d);
   }
-  if (!keyframe_sides.empty() && g.keyframes && !g.keyframes->frames.empty()) {
+  if (keyframed && g.keyframes && !g.keyframes->frames.empty()) {
     natural =
         std::max(natural, g.keyframes->frames.back().time_s - g.keyframes->frames.front().time_s);
   }
@@ -745,22 +754,28 @@ std::vector<model::Side> MotorPlanner::keyframeSides(const GestureSpec& g) const
   std::vector<model::Side> sides;
   if (!g.keyframes) return sides;
   for (int s = 0; s < 2; ++s) {
-    const VirtualHuman::Arm& va = skeleton_.arm(static_cast<model::Side>(s));
+    const model::Side side = static_cast<model::Side>(s);
     bool used = false;
     for (const auto& f : g.keyframes->frames) {
-      for (const auto& jp : f.posture) {
-        const int j = skeleton_.jointIndex(jp.joint);
-        used = used || j == va.shoulder || j == va.elbow || j == va.wrist;
-      }
+      for (const auto& jp : f.posture)
+        used = used || skeleton_.isArmJoint(side, skeleton_.jointIndex(jp.joint));
     }
-    if (used) sides.push_back(static_cast<model::Side>(s));
+    if (used) sides.push_back(side);
   }
   return sides;
 }
 
-std::vector<MotorPlanner::KeyPose> MotorPlanner::keyframeWristPoses(
-    const GestureSpec& g, model::Side side, std::vector<std::string>* warnings) const {
-  std::vector<KeyPose> out;
+bool MotorPlanner::keyframesMoveHead(const GestureSpec& g) const {
+  if (!g.keyframes || !skeleton_.hasHead()) return false;
+  for (const auto& f : g.keyframes->frames)
+    for (const auto& jp : f.posture)
+      if (skeleton_.isHeadJoint(skeleton_.jointIndex(jp.joint))) return true;
+  return false;
+}
+
+std::vector<VirtualHuman::Posture> MotorPlanner::keyframePostures(
+    const GestureSpec& g, std::vector<std::string>* warnings) const {
+  std::vector<VirtualHuman::Posture> out;
   if (!g.keyframes) return out;
   VirtualHuman::Posture q = skeleton_.zeroPosture();
   std::set<std::string> warned;
@@ -790,6 +805,15 @@ std::vector<MotorPlanner::KeyPose> MotorPlanner::keyframeWristPoses(
       }
       q[static_cast<std::size_t>(j)] = a;
     }
+    out.push_back(q);
+  }
+  return out;
+}
+
+std::vector<MotorPlanner::KeyPose> MotorPlanner::keyframeWristPoses(
+    const GestureSpec& g, model::Side side, std::vector<std::string>* warnings) const {
+  std::vector<KeyPose> out;
+  for (const VirtualHuman::Posture& q : keyframePostures(g, warnings)) {
     KeyPose k;
     HandOrientation o;
     skeleton_.robotWrist(model_, side, q, k.p_WH, o);
@@ -799,11 +823,96 @@ std::vector<MotorPlanner::KeyPose> MotorPlanner::keyframeWristPoses(
   return out;
 }
 
+model::HeadJoints MotorPlanner::headJointsAlong(const Eigen::Vector3d& d_W) const {
+  // Gauss-Newton on the gaze axis's direction from the zero pose (the roll about the axis, which
+  // does not change where the head looks, projected out): quadratic convergence on a pan/tilt
+  // head, whose solution nearest zero is (yaw, pitch) of d_W.
+  const model::HeadChain& head = model_.head();
+  model::HeadJoints q = model::HeadJoints::Zero();
+  model::HeadData hd;
+  const Eigen::Vector3d d = d_W.normalized();
+  for (int it = 0; it < 60; ++it) {
+    model::forwardKinematicsAndJacobian(head, q, hd);
+    const Eigen::Vector3d a = hd.X_WT.linear().col(0);
+    const Eigen::Vector3d ax = a.cross(d);
+    const double sn = ax.norm(), angle = std::atan2(sn, a.dot(d));
+    if (angle < 1e-12) break;  // the rounding of a unit direction
+    // Straight behind: turn about the first joint's axis to leave the singular direction.
+    const Eigen::Vector3d omega =
+        sn > 1e-12 ? Eigen::Vector3d(ax * (std::min(angle, 0.5) / sn))
+                   : Eigen::Vector3d(hd.J_W.block<3, 1>(3, 0).normalized() * 0.5);
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a * a.transpose();
+    const Eigen::Matrix<double, 3, model::kHeadDof> J = P * hd.J_W.bottomRows<3>();
+    Eigen::Matrix2d M = J.transpose() * J;
+    M.diagonal().array() += 1e-12;
+    q += M.ldlt().solve(J.transpose() * omega);
+  }
+  return q;
+}
+
+Eigen::Vector3d MotorPlanner::gazePointOf(const model::HeadJoints& q) const {
+  model::HeadData hd;
+  model::forwardKinematics(model_.head(), q, hd);
+  return hd.X_WT.translation() + hd.X_WT.linear().col(0);
+}
+
+std::vector<HeadKey> MotorPlanner::keyframeHeadKeys(const GestureSpec& g,
+                                                    std::vector<std::string>* warnings) const {
+  std::vector<HeadKey> out;
+  if (!keyframesMoveHead(g)) return out;
+  const std::vector<VirtualHuman::Posture> postures = keyframePostures(g, nullptr);
+  const model::HeadChain& head = model_.head();
+  const double t0 = g.keyframes->frames.front().time_s;
+  double worst_roll = 0.0;
+  std::size_t worst_roll_key = 0;
+  char buf[256];
+  for (std::size_t i = 0; i < postures.size(); ++i) {
+    const VirtualHuman::HeadAngles a = skeleton_.headAngles(postures[i]);
+    HeadKey k;
+    k.gesture = gestureName(g);
+    k.index = static_cast<int>(i);
+    k.t_s = g.keyframes->frames[i].time_s;
+    k.roll_rad = a.roll_rad;
+    k.q_asked = headJointsAlong(a.forward_V);
+    for (int j = 0; j < model::kHeadDof; ++j)
+      if (std::abs(k.q_asked[j]) < 1e-12) k.q_asked[j] = 0.0;  // straight ahead is 0, not -0
+    for (int j = 0; j < model::kHeadDof; ++j) {
+      k.q[j] = std::clamp(k.q_asked[j], head_lower_[j], head_upper_[j]);
+      if (std::abs(k.q[j] - k.q_asked[j]) > 1e-9) {
+        k.clamped = true;
+        if (warnings) {
+          std::snprintf(buf, sizeof buf,
+                        "key %zu (+%.3f s) turns the head's %s to %.1f deg, beyond its limit "
+                        "%.1f deg; clamped",
+                        i + 1, k.t_s - t0, head.joint_names[static_cast<std::size_t>(j)].c_str(),
+                        k.q_asked[j] / kDeg, k.q[j] / kDeg);
+          warnings->push_back("gesture '" + gestureName(g) + "': " + buf);
+        }
+      }
+    }
+    k.p_WG = gazePointOf(k.q);
+    if (std::abs(a.roll_rad) > std::abs(worst_roll)) {
+      worst_roll = a.roll_rad;
+      worst_roll_key = i;
+    }
+    out.push_back(k);
+  }
+  // Below half a degree it is rounding, or a posture's Euler order (a turned and nodded head).
+  if (warnings && std::abs(worst_roll) > 0.5 * kDeg) {
+    std::snprintf(buf, sizeof buf,
+                  "the head's roll (up to %.1f deg, key %zu) is dropped: the robot's head only "
+                  "pans and tilts",
+                  worst_roll / kDeg, worst_roll_key + 1);
+    warnings->push_back("gesture '" + gestureName(g) + "': " + buf);
+  }
+  return out;
+}
+
 std::array<double, 2> MotorPlanner::planKeyframes(const GestureSpec& g, model::Side side,
                                                   const Timing& tm, MotorPlan& plan) const {
   const KeyframeAnimation& kf = *g.keyframes;
   MotorControlProgram& mcp = plan.arms_[model::index(side)];
-  const std::vector<KeyPose> keys = keyframeWristPoses(g, side, &plan.report_.warnings);
+  const std::vector<KeyPose> keys = keyframeWristPoses(g, side);  // plan() warned
   std::vector<double> times;
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Quaterniond> orients;
@@ -853,11 +962,31 @@ double MotorPlanner::gazeShiftDuration(const Eigen::Vector3d& from_W,
   return 1.875 * angle / head_speed_rad_s_;
 }
 
-void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& tm,
-                            MotorPlan& plan) const {
+void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& tm, MotorPlan& plan,
+                            std::vector<HeadKey>* keys) const {
   MotorControlProgram& mcp = plan.head_;
-  const Eigen::Vector3d target = g.gaze->p_WG;
-  if (!target.allFinite()) fail(g, "gaze target is not finite");
+  // The gaze points of the stroke: the gesture's one, or the keys' at their plan times (spaced
+  // as given; a fixed stroke end stretches them to fill the stroke, as an arm's keys).
+  std::vector<double> times;
+  std::vector<Eigen::Vector3d> points;
+  if (keys) {
+    if (keys->empty()) fail(g, "keyframed head without keys");
+    const double t0 = keys->front().t_s;
+    const double span = keys->back().t_s - t0;
+    const double scale = span > 0.0 ? (tm.stroke_end_s - tm.stroke_start_s) / span : 1.0;
+    for (HeadKey& k : *keys) {
+      const double tk = tm.stroke_start_s + (k.t_s - t0) * scale;
+      if (!times.empty() && !(tk > times.back() + 1e-6)) fail(g, "keyframe times must increase");
+      k.t_s = tk;
+      times.push_back(tk);
+      points.push_back(k.p_WG);
+    }
+  } else {
+    times.push_back(tm.stroke_start_s);
+    points.push_back(g.gaze->p_WG);
+  }
+  const Eigen::Vector3d target = points.front(), last = points.back();
+  if (!target.allFinite() || !last.allFinite()) fail(g, "gaze target is not finite");
   if (!std::isfinite(t_prep)) t_prep = tm.stroke_start_s - options_.gaze_shift_s;
   // An earlier gesture on the other arm may still hold the head (the scheduler hands the head
   // over rather than hold this gesture's arm back): its gaze stays as long as this one's shift
@@ -874,24 +1003,98 @@ void MotorPlanner::planGaze(const GestureSpec& g, double t_prep, const Timing& t
   }
   const PointState from = mcp.point(t_prep, Channel::kGaze);
   mcp.handOver(t_prep);
+  std::erase_if(plan.head_keys_, [t_prep](const HeadKey& k) { return k.t_s > t_prep; });
   mcp.add(tagged(
       LocalMotorProgram::move(Channel::kGaze, t_prep, tm.stroke_start_s, continuing(from, target)),
       g, Phase::kPreparation));
-  QuinticMove hold;
-  hold.p0 = hold.p1 = target;
-  mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, tm.stroke_start_s, tm.hold_end_s, hold), g,
-                 Phase::kStroke));
+  std::optional<LocalMotorProgram> spline;
+  if (times.size() > 1) {
+    spline = tagged(LocalMotorProgram::keySpline(times, points, Channel::kGaze), g, Phase::kStroke);
+    mcp.add(*spline);
+    if (tm.hold_end_s > times.back()) {
+      QuinticMove hold;
+      hold.p0 = hold.p1 = last;
+      mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, times.back(), tm.hold_end_s, hold), g,
+                     Phase::kHold));
+    }
+  } else {
+    QuinticMove hold;
+    hold.p0 = hold.p1 = target;
+    mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, tm.stroke_start_s, tm.hold_end_s, hold),
+                   g, Phase::kStroke));
+  }
   double t_end = kInf;
+  const double hold_end = std::max(tm.hold_end_s, times.back());
   if (g.timing.retract) {
-    t_end =
-        tm.hold_end_s + std::max(options_.gaze_shift_s, gazeShiftDuration(target, gaze_rest_.p));
+    t_end = hold_end + std::max(options_.gaze_shift_s, gazeShiftDuration(last, gaze_rest_.p));
     QuinticMove back;
-    back.p0 = target;
+    back.p0 = last;
     back.p1 = gaze_rest_.p;
-    mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, tm.hold_end_s, t_end, back), g,
+    mcp.add(tagged(LocalMotorProgram::move(Channel::kGaze, hold_end, t_end, back), g,
                    Phase::kRetraction));
   }
   mcp.addActivity(t_prep, t_end);
+  if (!keys) return;
+  // Keys closer than the head can turn or accelerate: the target's head then lags them, and
+  // its joint limiter, braking at the acceleration limit, overshoots the turns. Checked on the
+  // head joints that look along the spline's gaze direction (seen from the head, as the
+  // sampler's gaze error) on a 5 ms grid.
+  if (spline) {
+    constexpr double kStep_s = 0.005;
+    const model::HeadChain& head = model_.head();
+    std::array<model::HeadJoints, 3> q{model::HeadJoints::Zero(), model::HeadJoints::Zero(),
+                                       model::HeadJoints::Zero()};
+    double worst_v = 0.0, worst_a = 0.0, worst_v_at = 0.0, worst_a_at = 0.0;
+    int worst_v_j = 0, worst_a_j = 0;
+    int n = 0;
+    for (double t = times.front(); t <= times.back() + 1e-9; t += kStep_s, ++n) {
+      q[0] = q[1];
+      q[1] = q[2];
+      q[2] = headJointsAlong(spline->point(t, Derivatives::kNone).p - gaze_origin_W_);
+      for (int j = 0; j < model::kHeadDof; ++j) {
+        const auto& l = head.limits[static_cast<std::size_t>(j)];
+        if (n >= 1) {
+          const double v = std::abs(q[2][j] - q[1][j]) / kStep_s / l.velocity_rad_s;
+          if (v > worst_v) {
+            worst_v = v;
+            worst_v_j = j;
+            worst_v_at = t;
+          }
+        }
+        if (n >= 2 && l.acceleration_rad_s2 > 0.0) {
+          const double a = std::abs(q[2][j] - 2.0 * q[1][j] + q[0][j]) / (kStep_s * kStep_s) /
+                           l.acceleration_rad_s2;
+          if (a > worst_a) {
+            worst_a = a;
+            worst_a_j = j;
+            worst_a_at = t - kStep_s;
+          }
+        }
+      }
+    }
+    char buf[256];
+    if (worst_v > options_.head_velocity_fraction) {
+      const auto& l = head.limits[static_cast<std::size_t>(worst_v_j)];
+      std::snprintf(buf, sizeof buf,
+                    "the head's keys turn its %s at up to %.2f rad/s (+%.3f s), beyond the "
+                    "%.2f rad/s it may use; the head will lag them",
+                    head.joint_names[static_cast<std::size_t>(worst_v_j)].c_str(),
+                    worst_v * l.velocity_rad_s, worst_v_at - times.front(),
+                    options_.head_velocity_fraction * l.velocity_rad_s);
+      plan.report_.warnings.push_back("gesture '" + gestureName(g) + "': " + buf);
+    }
+    if (worst_a > 1.0) {
+      const auto& l = head.limits[static_cast<std::size_t>(worst_a_j)];
+      std::snprintf(buf, sizeof buf,
+                    "the head's keys accelerate its %s at up to %.1f rad/s^2 (+%.3f s), beyond "
+                    "its limit %.1f rad/s^2; the head will lag them and overshoot their turns",
+                    head.joint_names[static_cast<std::size_t>(worst_a_j)].c_str(),
+                    worst_a * l.acceleration_rad_s2, worst_a_at - times.front(),
+                    l.acceleration_rad_s2);
+      plan.report_.warnings.push_back("gesture '" + gestureName(g) + "': " + buf);
+    }
+  }
+  plan.head_keys_.insert(plan.head_keys_.end(), keys->begin(), keys->end());
 }
 
 MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility) const {
@@ -921,13 +1124,20 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
       }
     }
     std::vector<model::Side> kf_sides;
+    std::vector<HeadKey> head_keys;
     if (g.keyframes) {
       if (g.keyframes->frames.empty()) fail(g, "keyframe animation without frames");
+      (void)keyframePostures(g, &plan.report_.warnings);  // its warnings, once per gesture
       kf_sides = keyframeSides(g);
-      if (kf_sides.empty()) {
+      head_keys = keyframeHeadKeys(g, &plan.report_.warnings);
+      if (kf_sides.empty() && head_keys.empty()) {
         plan.report_.warnings.push_back(
             "gesture '" + gestureName(g) +
-            "': keyframes move no arm joint of the virtual human; ignored");
+            "': keyframes move no arm or head joint of the virtual human; ignored");
+      }
+      if (!head_keys.empty() && g.gaze) {
+        plan.report_.warnings.push_back("gesture '" + gestureName(g) +
+                                        "': the head's keyframes replace its gaze target");
       }
     }
     std::array<bool, 2> used{false, false};
@@ -941,13 +1151,13 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
         fail(g, std::string("the ") + sideName(s) + " arm has both a movement and keyframes");
       }
     }
-    if (arms.empty() && kf_sides.empty() && !g.gaze) {
+    if (arms.empty() && kf_sides.empty() && head_keys.empty() && !g.gaze) {
       plan.report_.warnings.push_back("gesture '" + gestureName(g) + "' moves nothing; ignored");
       continue;
     }
     std::vector<std::vector<Segment>> segs;
     for (const auto& a : arms) segs.push_back(buildSegments(g, a));
-    Timing tm = timing(g, segs, kf_sides);
+    Timing tm = timing(g, segs, !kf_sides.empty() || !head_keys.empty());
     if (options_.joint_space_moves && arms.size() == 2) {
       // Each arm against the other at rest first (a Jacobi step: symmetric gestures stay mirror
       // images), then each planned against the other's result. (A second step oscillates: the
@@ -982,7 +1192,10 @@ MotorPlan MotorPlanner::plan(const MotorRequest& request, bool check_feasibility
       t_prep = std::min(t_prep, planArm(g, arms[i], std::move(segs[i]), tm, plan)[0]);
     }
     for (model::Side s : kf_sides) t_prep = std::min(t_prep, planKeyframes(g, s, tm, plan)[0]);
-    if (g.gaze) planGaze(g, std::isfinite(t_prep) ? t_prep : kInf, tm, plan);
+    if (!head_keys.empty())
+      planGaze(g, t_prep, tm, plan, &head_keys);
+    else if (g.gaze)
+      planGaze(g, t_prep, tm, plan);
   }
 
   // Plan span: every finite boundary of every limb.

@@ -147,6 +147,25 @@ class MotorPlanner {
   std::vector<model::Side> keyframeSides(const GestureSpec& g) const;
   std::vector<KeyPose> keyframeWristPoses(const GestureSpec& g, model::Side side,
                                           std::vector<std::string>* warnings = nullptr) const;
+  // A keyframe animation's head: whether its postures name one of the virtual human's neck or
+  // skull joints, and per key (in order) the robot's head joints that point its gaze axis along
+  // the virtual face's forward direction (pan = yaw, tilt = pitch on a pan/tilt head), clamped to
+  // the joints' limits shrunk by the target's margin, with the gaze point (1 m along the gaze
+  // axis from the head's tip) that turns the target's head there; HeadKey::t_s is the key's time
+  // as given. Warnings (when given): each clamped key, named; the roll about the face's forward
+  // direction, which a 2-DOF head cannot take, once. Throws MotorError for a non-finite angle.
+  bool keyframesMoveHead(const GestureSpec& g) const;
+  std::vector<HeadKey> keyframeHeadKeys(const GestureSpec& g,
+                                        std::vector<std::string>* warnings = nullptr) const;
+  // The head joints (rad) whose gaze axis points along d_W (W), the solution nearest the zero
+  // pose; not clamped to the limits.
+  model::HeadJoints headJointsAlong(const Eigen::Vector3d& d_W) const;
+  // The gaze point that turns the target's head to q (rad): 1 m along its gaze axis from its tip.
+  Eigen::Vector3d gazePointOf(const model::HeadJoints& q) const;
+  // The head joints' bounds the head keys are clamped to (URDF limits shrunk by the target's
+  // margin), rad.
+  const model::HeadJoints& headLower() const { return head_lower_; }
+  const model::HeadJoints& headUpper() const { return head_upper_; }
   double forearmLength(model::Side s) const { return forearm_m_[model::index(s)]; }
 
  private:
@@ -164,8 +183,13 @@ class MotorPlanner {
   Eigen::Vector3d heldApart(const std::vector<ArmMovement>& arms, const TwoArmed& t,
                             std::size_t i) const;
   std::vector<Segment> buildSegments(const GestureSpec& g, const ArmMovement& arm) const;
+  // keyframed: the gesture's keyframes move an arm or the head (their span is the stroke's).
   Timing timing(const GestureSpec& g, const std::vector<std::vector<Segment>>& arm_segments,
-                const std::vector<model::Side>& keyframe_sides) const;
+                bool keyframed) const;
+  // The virtual human's posture at each key (joints absent keep their previous value, initially
+  // 0). Warnings (when given): unknown joints, extra DOF values.
+  std::vector<VirtualHuman::Posture> keyframePostures(const GestureSpec& g,
+                                                      std::vector<std::string>* warnings) const;
   double preparationStart(const GestureSpec& g, const MotorControlProgram& mcp,
                           const Eigen::Vector3d& p_target, double t_stroke) const;
   // Plans one arm; returns its preparation start and activity end.
@@ -174,7 +198,12 @@ class MotorPlanner {
                                 MotorPlan& plan) const;
   std::array<double, 2> planKeyframes(const GestureSpec& g, model::Side side, const Timing& timing,
                                       MotorPlan& plan) const;
-  void planGaze(const GestureSpec& g, double t_prep, const Timing& timing, MotorPlan& plan) const;
+  // The head's program: a gaze shift into the gesture's gaze point, held to the hold's end, then
+  // back to rest; with `keys` (keyframeHeadKeys) the shift goes into the first key's gaze point
+  // and the stroke runs through the keys' gaze points (timed as an arm's keys; their t_s set to
+  // the plan times) before the hold on the last. The keys go into the plan's headKeys().
+  void planGaze(const GestureSpec& g, double t_prep, const Timing& timing, MotorPlan& plan,
+                std::vector<HeadKey>* keys = nullptr) const;
   // Shortest quintic gaze shift (s) between two gaze points the head's speed allows.
   double gazeShiftDuration(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const;
   // The preparation of an arm into (p_start, q_start, hand) at the stroke onset, from its state
@@ -208,8 +237,10 @@ class MotorPlanner {
   PlannerOptions options_;
   std::array<RestState, 2> rest_;
   RestState gaze_rest_;
-  Eigen::Vector3d gaze_origin_W_ = Eigen::Vector3d::Zero();  // head tip at rest
-  double head_speed_rad_s_ = 0.0;                            // usable gaze turning speed
+  Eigen::Vector3d gaze_origin_W_ = Eigen::Vector3d::Zero();   // head tip at rest
+  double head_speed_rad_s_ = 0.0;                             // usable gaze turning speed
+  model::HeadJoints head_lower_ = model::HeadJoints::Zero();  // head keys' bounds, rad
+  model::HeadJoints head_upper_ = model::HeadJoints::Zero();
   std::array<double, 2> forearm_m_{};
   std::array<model::ArmJoints, 2> rest_q_arm_{model::ArmJoints::Zero(), model::ArmJoints::Zero()};
   struct TrackingIk;  // the target's tracking IK on a copy of the model

@@ -44,7 +44,9 @@ LocalMotorProgram LocalMotorProgram::path(double t0, double t1, const StrokePath
 }
 
 LocalMotorProgram LocalMotorProgram::keySpline(std::vector<double> times,
-                                               std::vector<Eigen::Vector3d> p_W) {
+                                               std::vector<Eigen::Vector3d> p_W, Channel c) {
+  if (c != Channel::kPosition && c != Channel::kGaze)
+    throw MotorError("keyframes: a key spline drives a point (wrist position or gaze)");
   if (times.size() != p_W.size() || times.empty()) {
     throw MotorError("keyframes: need as many times as points, at least one");
   }
@@ -52,7 +54,7 @@ LocalMotorProgram LocalMotorProgram::keySpline(std::vector<double> times,
     if (!(times[i] > times[i - 1])) throw MotorError("keyframes: key times must increase");
   }
   LocalMotorProgram l;
-  l.channel_ = Channel::kPosition;
+  l.channel_ = c;
   l.t0_ = times.front();
   l.t1_ = l.t1_planned_ = times.back();
   KeySpline k;

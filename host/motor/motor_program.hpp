@@ -47,8 +47,10 @@ class LocalMotorProgram {
   static LocalMotorProgram move(Channel c, double t0, double t1, const QuinticMove& m);
   // Position along a stroke path, timed by a time law over [t0, t1].
   static LocalMotorProgram path(double t0, double t1, const StrokePath& p, const TimeLaw& law);
-  // Position through keys (time, point), C¹ cubic, zero velocity at the first and last key.
-  static LocalMotorProgram keySpline(std::vector<double> times, std::vector<Eigen::Vector3d> p_W);
+  // Position (or gaze point) through keys (time, point), C¹ cubic Hermite with three-point
+  // tangents, zero velocity at the first and last key.
+  static LocalMotorProgram keySpline(std::vector<double> times, std::vector<Eigen::Vector3d> p_W,
+                                     Channel c = Channel::kPosition);
   // Orientation: slerp q0 → q1 timed by law.
   static LocalMotorProgram slerp(double t0, double t1, const Eigen::Quaterniond& q0,
                                  const Eigen::Quaterniond& q1, const TimeLaw& law,

@@ -1,5 +1,6 @@
 #include "host/motor/virtual_human.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -103,6 +104,48 @@ VirtualHuman VirtualHuman::fromJson(const std::string& text, const std::string& 
       if (!(a.reach_m > 0.0)) throw json::Error(av.error("arm has zero length"));
       vh.arms_[std::string(side) == "left" ? 0 : 1] = a;
     }
+    if (const json::Value* hv = doc.find("head")) {
+      Head h;
+      auto joint = [&](const char* key) {
+        const std::string n = hv->at(key).asString(key);
+        const int i = vh.jointIndex(n);
+        if (i < 0)
+          throw json::Error(hv->at(key).error(std::string(key) + ": unknown joint '" + n + "'"));
+        return i;
+      };
+      const int base = joint("base");
+      h.skull = joint("skull");
+      for (int j = h.skull;; j = vh.joints_[static_cast<std::size_t>(j)].parent) {
+        if (j < 0) {
+          throw json::Error(
+              hv->error("head: the skull's joint must descend from the neck's base joint"));
+        }
+        h.neck.insert(h.neck.begin(), j);
+        if (j == base) break;
+      }
+      if (vh.joints_[static_cast<std::size_t>(base)].parent >= 0) {
+        throw json::Error(hv->at("base").error(
+            "head: the neck's base must hang on the body frame V (parent \"\"): the spine is "
+            "not modelled"));
+      }
+      h.forward_J = vec3(hv->at("forward_J"), "forward_J");
+      h.up_J = vec3(hv->at("up_J"), "up_J");
+      if (h.forward_J.norm() < 1e-9 || h.up_J.norm() < 1e-9 ||
+          std::abs(h.forward_J.normalized().dot(h.up_J.normalized())) > 1e-6) {
+        throw json::Error(hv->error("forward_J and up_J must be non-zero and perpendicular"));
+      }
+      h.forward_J.normalize();
+      h.up_J.normalize();
+      vh.head_ = h;
+      // The zero posture looks straight ahead, crown up: yaw, pitch and roll are read from it.
+      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+      for (int j : h.neck) R = R * vh.joints_[static_cast<std::size_t>(j)].R_PJ0;
+      if ((R * h.forward_J - Eigen::Vector3d::UnitX()).norm() > 1e-6 ||
+          (R * h.up_J - Eigen::Vector3d::UnitZ()).norm() > 1e-6) {
+        throw json::Error(hv->error(
+            "head: at the zero posture forward_J must point forward (+x of V) and up_J up (+z)"));
+      }
+    }
     if (const json::Value* ig = doc.find("ignored_joint_prefixes")) {
       for (const auto& p : ig->asArray("ignored_joint_prefixes")) {
         vh.ignored_prefixes_.push_back(p.asString("ignored_joint_prefixes[]"));
@@ -119,6 +162,33 @@ int VirtualHuman::jointIndex(const std::string& name) const {
     if (joints_[i].name == name) return static_cast<int>(i);
   }
   return -1;
+}
+
+bool VirtualHuman::isArmJoint(model::Side side, int joint) const {
+  const Arm& a = arm(side);
+  return joint >= 0 && (joint == a.shoulder || joint == a.elbow || joint == a.wrist);
+}
+
+bool VirtualHuman::isHeadJoint(int joint) const {
+  return joint >= 0 && std::find(head_.neck.begin(), head_.neck.end(), joint) != head_.neck.end();
+}
+
+VirtualHuman::HeadAngles VirtualHuman::headAngles(const Posture& q) const {
+  if (!hasHead()) throw MotorError("virtual human: the skeleton has no head");
+  if (q.size() != joints_.size()) throw MotorError("virtual human: posture has the wrong size");
+  // The neck's base hangs on V: the skull frame's rotation in V is the neck's and skull's.
+  const Eigen::Matrix3d R = jointFrame(head_.skull, q).linear();
+  HeadAngles a;
+  const Eigen::Vector3d d = R * head_.forward_J, u = R * head_.up_J;
+  a.forward_V = d;
+  a.yaw_rad = std::atan2(d.y(), d.x());
+  a.pitch_rad = std::atan2(-d.z(), std::hypot(d.x(), d.y()));
+  // Roll: the crown's turn about d away from where a yaw-then-pitch head (no roll) has it.
+  const Eigen::Vector3d u0 =
+      Eigen::AngleAxisd(a.yaw_rad, Eigen::Vector3d::UnitZ()) *
+      (Eigen::AngleAxisd(a.pitch_rad, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ());
+  a.roll_rad = std::atan2(d.dot(u0.cross(u)), u0.dot(u));
+  return a;
 }
 
 bool VirtualHuman::isIgnored(const std::string& name) const {

@@ -49,8 +49,9 @@ struct ArmForm {
 
 class Mapper {
  public:
-  Mapper(const murml::Gesture& g, const murml::TaskSpace& ts, const model::RobotModel& robot)
-      : g_(g), ts_(ts), robot_(robot) {}
+  Mapper(const murml::Gesture& g, const murml::TaskSpace& ts, const model::RobotModel& robot,
+         const motor::VirtualHuman& skeleton)
+      : g_(g), ts_(ts), robot_(robot), skeleton_(skeleton) {}
 
   GestureForm run() {
     const Target top = scopeTarget(g_.scope).value_or(Target::kRight);
@@ -221,7 +222,7 @@ class Mapper {
 
   void onDynamic(const Constraint& c, Target t) {
     if (c.keyframing) {
-      onKeyframes(*c.keyframing, c.where);
+      onKeyframes(*c.keyframing, c.where, t);
       return;
     }
     if (!c.slot) return;
@@ -353,10 +354,15 @@ class Mapper {
     a.cursor_set = true;
   }
 
-  void onKeyframes(const murml::Keyframing& k, const murml::SourceLocation& w) {
+  void onKeyframes(const murml::Keyframing& k, const murml::SourceLocation& w, Target t) {
+    // A keyframing scoped to the head or neck (by its own scope, or without one by the gesture's
+    // or constraint's) plays only the neck's and skull's joints.
+    const bool head_only =
+        k.scope.empty() ? t == Target::kHead : scopeTarget(k.scope) == Target::kHead;
     motor::KeyframeAnimation anim;
     double t0 = 0.0;
     bool first = true;
+    std::vector<std::string> dropped;
     for (const auto& phase : k.phases)
       for (const auto& f : phase.frames) {
         motor::Keyframe key;
@@ -365,7 +371,19 @@ class Mapper {
           first = false;
         }
         key.time_s = f.ftime_s - t0;
-        for (const auto& j : f.posture.joints) key.posture.push_back({j.joint, j.values_deg});
+        for (const auto& j : f.posture.joints) {
+          const int idx = skeleton_.jointIndex(j.joint);
+          if (head_only && !skeleton_.isHeadJoint(idx)) {
+            if ((idx >= 0 || !skeleton_.isIgnored(j.joint)) &&
+                std::find(dropped.begin(), dropped.end(), j.joint) == dropped.end()) {
+              dropped.push_back(j.joint);
+              warn(f.where, "keyframing of scope '" + (k.scope.empty() ? g_.scope : k.scope) +
+                                "' moves the neck and head only; joint '" + j.joint + "' ignored");
+            }
+            continue;
+          }
+          key.posture.push_back({j.joint, j.values_deg});
+        }
         anim.frames.push_back(std::move(key));
       }
     if (anim.frames.empty()) {
@@ -374,12 +392,17 @@ class Mapper {
     }
     for (const auto& key : anim.frames)
       for (const auto& j : key.posture) {
-        if (j.joint.rfind("l_", 0) == 0)
+        const int idx = skeleton_.jointIndex(j.joint);
+        if (skeleton_.isArmJoint(model::Side::kLeft, idx))
           out_.effectors |= kLeftArm;
-        else if (j.joint.rfind("r_", 0) == 0)
+        else if (skeleton_.isArmJoint(model::Side::kRight, idx))
           out_.effectors |= kRightArm;
+        else if (skeleton_.isHeadJoint(idx))
+          out_.effectors |= kHead;
       }
-    if ((out_.effectors & (kLeftArm | kRightArm)) == 0) out_.effectors |= kRightArm;
+    // Neither an arm nor the head: the planner says so and ignores the keys.
+    if ((out_.effectors & (kLeftArm | kRightArm | kHead)) == 0) out_.effectors |= kRightArm;
+    keyframes_head_ = (out_.effectors & kHead) != 0;
     out_.keyframe_span_s = anim.frames.back().time_s;
     keyframes_ = std::move(anim);
   }
@@ -484,7 +507,11 @@ class Mapper {
       out.spec.keyframes = *keyframes_;
       out.stroke_duration_s = std::max(out.stroke_duration_s, out.keyframe_span_s);
     }
-    if (gaze_) {
+    if (keyframes_head_) {
+      // The head plays its keys; a gaze would fight them for it.
+      if (gaze_)
+        warn(g_.where, "the head's keyframes replace the gaze constraint (one head, two goals)");
+    } else if (gaze_) {
       out.spec.gaze = motor::GazeTarget{*gaze_};
       out.effectors |= kHead;
     } else if (out.point_target_W) {
@@ -503,7 +530,9 @@ class Mapper {
   std::array<ArmForm, 2> arms_;
   std::optional<motor::Symmetry> symmetry_;
   std::optional<Target> dominant_;
+  const motor::VirtualHuman& skeleton_;
   std::optional<motor::KeyframeAnimation> keyframes_;
+  bool keyframes_head_ = false;  // the keyframes name a neck or skull joint
   std::optional<Eigen::Vector3d> gaze_;
   GestureForm out_;
 };
@@ -511,8 +540,8 @@ class Mapper {
 }  // namespace
 
 GestureForm mapGesture(const murml::Gesture& g, const murml::TaskSpace& task_space,
-                       const model::RobotModel& robot) {
-  return Mapper(g, task_space, robot).run();
+                       const model::RobotModel& robot, const motor::VirtualHuman& skeleton) {
+  return Mapper(g, task_space, robot, skeleton).run();
 }
 
 }  // namespace coverbal::scheduler

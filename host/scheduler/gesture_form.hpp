@@ -15,7 +15,10 @@
 //  - sequence: statics of the same slot one after another become linear segments;
 //  - symmetrical: the dominant arm as written, the other mirrored about the centre;
 //  - keyframing: postures of the virtual human (motor::KeyframeAnimation) with key times
-//    relative to the stroke onset;
+//    relative to the stroke onset; the arms whose joints they name and, where they name a neck
+//    or skull joint (vc7 … vc1, skullbase), the head are its effectors (a head nod moves no arm).
+//    A keyframing of scope head/neck plays only the neck's and skull's joints. The head's keys
+//    replace a gaze (a GazeDirection is then a warning);
 //  - GazeDirection: pointTo a location, or a direction from the head (1 m out).
 #pragma once
 
@@ -24,6 +27,7 @@
 #include <vector>
 
 #include "host/motor/gesture_spec.hpp"
+#include "host/motor/virtual_human.hpp"
 #include "host/murml/document.hpp"
 #include "host/murml/task_space.hpp"
 
@@ -43,7 +47,8 @@ struct GestureForm {
 
 // Throws std::runtime_error naming the gesture (file:line) when its form cannot be realised
 // (e.g. an unbound placeholder). Everything the robot cannot do but can approximate is a warning.
+// skeleton: the virtual human the keyframes are played on (which joints are arms, which head).
 GestureForm mapGesture(const murml::Gesture& g, const murml::TaskSpace& task_space,
-                       const model::RobotModel& robot);
+                       const model::RobotModel& robot, const motor::VirtualHuman& skeleton);
 
 }  // namespace coverbal::scheduler

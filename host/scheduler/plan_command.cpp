@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -171,6 +172,18 @@ int runPlan(const std::vector<std::string>& args) {
               g.id.c_str(), ph.preparation_start_s, ph.stroke_start_s, ph.stroke_end_s,
               ph.hold_end_s, ph.retracts ? "retract→" : "transit→", ph.retraction_end_s,
               ph.affiliate_onset_s, g.command_lead_s * 1000.0);
+          // A keyframed head: its keys as the head's joints (executed time).
+          std::string keys;
+          for (const motor::HeadKey& k : p.motion.headKeys()) {
+            if (k.gesture != g.id) continue;
+            char b[96];
+            std::snprintf(b, sizeof b, "%s%.3f s %+.1f/%+.1f%s", keys.empty() ? "" : ", ",
+                          k.t_s + g.command_lead_s, k.q[0] * 180.0 / std::numbers::pi,
+                          k.q[1] * 180.0 / std::numbers::pi, k.clamped ? " (clamped)" : "");
+            keys += b;
+          }
+          if (!keys.empty())
+            std::printf("      head keys (pan/tilt deg, + left/down): %s\n", keys.c_str());
         }
       }
       for (const auto& a : p.timing.adaptations)

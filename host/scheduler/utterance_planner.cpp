@@ -521,7 +521,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   };
   std::vector<Pending> pending;
   for (const murml::Gesture& g : u.gestures) {
-    Pending p{&g, mapGesture(g, task_space_, robot_), 0.0, 0.0};
+    Pending p{&g, mapGesture(g, task_space_, robot_, motor_->skeleton()), 0.0, 0.0};
     if (p.form.spec.arms.empty() && !p.form.spec.keyframes && !p.form.spec.gaze) {
       out.warnings.insert(out.warnings.end(), p.form.warnings.begin(), p.form.warnings.end());
       continue;
@@ -1126,7 +1126,19 @@ std::string UtterancePlanner::timelineJson(const PlannedUtterance& p,
         << ", \"retracts\": " << (ph.retracts ? "true" : "false")
         << ", \"from_previous\": " << (ph.from_previous ? "true" : "false")
         << ", \"command_lead_s\": " << g.command_lead_s << ", \"arrival_s\": " << g.arrival_s
-        << ", \"preparation_s\": " << g.preparation_s << "}";
+        << ", \"preparation_s\": " << g.preparation_s;
+      // A keyframed head's keys (executed time: the commands' time + their lead), rad.
+      bool first_key = true;
+      for (const motor::HeadKey& k : p.motion.headKeys()) {
+        if (k.gesture != g.id) continue;
+        o << (first_key ? ",\n      \"head_keys\": [" : ", ")
+          << "{\"t_s\": " << k.t_s + g.command_lead_s << ", \"pan_rad\": " << k.q[0]
+          << ", \"tilt_rad\": " << k.q[1] << ", \"clamped\": " << (k.clamped ? "true" : "false")
+          << "}";
+        first_key = false;
+      }
+      if (!first_key) o << "]";
+      o << "}";
     }
     o << "}";
   }

@@ -3,10 +3,12 @@
 
 #include <cmath>
 #include <limits>
-#include <string>
 #include <numbers>
+#include <string>
+#include <tuple>
 
 #include "host/motor/motor_error.hpp"
+#include "shared/model/kinematics.hpp"
 #include "tests/host/motor/motor_fixture.hpp"
 
 namespace coverbal::motor {
@@ -55,6 +57,147 @@ TEST(VirtualHuman, BadFilesAreErrorsWithALocation) {
     EXPECT_NE(std::string(e.what()).find("vh.json:1:"), std::string::npos) << e.what();
   }
   EXPECT_THROW(VirtualHuman::load("/nonexistent/vh.json"), MotorError);
+}
+
+// The neck (vc7 … vc1) and the skull (skullbase) in V's axes: the second Euler angle nods the
+// face down, the third turns it left, the first rolls the crown to the right; the neck's and the
+// skull's rotations compose.
+TEST(VirtualHuman, NeckAndSkullRotationsComposeIntoTheHeadsYawPitchAndRoll) {
+  const VirtualHuman& vh = robot().planner.skeleton();
+  ASSERT_TRUE(vh.hasHead());
+  for (const char* j : {"vc7", "vc6", "vc5", "vc4", "vc3", "vc2", "vc1", "skullbase"}) {
+    EXPECT_TRUE(vh.isHeadJoint(vh.jointIndex(j))) << j;
+    EXPECT_FALSE(vh.isIgnored(j)) << j;
+  }
+  EXPECT_FALSE(vh.isHeadJoint(vh.jointIndex("r_elbow")));
+  EXPECT_FALSE(vh.isHeadJoint(-1));
+  EXPECT_TRUE(vh.isArmJoint(model::Side::kRight, vh.jointIndex("r_elbow")));
+  EXPECT_FALSE(vh.isArmJoint(model::Side::kLeft, vh.jointIndex("r_elbow")));
+  for (const char* j : {"vt3", "vl1", "HumanoidRoot", "sacroiliac"}) EXPECT_TRUE(vh.isIgnored(j));
+  auto angles = [&](const std::vector<JointPosture>& js) { return vh.headAngles(posture(vh, js)); };
+  const VirtualHuman::HeadAngles zero = angles({});
+  EXPECT_NEAR(zero.yaw_rad, 0.0, 1e-15);
+  EXPECT_NEAR(zero.pitch_rad, 0.0, 1e-15);
+  EXPECT_NEAR(zero.roll_rad, 0.0, 1e-15);
+  EXPECT_LT((zero.forward_V - Eigen::Vector3d::UnitX()).norm(), 1e-15);
+  const VirtualHuman::HeadAngles nod = angles({{"vc4", {0, 4, 0}}, {"skullbase", {0, 8, 0}}});
+  EXPECT_NEAR(nod.pitch_rad, 12 * kDeg, 1e-12);
+  EXPECT_LT(nod.forward_V.z(), 0.0);  // down
+  EXPECT_NEAR(nod.yaw_rad, 0.0, 1e-12);
+  EXPECT_NEAR(nod.roll_rad, 0.0, 1e-12);
+  const VirtualHuman::HeadAngles turn = angles({{"vc7", {0, 0, 30}}, {"skullbase", {0, 10, 0}}});
+  EXPECT_NEAR(turn.yaw_rad, 30 * kDeg, 1e-12);
+  EXPECT_GT(turn.forward_V.y(), 0.0);  // left
+  EXPECT_NEAR(turn.pitch_rad, 10 * kDeg, 1e-12);
+  EXPECT_NEAR(turn.roll_rad, 0.0, 1e-12);
+  const VirtualHuman::HeadAngles roll = angles({{"vc1", {15, 0, 0}}});
+  EXPECT_NEAR(roll.roll_rad, 15 * kDeg, 1e-12);
+  EXPECT_NEAR(roll.yaw_rad, 0.0, 1e-12);
+  EXPECT_NEAR(roll.pitch_rad, 0.0, 1e-12);
+}
+
+TEST(VirtualHuman, AHeadSectionMustDescribeANeckOnTheBody) {
+  const std::string base = R"({"euler": "xyz", "joints": [
+      {"name": "s", "parent": "", "offset_m": [0, 0, 1], "zero_rpy_deg": [0, 0, 0], "dof": 3},
+      {"name": "e", "parent": "s", "offset_m": [0, 0, 0.3], "zero_rpy_deg": [0, 0, 0], "dof": 3},
+      {"name": "w", "parent": "e", "offset_m": [0, 0, 0.3], "zero_rpy_deg": [0, 0, 0], "dof": 3},
+      {"name": "n", "parent": "", "offset_m": [0, 0, 1.4], "zero_rpy_deg": [0, 0, 0], "dof": 3},
+      {"name": "k", "parent": "n", "offset_m": [0, 0, 0.1], "zero_rpy_deg": [0, 0, ZYAW], "dof": 3}],
+    "arms": {"left": {"shoulder": "s", "elbow": "e", "wrist": "w", "finger_J": [0, 0, 1],
+                      "palm_normal_J": [0, 1, 0]},
+             "right": {"shoulder": "s", "elbow": "e", "wrist": "w", "finger_J": [0, 0, 1],
+                       "palm_normal_J": [0, 1, 0]}},
+    "head": {"base": "BASE", "skull": "k", "forward_J": [1, 0, 0], "up_J": [0, 0, 1]}})";
+  auto with = [&](const std::string& yaw, const std::string& b) {
+    std::string t = base;
+    t.replace(t.find("ZYAW"), 4, yaw);
+    t.replace(t.find("BASE"), 4, b);
+    return t;
+  };
+  const VirtualHuman ok = VirtualHuman::fromJson(with("0", "n"), "vh.json");
+  ASSERT_TRUE(ok.hasHead());
+  EXPECT_EQ(ok.head().neck.size(), 2u);
+  for (const auto& [yaw, b, what] : {std::tuple{"0", "s", "descend"}, std::tuple{"0", "k", "hang"},
+                                     std::tuple{"90", "n", "forward"}}) {
+    try {
+      (void)VirtualHuman::fromJson(with(yaw, b), "vh.json");
+      ADD_FAILURE() << what;
+    } catch (const MotorError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("vh.json:"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The head joints that look along a direction: on the reference pan/tilt head, its yaw and
+// pitch, and the inverse of the gaze point a pose looks at.
+TEST(Keyframes, HeadJointsAlongAGazeDirectionInvertTheHeadsGaze) {
+  const MotorPlanner& mp = robot().planner;
+  model::HeadData hd;
+  model::forwardKinematics(robot().model.head(), model::HeadJoints::Zero(), hd);
+  const Eigen::Vector3d tip = hd.X_WT.translation();
+  for (double pan = -1.2; pan <= 1.2; pan += 0.3)
+    for (double tilt = -0.5; tilt <= 0.75; tilt += 0.25) {
+      const model::HeadJoints q(pan, tilt);
+      const Eigen::Vector3d p = mp.gazePointOf(q);
+      EXPECT_NEAR((p - tip).norm(), 1.0, 1e-12);
+      const model::HeadJoints back = mp.headJointsAlong(p - tip);
+      EXPECT_LT((back - q).norm(), 1e-9) << pan << " " << tilt;
+      const Eigen::Vector3d d(std::cos(pan) * std::cos(tilt), std::sin(pan) * std::cos(tilt),
+                              -std::sin(tilt));
+      EXPECT_LT((mp.headJointsAlong(d) - q).norm(), 1e-9) << pan << " " << tilt;
+    }
+}
+
+KeyframeAnimation nodKeys(double spacing_s, double down_deg) {
+  KeyframeAnimation k;
+  k.frames = {{2.0, {{"skullbase", {0, 0, 0}}}},
+              {2.0 + spacing_s, {{"skullbase", {0, down_deg, 0}}}},
+              {2.0 + 2 * spacing_s, {{"skullbase", {0, -4, 0}}}},
+              {2.0 + 3 * spacing_s, {{"skullbase", {0, 0, 0}}}}};
+  return k;
+}
+
+bool anyWarning(const MotorPlan& p, const std::string& part) {
+  for (const auto& w : p.report().warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+// A head-only animation plays on the head's gaze channel (no arm), through gaze points whose
+// head pose is each key's; keys closer than the head can follow are warnings, as is a gaze
+// the keys replace.
+TEST(Keyframes, AHeadOnlyAnimationPlaysOnTheGazeChannel) {
+  const MotorPlanner& mp = robot().planner;
+  GestureSpec g;
+  g.id = "nod";
+  g.timing.stroke_start_s = 2.0;
+  g.keyframes = nodKeys(0.35, 12);
+  const MotorPlan plan = mp.plan({{g}});
+  EXPECT_TRUE(plan.arm(model::Side::kLeft).empty());
+  EXPECT_TRUE(plan.arm(model::Side::kRight).empty());
+  ASSERT_EQ(plan.headKeys().size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const HeadKey& key = plan.headKeys()[k];
+    EXPECT_NEAR(key.t_s, g.keyframes->frames[k].time_s, 1e-12);
+    const Eigen::Vector3d p = plan.head().point(key.t_s, Channel::kGaze).p;
+    EXPECT_LT((p - key.p_WG).norm(), 1e-12) << k;
+    EXPECT_LT((mp.headJointsAlong(p - plan.gazeOrigin_W()) - key.q).norm(), 1e-9) << k;
+  }
+  EXPECT_NEAR(plan.headKeys()[1].q[1], 12 * kDeg, 1e-9);
+  EXPECT_TRUE(plan.report().warnings.empty()) << plan.report().warnings.front();
+  EXPECT_TRUE(plan.head().active(1.9));
+  EXPECT_FALSE(plan.head().active(plan.endTime() + 0.01));
+
+  // Twice as fast: four times the acceleration the head's joints allow.
+  g.keyframes = nodKeys(0.175, 12);
+  EXPECT_TRUE(anyWarning(mp.plan({{g}}), "beyond its limit"));
+  // A gaze beside the keys: the keys win the head.
+  g.keyframes = nodKeys(0.35, 12);
+  g.gaze = GazeTarget{};
+  const MotorPlan both = mp.plan({{g}});
+  EXPECT_TRUE(anyWarning(both, "replace its gaze"));
+  EXPECT_NEAR(both.headKeys()[1].q[1], 12 * kDeg, 1e-9);
 }
 
 // The single-wave postures of the MURML corpus (gestures_single-wave.xml).
