@@ -85,8 +85,10 @@ struct Keyframe {
   std::vector<JointPosture> posture;  // joints absent keep their previous value (initially 0)
 };
 
-// A keyframe animation: postures of the virtual human; only the resulting wrist poses are kept.
-// The arms whose joints appear are animated; the stroke runs from the first to the last key.
+// A keyframe animation: postures of the virtual human; only the resulting wrist poses and the
+// head's direction are kept. The arms whose joints appear are animated, and the head where a neck
+// or skull joint appears (its pan and tilt, docs/motor.md); the stroke runs from the first to the
+// last key.
 struct KeyframeAnimation {
   std::vector<Keyframe> frames;
   frames::HandShape hand_shape = frames::HandShape::kOpen;

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include "host/conditions/scenario.hpp"
@@ -308,6 +309,44 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
   out.command_lead_s =
       pc.use_forward_model ? out.planner->forwardModel().config().servo_lag_s : 0.0;
   return out;
+}
+
+// Each keyframed head's turning keys (HeadKeyOutcome) against the plant's head joints.
+void measureHeadKeys(const scheduler::PlannedUtterance& p, const std::vector<double>& t_plan,
+                     const TraceSeries& ts, const model::HeadChain& head, PerformResult& r) {
+  constexpr double kTurn_rad = 0.5 * std::numbers::pi / 180.0;
+  const double lead = r.command_lead_s;
+  for (GestureOutcome& out : r.gestures) {
+    std::vector<const motor::HeadKey*> keys;
+    for (const motor::HeadKey& k : p.motion.headKeys())
+      if (k.gesture == out.id) keys.push_back(&k);
+    for (std::size_t i = 1; i + 1 < keys.size(); ++i)
+      for (int j = 0; j < model::kHeadDof; ++j) {
+        const double q = keys[i]->q[j], a = keys[i - 1]->q[j], b = keys[i + 1]->q[j];
+        const double sign = q > a + kTurn_rad && q > b + kTurn_rad   ? 1.0
+                            : q < a - kTurn_rad && q < b - kTurn_rad ? -1.0
+                                                                     : 0.0;
+        const std::string& name = head.joint_names[static_cast<std::size_t>(j)];
+        const auto series = ts.q_act.find(name);
+        if (sign == 0.0 || series == ts.q_act.end()) continue;
+        HeadKeyOutcome h;
+        h.key = keys[i]->index + 1;
+        h.joint = name;
+        h.planned_t_s = keys[i]->t_s + lead;
+        h.planned_rad = q;
+        const double from = 0.5 * (keys[i - 1]->t_s + keys[i]->t_s) + lead;
+        const double to = keys[i + 1]->t_s + lead;
+        for (std::size_t row = 0; row < t_plan.size() && row < series->second.size(); ++row) {
+          const double v = series->second[row];
+          if (t_plan[row] < from || t_plan[row] > to || !std::isfinite(v)) continue;
+          if (!h.executed_t_s || sign * v > sign * h.executed_rad) {
+            h.executed_t_s = t_plan[row];
+            h.executed_rad = v;
+          }
+        }
+        out.head_keys.push_back(h);
+      }
+  }
 }
 
 std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p) {
@@ -634,7 +673,9 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   for (const model::Side s : {model::Side::kLeft, model::Side::kRight})
     if (const int j = prepared.robot->handJoint(s); j >= 0)
       hands.push_back(prepared.robot->joints()[static_cast<std::size_t>(j)].name);
-  const TraceSeries ts = readTraceSeries(run.trace_path, 1e-6, hands);
+  const model::HeadChain& head = prepared.robot->head();
+  const TraceSeries ts = readTraceSeries(run.trace_path, 1e-6, hands,
+                                         {head.joint_names.begin(), head.joint_names.end()});
   r.limited_ticks = ts.limited_ticks;
   r.limit_episodes = ts.limit_episodes.size();
   {
@@ -653,6 +694,7 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   std::vector<double> t_plan(ts.t_s.size());
   for (std::size_t i = 0; i < t_plan.size(); ++i) t_plan[i] = ts.actualTime(i) - r.epoch_s;
   measureMotion(p, t_plan, ts.p_act_W, o.onset, r, live ? &*live : nullptr);
+  measureHeadKeys(p, t_plan, ts, head, r);
 
   // 6. Plots and summary.
   report("write");

@@ -89,6 +89,24 @@ struct ArmOnset {
   StrokeFidelity stroke;             // the stroke phase (stroke_fidelity.hpp)
 };
 
+// A keyframed head's key at which the planned path of one of its joints turns (an interior key
+// above or below both neighbours, by more than 0.5 degrees), and the plant's extreme of that
+// joint after it: between the midpoint to the previous key and the next key (the head follows
+// the keys late, its command a first-order lag of the gaze). Plan time (executed, s), rad.
+struct HeadKeyOutcome {
+  int key = 0;  // 1-based, in the animation's order
+  std::string joint;
+  double planned_t_s = 0.0;  // the key's executed time (its command time + the command lead)
+  double planned_rad = 0.0;
+  std::optional<double> executed_t_s;  // nullopt: no trace samples there
+  double executed_rad = 0.0;
+  double errorRad() const { return executed_rad - planned_rad; }
+  std::optional<double> lagS() const {
+    if (!executed_t_s) return std::nullopt;
+    return *executed_t_s - planned_t_s;
+  }
+};
+
 struct GestureOutcome {
   std::string id;
   std::string effectors;  // "right arm", "both arms", "head", ...
@@ -99,7 +117,8 @@ struct GestureOutcome {
   bool retracts = true;
   // The preparation comes to rest in the stroke start (scheduler::PlannedGesture).
   bool arrives_at_rest = false;
-  std::vector<ArmOnset> arms;  // one per arm the gesture moves
+  std::vector<ArmOnset> arms;             // one per arm the gesture moves
+  std::vector<HeadKeyOutcome> head_keys;  // a keyframed head's turning keys
   // The stroke has begun when every arm it moves is at its stroke start: the latest arm's onset.
   // nullopt: missed by some arm, or the gesture moves no arm (head only).
   std::optional<double> executed_stroke_onset_s;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <sstream>
 
 #include "shared/util/json.hpp"
@@ -26,6 +27,8 @@ constexpr const char* kStrokeDefinition =
     "stroke end is the planned one plus the velocity-alignment lag over the stroke's last 300 ms "
     "and 150 ms after; RMS and max of the wrist error over the planned stroke phase; the path lag "
     "over it. Goals: RMS <= 15 mm, end within +-30 ms";
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string ms(double s) {
   char b[32];
@@ -124,6 +127,19 @@ std::string summaryText(const PerformResult& r) {
         o << (g.strokeFaithful() ? "  ok" : "  OUTSIDE the stroke goals");
       }
       if (!g.note.empty()) o << "\n      " << g.note;
+      for (const auto& h : g.head_keys) {
+        std::snprintf(b, sizeof b, "\n      head: %s turns at key %d: planned %+.1f deg at %s ms",
+                      h.joint.c_str(), h.key, h.planned_rad * kRadToDeg, ms(h.planned_t_s).c_str());
+        o << b;
+        if (h.executed_t_s) {
+          std::snprintf(b, sizeof b, ", executed %+.1f deg at %s ms (%+.0f ms)",
+                        h.executed_rad * kRadToDeg, ms(*h.executed_t_s).c_str(),
+                        1000.0 * *h.lagS());
+          o << b;
+        } else {
+          o << ", not measured";
+        }
+      }
       o << "\n";
     }
     o << "  (" << kOnsetDefinition << "; " << kLagDefinition << "; " << kStrokeDefinition << ")\n";
@@ -218,7 +234,17 @@ std::string summaryJson(const PerformResult& r) {
       << ", \"stroke_max_mm\": " << jnum(g.stroke_max_m * 1000.0)
       << ", \"stroke_path_lag_ms\": " << jms(g.stroke_path_lag_s.value_or(nan))
       << ", \"stroke_faithful\": " << (g.strokeFaithful() ? "true" : "false")
-      << ",\n     \"note\": " << json::quote(g.note) << ",\n     \"arms\": [";
+      << ",\n     \"note\": " << json::quote(g.note) << ",\n     \"head_keys\": [";
+    for (std::size_t k = 0; k < g.head_keys.size(); ++k) {
+      const auto& h = g.head_keys[k];
+      o << (k ? ", " : "") << "{\"key\": " << h.key << ", \"joint\": " << json::quote(h.joint)
+        << ", \"planned_ms\": " << jms(h.planned_t_s)
+        << ", \"planned_deg\": " << jnum(h.planned_rad * kRadToDeg)
+        << ", \"executed_ms\": " << jms(h.executed_t_s.value_or(nan))
+        << ", \"executed_deg\": " << jnum(h.executed_t_s ? h.executed_rad * kRadToDeg : nan)
+        << ", \"lag_ms\": " << jms(h.lagS().value_or(nan)) << "}";
+    }
+    o << "],\n     \"arms\": [";
     for (std::size_t k = 0; k < g.arms.size(); ++k) {
       const auto& a = g.arms[k];
       o << (k ? ", " : "") << "{\"side\": \"" << sideName(a.side) << "\", \"stroke_start_W_m\": ["

@@ -40,7 +40,8 @@ double number(std::string_view s, const std::string& where) {
 }  // namespace
 
 TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad,
-                            const std::vector<std::string>& slewed_joints) {
+                            const std::vector<std::string>& slewed_joints,
+                            const std::vector<std::string>& actual_joints) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": error: cannot open the trace");
   TraceSeries ts;
@@ -52,6 +53,7 @@ TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad,
   std::vector<std::string> joint_names;
   std::size_t c_t = 0, c_valid = 0, c_sup = 0, c_drive = 0;
   std::array<std::size_t, 2> c_active{}, c_ref{}, c_act{};
+  std::vector<std::pair<std::size_t, std::vector<double>*>> c_joint;  // act_<joint> columns
   std::string previous_state;
   bool in_episode = false;
   LimitEpisode episode;
@@ -96,6 +98,7 @@ TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad,
           ik_cmd.emplace_back(col[n], need("cmd_" + joint));
           joint_names.push_back(joint);
         }
+      for (const auto& j : actual_joints) c_joint.emplace_back(need("act_" + j), &ts.q_act[j]);
       if (ts.control_period_ns <= 0)
         throw std::runtime_error(where + ": error: the trace header lacks control_period_ns");
       continue;
@@ -117,6 +120,7 @@ TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad,
       ts.p_act_W[s].push_back(a);
     }
     ts.drive_return.push_back(static_cast<int>(number(fields[c_drive], where)));
+    for (auto& [c, series] : c_joint) series->push_back(number(fields[c], where));
     const std::string state(fields[c_sup]);
     if (state != previous_state || ts.t_s.size() == 1) {
       ts.supervisor_events.push_back({t, previous_state, state});

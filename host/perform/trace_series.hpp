@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,9 @@ struct TraceSeries {
   std::vector<SupervisorEvent> supervisor_events;  // transitions, in order (first: "" → initial)
   std::vector<LimitEpisode> limit_episodes;
   std::int64_t limited_ticks = 0;
+  // The actual (plant) position of each joint asked for (readTraceSeries' actual_joints), rad,
+  // one entry per row.
+  std::map<std::string, std::vector<double>> q_act;
 
   double actualTime(std::size_t row) const {
     return t_s[row] + 1e-9 * static_cast<double>(control_period_ns);
@@ -49,7 +53,9 @@ struct TraceSeries {
 // slewed_joints: joints whose command the limiter slews to a step target by design (the hands'
 // presets: a hand shape change is a jump the limiter turns into a braked approach); their
 // |ik - cmd| is not counted as a limit.
+// actual_joints: joints whose actual position (column act_<name>) goes into q_act.
 TraceSeries readTraceSeries(const std::string& path, double limit_tolerance_rad = 1e-6,
-                            const std::vector<std::string>& slewed_joints = {});
+                            const std::vector<std::string>& slewed_joints = {},
+                            const std::vector<std::string>& actual_joints = {});
 
 }  // namespace coverbal::perform

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 #include "host/perform/perform_engine.hpp"
@@ -24,8 +25,10 @@
 #include "host/scheduler/forward_model.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "shared/config/hardware_config.hpp"
+#include "shared/ik/tracking_config.hpp"
 #include "shared/model/kinematics.hpp"
 #include "shared/util/json.hpp"
+#include "sim/config/sim_config.hpp"
 
 namespace coverbal::perform {
 namespace {
@@ -264,6 +267,88 @@ TEST(PerformSync, IconicPathWithinItsKnownOffset) {
 TEST(PerformSync, PosturesAndKeyframesMeetTheBound) {
   for (const char* example : {"bathroom", "wave_keyframes"})
     expectWithinBound(runUnboundedPause(example, "-sync"));
+}
+
+// The head nod of examples/head_nod.murml on the plant: the target's head, turned by its gaze
+// loop toward the frames' gaze points, reaches the nod's planned extreme near its key. Bounds
+// from the robot's and plant's own figures, none fitted to the run:
+//  - when: the target commands the head as a first-order lag of the gaze (time constant
+//    1 / gaze gain: 50 ms), the plant's head servo follows a ramp (1 - velocity feedforward)
+//    2 zeta / (2 pi bandwidth) behind (37 ms), one SYNC period and one control tick later
+//    (3 ms); the frames run the command lead ahead. A first-order system's peak trails its
+//    input's by less than its ramp lag, so the executed extreme comes between the key's command
+//    time (the head without any lag) and that sum after it: here -17 ms to +73 ms of the key;
+//  - how far: what the frames may differ from the plan (the sampler's angle tolerance, 2
+//    degrees); a lag only lowers a peak, the servo's integral action (1 Hz) lifts it a little.
+// Measured (this commit): key 2, 12.0 degrees down at 827 ms, executed 12.95 degrees at 885 ms
+// (+58 ms); key 3, 4.0 up at 1177 ms, executed 5.9 up at 1295 ms (+118 ms: it follows the
+// 16-degree swing, and is only reported). The pan never moves.
+TEST(PerformHeadNod, TheMeasuredHeadTiltReachesTheNodsExtremeNearItsKey) {
+  const PerformResult r = run("head_nod");
+  std::printf("%s", summaryText(r).c_str());
+  EXPECT_EQ(r.last_drive_return, 0);
+  EXPECT_EQ(r.max_joint_limit_excess_rad, 0.0);
+  EXPECT_EQ(r.limited_ticks, 0) << "the nod's keys are within the head's speed and acceleration";
+  ASSERT_EQ(r.gestures.size(), 1u);
+  const GestureOutcome& g = r.gestures[0];
+  EXPECT_EQ(g.effectors, "head");
+  EXPECT_TRUE(g.arms.empty());
+  EXPECT_FALSE(g.executed_stroke_onset_s);
+  const config::HardwareConfig hw = config::loadHardwareConfig(config::referenceHardwarePath());
+  const model::RobotModel robot = config::loadRobot(config::referenceUrdfPath(), hw);
+  const std::string tilt = robot.head().joint_names[1], pan = robot.head().joint_names[0];
+  // The nod's extreme: the key where the planned tilt turns farthest from straight ahead.
+  const HeadKeyOutcome* down = nullptr;
+  for (const auto& h : g.head_keys)
+    if (h.joint == tilt && (!down || std::abs(h.planned_rad) > std::abs(down->planned_rad)))
+      down = &h;
+  ASSERT_NE(down, nullptr) << "no turning key of " << tilt;
+  EXPECT_EQ(down->key, 2);
+  EXPECT_NEAR(down->planned_rad, 12.0 * std::numbers::pi / 180.0, 1e-9);
+  ASSERT_TRUE(down->executed_t_s);
+
+  const double tau_gaze_s = 1.0 / ik::trackingIkConfig().gaze_gain_1_s;
+  const sim::SimConfig plant = sim::loadSimConfig(sim::defaultSimConfigPath());
+  const sim::ServoTuning& servo = plant.joint.count(tilt) ? plant.joint.at(tilt) : plant.head;
+  const double tau_servo_s = (1.0 - servo.velocity_feedforward) * 2.0 * servo.damping_ratio /
+                             (2.0 * std::numbers::pi * servo.bandwidth_hz);
+  double sync_s = 0.0;
+  for (const auto& bus : hw.buses)
+    for (const auto& n : bus.nodes)
+      if (n.joint == tilt) sync_s = plant.command_latency_sync_periods / bus.sync_rate_hz;
+  ASSERT_GT(sync_s, 0.0);
+  const double latest_s =
+      tau_gaze_s + tau_servo_s + sync_s + 1.0 / hw.control_rate_hz - r.command_lead_s;
+  const double tolerance_rad = motor::SamplingOptions{}.tolerance_orientation_rad;
+  std::printf(
+      "head_tilt extreme: planned %.2f deg at %.1f ms, executed %.2f deg at %.1f ms; "
+      "bounds %+.1f..%+.1f ms, %.1f deg\n",
+      down->planned_rad * 180.0 / std::numbers::pi, 1e3 * down->planned_t_s,
+      down->executed_rad * 180.0 / std::numbers::pi, 1e3 * *down->executed_t_s,
+      -1e3 * r.command_lead_s, 1e3 * latest_s, tolerance_rad * 180.0 / std::numbers::pi);
+  EXPECT_GE(*down->lagS(), -r.command_lead_s - 1e-9);
+  EXPECT_LE(*down->lagS(), latest_s);
+  EXPECT_LE(std::abs(down->errorRad()), tolerance_rad);
+
+  // The same from trace.csv's own columns (plan time = the row's tick end - the epoch), and
+  // the pan: straight ahead throughout (the nod has no yaw).
+  const TraceSeries ts = readTraceSeries(r.files.at("trace"), 1e-6, {}, {tilt, pan});
+  double best = -1.0, best_t = 0.0, worst_pan = 0.0;
+  for (std::size_t i = 0; i < ts.t_s.size(); ++i) {
+    const double t = ts.actualTime(i) - r.epoch_s;
+    worst_pan = std::max(worst_pan, std::abs(ts.q_act.at(pan)[i]));
+    if (t < down->planned_t_s - 0.175 || t > down->planned_t_s + 0.35) continue;
+    if (ts.q_act.at(tilt)[i] > best) {
+      best = ts.q_act.at(tilt)[i];
+      best_t = t;
+    }
+  }
+  EXPECT_DOUBLE_EQ(best, down->executed_rad);
+  EXPECT_DOUBLE_EQ(best_t, *down->executed_t_s);
+  EXPECT_LT(worst_pan, 1e-3);
+  // summary.json carries it.
+  const json::Value sj = json::parseFile(r.files.at("summary"));
+  EXPECT_EQ(sj.at("gestures").asArray().at(0).at("head_keys").asArray().size(), g.head_keys.size());
 }
 
 // The calibrated servo lag (coverbal calibrate, on its own test moves) agrees with another
