@@ -252,13 +252,25 @@ TEST(PerformSync, ExamplesMeetTheBound) {
 // static offset the response model, identified on increments, does not see; at that speed it
 // is ~20 ms. Measured +24 ms with the calibration of this commit (+16 ms with the hand-set 25 ms
 // lead of before, which was fitted to these examples). Held to 30 ms until the forward model
-// predicts the IK's offsets too.
+// predicts the IK's offsets too — at the stroke's natural speed: the stroke fit (issue 21) slows
+// it where the target's commands would fall behind its path (by 1.5 at this commit, reported as
+// slower_stroke), and the offset's share of the onset grows as the entry speed falls, so the
+// bound is 30 ms times that slowdown.
 TEST(PerformSync, IconicPathWithinItsKnownOffset) {
   const PerformResult r = runUnboundedPause("iconic_path", "-sync");
   expectCleanRun(r);
   ASSERT_EQ(r.gestures.size(), 1u);
   ASSERT_TRUE(r.gestures[0].errorS()) << r.gestures[0].note;
-  EXPECT_LE(std::abs(*r.gestures[0].errorS()), 0.030);
+  double slowdown = 1.0;
+  for (const auto& a : r.adaptations) {
+    double from = 0.0, to = 0.0;
+    if (std::sscanf(a.c_str(),
+                    "chunk %*d slower_stroke %*f s: stroke time-scaled from %lf s to %lf", &from,
+                    &to) == 2 &&
+        from > 0.0)
+      slowdown = to / from;
+  }
+  EXPECT_LE(std::abs(*r.gestures[0].errorS()), 0.030 * slowdown) << "slowed " << slowdown;
 }
 
 // The reach across the body (bathroom: a posture at LocCenterLeft, held where the target's IK

@@ -43,8 +43,8 @@ const char* kSweep = R"XML(<definition><utterance>
 GestureForm sweepLasting(const Fixture& f, double duration_s) {
   murml::ParseResult r = murml::parse(kSweep, "sweep.murml");
   EXPECT_TRUE(r.ok());
-  GestureForm form =
-      mapGesture(r.document->utterances.at(0).gestures.at(0), f.planner.taskSpace(), f.robot);
+  GestureForm form = mapGesture(r.document->utterances.at(0).gestures.at(0), f.planner.taskSpace(),
+                                f.robot, f.planner.motorPlanner().skeleton());
   EXPECT_EQ(form.spec.arms.size(), 1u);
   for (auto& s : form.spec.arms.at(0).segments) s.duration_s = duration_s;
   form.stroke_duration_s = duration_s;
