@@ -443,18 +443,23 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
       }
       out.arms.push_back(a);
     }
+    // "MISSED: the left wrist never came within 10 mm of its stroke start by …".
+    auto missedNote = [&](const char* what, int side, const char* where, double by_s,
+                          double closest_m, double closest_at_s) {
+      out.note += std::string(out.note.empty() ? "" : "; ") + what + ": the " +
+                  (side == 0 ? "left" : "right") + " wrist never came within " +
+                  fmt("%.0f mm", criterion.radius_m * 1000.0) + " of its " + where + " by " +
+                  fmt("%.3f s", by_s + criterion.window_after_s) +
+                  fmt(" (closest %.1f mm at %.3f s)", closest_m * 1000.0, closest_at_s);
+    };
     if (out.arms.empty()) {
       out.note = "moves no arm: no wrist stroke onset";
     } else if (missed) {
       out.executed_stroke_onset_s.reset();
       for (const auto& a : out.arms)
         if (!a.measured.onset_s)
-          out.note += std::string(out.note.empty() ? "" : "; ") + "MISSED: the " +
-                      (a.side == 0 ? "left" : "right") + " wrist never came within " +
-                      fmt("%.0f mm", criterion.radius_m * 1000.0) + " of its stroke start by " +
-                      fmt("%.3f s", g.phases.stroke_start_s + criterion.window_after_s) +
-                      fmt(" (closest %.1f mm at %.3f s)", a.measured.closest_m * 1000.0,
-                          a.measured.closest_at_s);
+          missedNote("MISSED", a.side, "stroke start", g.phases.stroke_start_s,
+                     a.measured.closest_m, a.measured.closest_at_s);
     } else {
       for (const auto& a : out.arms)
         if (a.measured.inside_at_search_start)
@@ -465,12 +470,8 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
       out.stroke_end_error_s.reset();
       for (const auto& a : out.arms)
         if (a.stroke.endMissed())
-          out.note += std::string(out.note.empty() ? "" : "; ") + "STROKE END MISSED: the " +
-                      (a.side == 0 ? "left" : "right") + " wrist never came within " +
-                      fmt("%.0f mm", criterion.radius_m * 1000.0) + " of its stroke end by " +
-                      fmt("%.3f s", a.stroke.planned_end_s + criterion.window_after_s) +
-                      fmt(" (closest %.1f mm at %.3f s)", a.stroke.end_closest_m * 1000.0,
-                          a.stroke.end_closest_at_s);
+          missedNote("STROKE END MISSED", a.side, "stroke end", a.stroke.planned_end_s,
+                     a.stroke.end_closest_m, a.stroke.end_closest_at_s);
     }
     r.gestures.push_back(std::move(out));
   }
