@@ -28,6 +28,8 @@ void planUsage(std::FILE* out) {
       "  --bind NAME=VALUE      bind a $NAME placeholder to a MURML value text (repeatable)\n"
       "  --no-forward-model     plan as ACE did on a virtual body (no robot lag, nominal "
       "durations)\n"
+      "  --no-stroke-fit        every stroke as given, even where the robot's joints cannot\n"
+      "                         follow it (default: slowed, else smaller, each reported)\n"
       "  --stroke-lead S        stroke onset S seconds before the affiliate (default 0)\n"
       "  --max-speech-pause S   longest pause inserted after the first word (default 0.30)\n"
       "  --voice NAME           espeak-ng voice (default en)\n"
@@ -66,6 +68,8 @@ int runPlan(const std::vector<std::string>& args) {
         as_json = true;
       } else if (a == "--no-forward-model") {
         cfg.use_forward_model = false;
+      } else if (a == "--no-stroke-fit") {
+        cfg.fit_strokes = false;
       } else if (a == "--max-speech-pause") {
         cfg.max_speech_pause_s = std::stod(next());
         if (!(cfg.max_speech_pause_s >= 0.0))
