@@ -98,6 +98,15 @@ std::vector<Configuration> allConfigurations() {
                    (dir / (stem + ".urdf")).string(), (dir / (stem + ".hardware.json")).string(),
                    default_sim});
   }
+  // The reference body as a real robot's URDF often comes: collision meshes only, some of
+  // them unreadable (its capsules fitted from the meshes and the link frames, issue 21 item 5).
+  {
+    const fs::path dir = kSource / "tests/fixtures/bodies/mesh_only";
+    const std::string stem = "coverbal_upper_body_mesh_only";
+    out.push_back({"mesh_only", "default plant, reference body with mesh-only collisions",
+                   (dir / (stem + ".urdf")).string(), (dir / (stem + ".hardware.json")).string(),
+                   default_sim});
+  }
   return out;
 }
 
