@@ -349,6 +349,14 @@ void measureHeadKeys(const scheduler::PlannedUtterance& p, const std::vector<dou
   }
 }
 
+namespace {
+// A gesture's figure over its arms is the latest (largest) arm's: `latest` takes v if it is
+// later than what it holds.
+void keepLatest(std::optional<double>& latest, const std::optional<double>& v) {
+  if (v && (!latest || *v > *latest)) latest = v;
+}
+}  // namespace
+
 std::vector<std::string> adaptationLines(const scheduler::PlannedUtterance& p) {
   std::vector<std::string> out;
   for (const auto& a : p.timing.adaptations)
@@ -418,8 +426,7 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
           t_plan, p_act_W[su], p_plan_W[su], g.phases.preparation_start_s,
           std::min(g.phases.stroke_start_s + 0.1,
                    std::max(g.phases.hold_end_s, g.phases.stroke_start_s + 0.02)));
-      if (a.path_lag_s && (!out.path_lag_s || *a.path_lag_s > *out.path_lag_s))
-        out.path_lag_s = a.path_lag_s;
+      keepLatest(out.path_lag_s, a.path_lag_s);
       a.stroke = measureStrokeFidelity(t_plan, p_act_W[su], p_plan_W[su],
                                        at_stroke_end.arm[su].p_WH, stroke_from_s, stroke_to_s,
                                        a.measured.onset_s.value_or(stroke_from_s), criterion);
@@ -429,18 +436,10 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
       if (const auto e = a.stroke.endErrorS();
           e && (!out.stroke_end_error_s || std::abs(*e) > std::abs(*out.stroke_end_error_s)))
         out.stroke_end_error_s = e;
-      if (a.stroke.executed_end_s &&
-          (!out.executed_stroke_end_s || *a.stroke.executed_end_s > *out.executed_stroke_end_s))
-        out.executed_stroke_end_s = a.stroke.executed_end_s;
-      if (a.stroke.path_lag_s &&
-          (!out.stroke_path_lag_s || *a.stroke.path_lag_s > *out.stroke_path_lag_s))
-        out.stroke_path_lag_s = a.stroke.path_lag_s;
-      if (!a.measured.onset_s) {
-        missed = true;
-      } else if (!out.executed_stroke_onset_s ||
-                 *a.measured.onset_s > *out.executed_stroke_onset_s) {
-        out.executed_stroke_onset_s = a.measured.onset_s;
-      }
+      keepLatest(out.executed_stroke_end_s, a.stroke.executed_end_s);
+      keepLatest(out.stroke_path_lag_s, a.stroke.path_lag_s);
+      if (!a.measured.onset_s) missed = true;
+      keepLatest(out.executed_stroke_onset_s, a.measured.onset_s);
       out.arms.push_back(a);
     }
     // "MISSED: the left wrist never came within 10 mm of its stroke start by …".

@@ -7,6 +7,7 @@
 
 #include "host/motor/motor_error.hpp"
 #include "host/motor/symmetry.hpp"
+#include "host/scheduler/chunk_timing.hpp"
 
 namespace coverbal::scheduler {
 
@@ -21,7 +22,8 @@ constexpr double kStrokeStart_s = 10.0;
 constexpr double kClearlyBetter = 0.75;
 
 bool movesAStroke(const GestureForm& form) {
-  if (!(form.stroke_duration_s > 0.0)) return false;
+  // A head-only animation (a nod) has no wrist to follow.
+  if (!(form.stroke_duration_s > 0.0) || !(form.effectors & (kLeftArm | kRightArm))) return false;
   if (form.spec.keyframes) return form.spec.keyframes->frames.size() > 1;
   for (const motor::ArmMovement& a : form.spec.arms)
     if (!a.segments.empty()) return true;
@@ -59,8 +61,8 @@ void scaleArm(motor::ArmMovement& a, double alpha) {
   }
 }
 
-// The stroke alone from rest, time-scaled by `scale` and its amplitude by `alpha`; the commanded
-// wrist's RMS error against the plan over the stroke (the worse arm), m. NaN: it cannot be
+// The stroke alone, time-scaled by `scale` and its amplitude by `alpha`; the commanded wrist's
+// RMS error against the plan over the stroke (the worse arm), m. NaN: it cannot be
 // planned (plan() reports that with the gesture's name elsewhere).
 double predictedError(const motor::MotorPlanner& motor, const GestureForm& form, double scale,
                       double alpha, const StrokeFitConfig& c) {

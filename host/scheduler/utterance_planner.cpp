@@ -319,18 +319,11 @@ double UtterancePlanner::retractionDuration(const GestureForm& form) const {
 }
 
 double UtterancePlanner::fastestStrokeDuration(const GestureForm& form) const {
-  if (!config_.use_forward_model) return -1.0;
-  const double k = strokeSpeedMargin(form, forward_.config().fast_limit_fraction);
-  if (!(k > 1.0)) return -1.0;
-  return std::isfinite(k) ? form.stroke_duration_s / k : -1.0;
-}
-
-double UtterancePlanner::strokeSpeedMargin(const GestureForm& form, double fraction) const {
-  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
-  if (form.spec.keyframes || !(form.stroke_duration_s > 0.0)) return kNone;
+  if (!config_.use_forward_model || form.spec.keyframes || !(form.stroke_duration_s > 0.0))
+    return -1.0;
   bool moves = false;
   for (const motor::ArmMovement& a : form.spec.arms) moves |= !a.segments.empty();
-  if (!moves) return kNone;
+  if (!moves) return -1.0;
   // The stroke alone, prepared from rest well before it (its path does not depend on when).
   constexpr double kStrokeStart_s = 10.0;
   motor::MotorRequest r;
@@ -343,7 +336,7 @@ double UtterancePlanner::strokeSpeedMargin(const GestureForm& form, double fract
   try {
     plan = motor_->plan(r, false);
   } catch (const coverbal::motor::MotorError&) {
-    return kNone;  // plan() reports it with the gesture's name
+    return -1.0;  // plan() reports it with the gesture's name
   }
   const double T = form.stroke_duration_s;
   // Half the forward model's path samples: a stroke is shorter than a preparation, and at 30
@@ -369,9 +362,10 @@ double UtterancePlanner::strokeSpeedMargin(const GestureForm& form, double fract
         motor_->settledJoints(side, motor_->restJoints(side), p_W.front(), R_W.front(), w);
     const model::Side other = side == model::Side::kLeft ? model::Side::kRight : model::Side::kLeft;
     k = std::min(k, forward_.pathSpeedMargin(side, p_W, R_W, w, q_start, motor_->restJoints(other),
-                                             T, fraction));
+                                             T, forward_.config().fast_limit_fraction));
   }
-  return k;
+  if (!(k > 1.0)) return -1.0;
+  return std::isfinite(k) ? T / k : -1.0;
 }
 
 void UtterancePlanner::placeNearerPostures(std::vector<ChunkTimingInput>& timing_in,
@@ -743,7 +737,6 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       estimates.emplace_back([this, &timing_in, at, form = &p.form] {
         timing_in[at].gesture->retraction_s = retractionDuration(*form);
       });
-
       in.gesture = g;
       for (int b = 0; b < 3; ++b)
         if (p.form.effectors & (1u << b)) previous_on[b] = &p.form;
@@ -835,9 +828,9 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     // nearer each other, a wrist nearer a joint bound).
     // Judged on the timing alone (planTiming, before nearer postures, which would move
     // strokes for one choice only).
-    auto lateness = [&] {
+    auto lateness = [](const TimingPlan& t) {
       double late = 0.0;
-      for (const Adaptation& a : planTiming(timing_in, tc).adaptations)
+      for (const Adaptation& a : t.adaptations)
         if (a.kind == AdaptationKind::kLateStroke) late += a.amount_s;
       return late;
     };
@@ -868,11 +861,8 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       timing_in[c].gesture->stroke_duration_s = pending[i].form.stroke_duration_s;
     }
     if (!switched.empty()) {
-      double late_before = 0.0;
-      for (const Adaptation& a : first.adaptations)
-        if (a.kind == AdaptationKind::kLateStroke) late_before += a.amount_s;
       runner_.run(estimates);
-      if (lateness() > late_before - 1e-6) {
+      if (lateness(planTiming(timing_in, tc)) > lateness(first) - 1e-6) {
         for (Switched& w : switched) {
           pending[w.gesture].form = std::move(w.form);
           fits[w.gesture] = w.fit;

@@ -146,11 +146,6 @@ class UtterancePlanner {
   // meets them; negative where the stroke cannot go faster (a posture, keyframes, a stroke
   // already at the limits).
   double fastestStrokeDuration(const GestureForm& form) const;
-  // How much faster (> 1) or slower (< 1) than planned a moving stroke may run at `fraction` of
-  // the joints' limits (ForwardModel::pathSpeedMargin over its arms, the smallest); infinite
-  // where no joint moves, NaN where there is no moving stroke (a posture, keyframes, a plan
-  // that fails).
-  double strokeSpeedMargin(const GestureForm& form, double fraction) const;
   // The last resort before a late stroke: one-armed strokes moved nearer to where their
   // preparation starts (forms[c]: chunk c's gesture, null where it has none; moved in place),
   // with their preparations re-timed in timing_in and `timing` planned again.

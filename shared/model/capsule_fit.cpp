@@ -145,6 +145,31 @@ float littleEndianFloat(const char* p) {
   return std::bit_cast<float>(u);
 }
 
+// The vertices of a text mesh: every line whose first word is `keyword` (any letter case where
+// any_case) reads "keyword x y z"; other lines are skipped. false, no vertices and out.error
+// naming the line where one is malformed; `format` names the format in that message.
+bool readVertexLines(const std::string& data, const std::string& keyword, bool any_case,
+                     const char* format, MeshVertices& out) {
+  std::istringstream in(data);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::istringstream ls(line);
+    std::string word;
+    if (!(ls >> word) || (any_case ? lower(word) : word) != keyword) continue;
+    double x = 0, y = 0, z = 0;
+    if (!(ls >> x >> y >> z)) {
+      out.vertices.clear();
+      out.error = std::string(format) + " line " + std::to_string(line_no) + ": expected '" +
+                  keyword + " x y z'";
+      return false;
+    }
+    out.vertices.emplace_back(x, y, z);
+  }
+  return true;
+}
+
 void readStl(const std::string& data, MeshVertices& out) {
   if (data.size() >= 84) {
     std::uint32_t n = 0;
@@ -163,22 +188,7 @@ void readStl(const std::string& data, MeshVertices& out) {
     }
   }
   // ASCII: "vertex x y z" wherever it stands (solid / facet / outer loop are not checked).
-  std::istringstream in(data);
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    std::istringstream ls(line);
-    std::string word;
-    if (!(ls >> word) || lower(word) != "vertex") continue;
-    double x = 0, y = 0, z = 0;
-    if (!(ls >> x >> y >> z)) {
-      out.vertices.clear();
-      out.error = "ASCII STL line " + std::to_string(line_no) + ": expected 'vertex x y z'";
-      return;
-    }
-    out.vertices.emplace_back(x, y, z);
-  }
+  if (!readVertexLines(data, "vertex", true, "ASCII STL", out)) return;
   if (out.vertices.empty())
     out.error = data.rfind("solid", 0) == 0
                     ? "ASCII STL without vertices"
@@ -187,22 +197,7 @@ void readStl(const std::string& data, MeshVertices& out) {
 }
 
 void readObj(const std::string& data, MeshVertices& out) {
-  std::istringstream in(data);
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    std::istringstream ls(line);
-    std::string word;
-    if (!(ls >> word) || word != "v") continue;  // vn, vt, f, comments, ...
-    double x = 0, y = 0, z = 0;
-    if (!(ls >> x >> y >> z)) {
-      out.vertices.clear();
-      out.error = "OBJ line " + std::to_string(line_no) + ": expected 'v x y z'";
-      return;
-    }
-    out.vertices.emplace_back(x, y, z);
-  }
+  if (!readVertexLines(data, "v", false, "OBJ", out)) return;  // vn, vt, f, comments: skipped
   if (out.vertices.empty()) out.error = "OBJ without vertices ('v x y z' lines)";
 }
 
