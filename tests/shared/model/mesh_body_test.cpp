@@ -462,7 +462,13 @@ TEST(RobotModelCapsuleFit, ReadsAsciiAndBinaryStlAndObjVertices) {
   dir.write("bad.stl", "solid x\n vertex 1 2\n");
   dir.write("cut.stl", binaryStl(tris).substr(0, 120));
   dir.write("h.dae", "<COLLADA/>");
+  dir.write("bad.obj", "v 0 0 0\nvn 0 0 1\nv 1 nan-ish 0\n");
+  dir.write("empty.obj", "# nothing\nf 1 2 3\n");
   EXPECT_NE(readMeshVertices(dir.path / "bad.stl").error.find("line 2"), std::string::npos);
+  const MeshVertices bad_obj = readMeshVertices(dir.path / "bad.obj");
+  EXPECT_EQ(bad_obj.error, "OBJ line 3: expected 'v x y z'");
+  EXPECT_TRUE(bad_obj.vertices.empty());
+  EXPECT_FALSE(readMeshVertices(dir.path / "empty.obj").error.empty());
   EXPECT_FALSE(readMeshVertices(dir.path / "cut.stl").error.empty());
   EXPECT_NE(readMeshVertices(dir.path / "h.dae").error.find("unsupported mesh format '.dae'"),
             std::string::npos);
