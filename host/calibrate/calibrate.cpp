@@ -161,7 +161,7 @@ CalibrateResult calibrate(const CalibrateOptions& o, const LogFn& log) {
       po.urdf_path = o.urdf_path;
       po.hardware_path = o.hardware_path;
       po.sim_config_path = o.sim_config_path;
-      po.voice = o.voice;
+      po.speech.voice = o.voice;
       scheduler::applyCalibration(c, po.planner.forward);
       // The test moves are for timing, not fluency: speech waits as long as a preparation needs,
       // so no stroke is planned late.

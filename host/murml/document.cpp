@@ -133,7 +133,16 @@ void bindValue(Value& v, const std::map<std::string, std::string>& bindings,
   if (!p) return;
   const auto it = bindings.find(p->name);
   if (it == bindings.end()) {
-    out.push_back({Severity::kError, v.where, "placeholder '$" + p->name + "' is not bound"});
+    // An example of the kind the slot reads, so the user sees what a binding looks like.
+    const char* example = v.kind == ValueKind::kDirection         ? "DirR"
+                          : v.kind == ValueKind::kPalmOrientation ? "PalmD"
+                          : v.kind == ValueKind::kLocation  ? "LocShoulder LocCCenterRight LocFar"
+                          : v.kind == ValueKind::kHandShape ? "BSfist"
+                                                            : "VALUE";
+    out.push_back({Severity::kError, v.where,
+                   "placeholder '$" + p->name + "' is not bound: give it a " + toString(v.kind) +
+                       " value with --bind " + p->name + "=VALUE (e.g. --bind '" + p->name + "=" +
+                       example + "')"});
     return;
   }
   const ValueParse r = parseValue(v.kind, it->second);

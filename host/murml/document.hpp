@@ -47,6 +47,9 @@ struct Speech {
   std::string text;                // whitespace collapsed to single spaces, trimmed
   std::vector<std::string> words;  // words of text, punctuation stripped
   std::vector<TimeMarker> markers;
+  // The xml:lang in force at the speech (its own, else its <utterance>'s, <bml>'s, …: XML's
+  // inheritance), e.g. "de-DE"; empty where the file gives none.
+  std::string lang;
   SourceLocation where;
   const TimeMarker* marker(std::string_view id) const;
 };

@@ -1,5 +1,7 @@
 #include "host/murml/parser.hpp"
 
+#include "host/murml/limits.hpp"
+
 #include <libxml/SAX2.h>
 #include <libxml/parser.h>
 #include <libxml/parserInternals.h>
@@ -18,6 +20,15 @@
 namespace coverbal::murml {
 
 namespace {
+
+// "dir/gestures_Ok.xml" -> "gestures_Ok"; "" stays "" (a parse from memory without a name).
+std::string fileStem(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const auto dot = name.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) name.resize(dot);
+  return name;
+}
 
 // Position of an element's start tag, recorded while libxml2 parses (its nodes keep only a line).
 struct NodePos {
@@ -144,10 +155,15 @@ class Reader {
       d.dialect = Dialect::kAceUtterance;
       checkAttributes(r, {});
       for (const El& c : children(r)) {
-        if (c.name() == "utterance")
-          d.utterances.push_back(readUtterance(c));
-        else
+        if (c.name() != "utterance") {
           unknownElement(c, {"utterance"});
+        } else if (d.utterances.size() == limits::kMaxUtterances) {
+          error(at(c), "a <definition> holds at most " + std::to_string(limits::kMaxUtterances) +
+                           " utterances");
+          break;
+        } else {
+          d.utterances.push_back(readUtterance(c));
+        }
       }
       if (d.utterances.empty()) error(at(r), "<definition> holds no <utterance>");
     } else if (name == "utterance") {
@@ -158,6 +174,9 @@ class Reader {
       Utterance u;
       u.where = at(r);
       u.gestures.push_back(readMurmlDescription(r, /*speech=*/nullptr));
+      // A lexicon-style file holds one unnamed gesture: it is known by its file's name
+      // ("gestures_Ok" for gestures_Ok.xml) in every message and summary.
+      if (u.gestures.back().id.empty()) u.gestures.back().id = fileStem(file_);
       d.utterances.push_back(std::move(u));
     } else if (name == "bml") {
       d.dialect = Dialect::kBml;
@@ -252,6 +271,9 @@ class Reader {
   // Unknown attributes are ignored with a warning: real files carry engine-specific extras.
   void checkAttributes(const El& e, std::initializer_list<const char*> allowed) {
     for (xmlAttrPtr a = e.node->properties; a; a = a->next) {
+      // xml:lang, xml:space, xml:id, xml:base belong to XML itself (xml:lang is read where
+      // speech is: it chooses the voice).
+      if (a->ns && a->ns->prefix && str(a->ns->prefix) == "xml") continue;
       const std::string n = str(a->name);
       bool known = false;
       for (const char* k : allowed) known = known || n == k;
@@ -353,6 +375,11 @@ class Reader {
           }
         }
         if (!any) warning(at(c), "<behaviorspec> holds no <gesture>");
+        if (u.gestures.size() > limits::kMaxGestures && any) {
+          error(at(c),
+                "an utterance holds at most " + std::to_string(limits::kMaxGestures) + " gestures");
+          break;
+        }
       } else {
         unknownElement(c, {"specification", "behaviorspec"});
       }
@@ -366,6 +393,10 @@ class Reader {
     Speech s;
     s.id = std::move(id);
     s.where = at(e);
+    if (xmlChar* lang = xmlNodeGetLang(e.node)) {
+      s.lang = trimmed(str(lang));
+      xmlFree(lang);
+    }
     std::vector<std::string> tokens;
     std::map<std::string, int> seen;
     for (xmlNodePtr c = e.node->children; c; c = c->next) {
@@ -420,6 +451,10 @@ class Reader {
     }
     for (auto& m : s.markers)
       m.offset = m.word_index < token_offset.size() ? token_offset[m.word_index] : s.text.size();
+    if (s.words.size() > limits::kMaxWords)
+      error(at(e), "the speech has " + std::to_string(s.words.size()) + " words; at most " +
+                       std::to_string(limits::kMaxWords) +
+                       " (10 minutes at the fastest rate) are spoken in one utterance");
     return s;
   }
 
@@ -458,6 +493,14 @@ class Reader {
           if (*on < 0 || *en < *on)
             error(at(c), "<timing> needs 0 <= onset <= end (got onset " + formatNumber(*on) +
                              " s, end " + formatNumber(*en) + " s)");
+          else if (*en > limits::kMaxUtterance_s)
+            error(attrAt(c, "end"), "<timing> end " + formatNumber(*en) +
+                                        " s: an utterance lasts at most " +
+                                        formatNumber(limits::kMaxUtterance_s) + " s (10 minutes)");
+          else if (*en - *on > limits::kMaxGesture_s)
+            error(at(c), "<timing> spans " + formatNumber(*en - *on) +
+                             " s: a gesture lasts at most " + formatNumber(limits::kMaxGesture_s) +
+                             " s");
         }
         g.timing = t;
       } else if (n == "function") {
@@ -595,6 +638,11 @@ class Reader {
           error(at(c), "<murmlgesture> lacks <murml-description>");
           continue;
         }
+        if (u.gestures.size() == limits::kMaxGestures) {
+          error(at(c),
+                "a BML block holds at most " + std::to_string(limits::kMaxGestures) + " gestures");
+          break;
+        }
         g->id = id;
         g->where = at(c);
         for (const char* s : kSync) {
@@ -607,6 +655,7 @@ class Reader {
                                     "optional '+ s' offset");
             continue;
           }
+          if (!timeWithinBounds(*ref, attrAt(c, s), s)) continue;
           g->bml_sync[s] = *ref;
           if (!ref->id.empty()) refs.push_back({u.gestures.size(), ref->id, attrAt(c, s)});
         }
@@ -641,6 +690,22 @@ class Reader {
       }
     }
     return u;
+  }
+
+  // A time of the file: seconds in [0, limits::kMaxUtterance_s], an offset of at most that.
+  bool timeWithinBounds(const TimeRef& t, const SourceLocation& where, const std::string& name) {
+    const double lim = limits::kMaxUtterance_s;
+    if (t.seconds && (*t.seconds < 0.0 || *t.seconds > lim)) {
+      error(where, "'" + name + "' = " + formatNumber(*t.seconds) + " s: expected a time in [0, " +
+                       formatNumber(lim) + "] s (an utterance lasts at most 10 minutes)");
+      return false;
+    }
+    if (std::abs(t.offset_s) > lim) {
+      error(where, "'" + name + "': offset " + formatNumber(t.offset_s) + " s: expected at most " +
+                       formatNumber(lim) + " s either way");
+      return false;
+    }
+    return true;
   }
 
   static std::optional<TimeRef> readSyncRef(const std::string& text) {
@@ -841,6 +906,7 @@ class Reader {
       t.id = s;
       pending_time_ids_.push_back({s, attrAt(e, name)});
     }
+    if (!timeWithinBounds(t, attrAt(e, name), name)) return std::nullopt;
     return t;
   }
 
@@ -921,6 +987,16 @@ class Reader {
         d.values.push_back(DynamicValue{t, std::move(*v)});
     }
     if (kids.empty()) error(at(e), "<dynamicElement> holds no <value>");
+    // What a movement of the hand needs to have a path at all (the planner's mapping relies on
+    // it: check and plan reject the same files, here, with the element's position).
+    if (slot == Slot::kHandLocation && !kids.empty() && !d.find("end")) {
+      if (d.type == DynamicElementType::kLinear && (!d.find("direction") || !d.find("distance")))
+        error(at(e), "a linear movement needs an end, or a direction and a distance");
+      else if (d.type == DynamicElementType::kCurve)
+        error(at(e), "a curve needs an end location");
+      else if (d.type == DynamicElementType::kVia && !d.find("via"))
+        error(at(e), "a via movement needs via points or an end");
+    }
     return d;
   }
 
@@ -941,6 +1017,9 @@ class Reader {
       else
         k.priority = static_cast<int>(*p);
     }
+    std::size_t frames = 0;            // over all phases
+    std::optional<double> first_time;  // the first frame's ftime (s)
+    bool span_reported = false;
     for (const El& ph : children(e)) {
       if (ph.name() != "phase") {
         unknownElement(ph, {"phase"});
@@ -956,7 +1035,13 @@ class Reader {
         checkAttributes(fr, {"ftime"});
         Frame f;
         f.where = at(fr);
-        const auto t = numberAttr(fr, "ftime", true, "the frame's time in seconds");
+        auto t = numberAttr(fr, "ftime", true, "the frame's time in seconds");
+        if (t && (*t < -limits::kMaxGesture_s || *t > limits::kMaxUtterance_s)) {
+          error(attrAt(fr, "ftime"), "ftime " + formatNumber(*t) + " s: expected a time in [" +
+                                         formatNumber(-limits::kMaxGesture_s) + ", " +
+                                         formatNumber(limits::kMaxUtterance_s) + "] s");
+          t.reset();
+        }
         if (t) f.ftime_s = *t;
         bool have_posture = false;
         for (const El& po : children(fr)) {
@@ -971,7 +1056,19 @@ class Reader {
         if (!have_posture) error(at(fr), "<frame> lacks <posture>");
         if (!phase.frames.empty() && t && f.ftime_s < phase.frames.back().ftime_s)
           error(attrAt(fr, "ftime"), "frame times must not decrease");
-        phase.frames.push_back(std::move(f));
+        if (++frames == limits::kMaxKeyframes + 1)
+          error(at(fr), "a <keyframing> holds at most " + std::to_string(limits::kMaxKeyframes) +
+                            " frames");
+        if (t && !first_time) first_time = f.ftime_s;
+        if (t && f.ftime_s - first_time.value_or(f.ftime_s) > limits::kMaxGesture_s &&
+            !span_reported) {
+          span_reported = true;
+          error(attrAt(fr, "ftime"), "the keyframing spans " +
+                                         formatNumber(f.ftime_s - first_time.value_or(0.0)) +
+                                         " s here: a gesture lasts at most " +
+                                         formatNumber(limits::kMaxGesture_s) + " s");
+        }
+        if (frames <= limits::kMaxKeyframes) phase.frames.push_back(std::move(f));
       }
       if (phase.frames.empty()) error(at(ph), "<phase> holds no <frame>");
       k.phases.push_back(std::move(phase));

@@ -1,4 +1,5 @@
 #include "host/murml/values.hpp"
+#include "host/murml/limits.hpp"
 
 #include <array>
 #include <charconv>
@@ -320,6 +321,10 @@ std::string canonicalLoc(std::string_view s) {
 ValueParse parseLocation(std::string_view text) {
   Location l;
   if (const auto v = parseVector3(text)) {
+    if (v->cwiseAbs().maxCoeff() > limits::kMaxCoordinate_cm)
+      return fail("a location's coordinates lie within " +
+                  std::to_string(static_cast<long>(limits::kMaxCoordinate_cm)) +
+                  " cm of the body, got " + quoted(text));
     l.form = Location::Form::kVector;
     l.p_B_cm = *v;
     return ok(l);
@@ -380,6 +385,9 @@ ValueParse parseDistance(std::string_view text) {
   Distance d;
   if (const auto x = parseNumber(text)) {
     if (*x < 0) return fail("expected a distance ≥ 0 cm, got " + quoted(text));
+    if (*x > limits::kMaxDistance_cm)
+      return fail("a movement's distance is at most " + formatNumber(limits::kMaxDistance_cm) +
+                  " cm, got " + quoted(text));
     d.cm = *x;
     return ok(d);
   }
@@ -400,6 +408,9 @@ ValueParse parseNamedNumber(std::string_view text, const std::array<NamedValue, 
                             const char* what) {
   NamedNumber n;
   if (const auto x = parseNumber(text)) {
+    if (std::abs(*x) > limits::kMaxShapeValue)
+      return fail(std::string("a ") + what + " lies within ±" +
+                  formatNumber(limits::kMaxShapeValue) + ", got " + quoted(text));
     n.value = *x;
     return ok(n);
   }

@@ -38,8 +38,7 @@ void performUsage(std::FILE* out) {
       "                         FILE)\n"
       "  --scenario FILE        study scenario (*.scenario.json): variants and place bindings\n"
       "  --bind NAME=VALUE      bind a $NAME placeholder to a MURML value text (repeatable)\n"
-      "  --voice NAME           espeak-ng voice (default en)\n"
-      "  --rate WPM             speech rate, words per minute (default 175)\n"
+      "%s"
       "  --sampling 1|2|3       frame sampling strategy: segment ends, every n-th, adaptive\n"
       "                         (default 3; implies --batch: at run time every frame of the\n"
       "                         rate-r grid is sent)\n"
@@ -76,7 +75,7 @@ void performUsage(std::FILE* out) {
       "%s"
       "  --quiet                no progress on stderr\n"
       "exit codes: 0 performed, 1 the job failed (bad input, I/O, target unreachable), 2 usage\n",
-      perform::kTargetOptionsHelp);
+      speech::kSpeechOptionsHelp, perform::kTargetOptionsHelp);
 }
 
 }  // namespace
@@ -116,13 +115,7 @@ int runPerform(const std::vector<std::string>& args) {
         if (eq == std::string::npos || eq == 0)
           throw std::invalid_argument("--bind takes NAME=VALUE");
         o.bindings[b.substr(0, eq)] = b.substr(eq + 1);
-      } else if (a == "--voice") {
-        o.voice.name = next();
-      } else if (a == "--rate") {
-        const double r = perform::parseNumberArg(a, next());
-        if (r < 80 || r > 450 || r != static_cast<int>(r))
-          throw std::invalid_argument("--rate takes words per minute, 80..450");
-        o.voice.rate_wpm = static_cast<int>(r);
+      } else if (speech::readSpeechOption(a, next, o.speech)) {
       } else if (a == "--sampling") {
         const std::string& v = next();
         if (v != "1" && v != "2" && v != "3")

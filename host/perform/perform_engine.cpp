@@ -302,7 +302,7 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
       if (b == std::string::npos) continue;
       out.text += (out.text.empty() ? "" : " ") + t.substr(b, e - b + 1);
     }
-  speech::Utterance audio = speech::synthesize(input, o.voice);
+  speech::Utterance audio = speech::speak(input, o.speech, {}, &out.voice);
   report("plan");
   out.plan = out.planner->plan(u, audio, sharedPhrasePauses(o, source, *out.planner, u, audio));
   out.warnings.insert(out.warnings.end(), out.plan.warnings.begin(), out.plan.warnings.end());
@@ -396,7 +396,10 @@ void measureMotion(const scheduler::PlannedUtterance& p, const std::vector<doubl
     GestureOutcome out;
     out.id = g.id;
     out.effectors = effectorsText(g.form.effectors);
-    out.affiliate_onset_s = g.phases.affiliate_onset_s;
+    out.affiliate_onset_s = g.onset_goal == scheduler::OnsetGoal::kNone
+                                ? g.phases.stroke_start_s
+                                : g.phases.affiliate_onset_s;
+    out.onset_goal = scheduler::toString(g.onset_goal);
     out.planned_stroke_onset_s = g.phases.stroke_start_s;
     out.preparation_start_s = g.phases.preparation_start_s;
     out.stroke_end_s = g.phases.stroke_end_s;
@@ -503,6 +506,7 @@ void summariseUtterance(const PerformOptions& o, const PreparedUtterance& prepar
   r.condition = conditions::toString(o.condition);
   r.forward_model = o.planner.use_forward_model;
   r.utterance_text = prepared.text;
+  r.voice = prepared.voice;
   r.warnings = prepared.warnings;
   r.adaptations = adaptationLines(p);
   r.audio_s = p.speech.durationMs() / 1000.0;

@@ -31,7 +31,7 @@
 #include "host/perform/stroke_onset.hpp"
 #include "host/scheduler/runtime_scheduler.hpp"
 #include "host/scheduler/utterance_planner.hpp"
-#include "host/speech/espeak_synthesizer.hpp"
+#include "host/speech/speech_source.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace coverbal::perform {
@@ -54,7 +54,8 @@ struct PerformOptions {
   conditions::Condition condition = conditions::Condition::kCongruent;
   std::string scenario_path;  // incongruent: the study scenario naming the variants
   std::map<std::string, std::string> bindings;  // $NAME placeholders
-  speech::EspeakVoice voice;
+  // The speech: espeak-ng with a voice, or --durations/--audio made by another TTS.
+  speech::SpeechSource speech;
   scheduler::PlannerConfig planner;
   std::string urdf_path, hardware_path;  // empty: the reference robot
   std::string sim_config_path;           // empty: sim/config/default_sim.json
@@ -110,7 +111,10 @@ struct HeadKeyOutcome {
 struct GestureOutcome {
   std::string id;
   std::string effectors;  // "right arm", "both arms", "head", ...
+  // The onset the stroke is judged against (s): its affiliate's, its absolute <timing>'s, or
+  // for a bare gesture the planned onset (as soon as prepared); `onset_goal` says which.
   double affiliate_onset_s = 0.0;
+  std::string onset_goal = "affiliate";  // scheduler::toString(OnsetGoal)
   double planned_stroke_onset_s = 0.0;
   double preparation_start_s = 0.0;
   double stroke_end_s = 0.0, hold_end_s = 0.0, retraction_end_s = 0.0;
@@ -158,6 +162,7 @@ struct PerformResult {
   std::string robot = "the simulated robot";  // where it was performed
   bool forward_model = true;
   std::string utterance_text;
+  std::string voice;  // "espeak-ng en at 175 wpm", "external …", "none (gesture-only utterance)"
   double audio_s = 0.0, pause_s = 0.0, plan_end_s = 0.0, sim_s = 0.0;
   // Inserted silence before the first word (the robot lifts its arm before it speaks) and the
   // longest single pause after it (s): the speech's fluency.
@@ -205,6 +210,7 @@ struct PreparedUtterance {
   std::unique_ptr<scheduler::UtterancePlanner> planner;  // uses *robot
   scheduler::PlannedUtterance plan;
   std::string text;                   // the speech text
+  std::string voice;                  // what spoke it (speech::SpeechSource::describe), or none
   std::vector<std::string> warnings;  // parser, binding and planner warnings
   double command_lead_s = 0.0;        // frames run this much ahead of the executed motion
 };

@@ -75,20 +75,30 @@ bool strokeOnsetsWithinBound(const PerformResult& r, double bound_s) {
 std::string summaryText(const PerformResult& r) {
   std::ostringstream o;
   char b[512];
-  std::snprintf(b, sizeof b,
-                "performed %s (%s, %s) on %s\n"
-                "  speech %.3f s (%.3f s of inserted pauses: %.3f s before the first word, "
-                "longest after it %.3f s), %zu chunks, %zu frames, simulated %.3f s\n"
-                "  controller: %s\n",
-                r.murml_path.c_str(), r.condition.c_str(),
-                r.forward_model ? "forward model" : "no forward model", r.robot.c_str(), r.audio_s,
-                r.pause_s, r.pause_before_first_word_s, r.max_pause_after_first_word_s, r.chunks,
-                r.frames, r.sim_s, r.controller.c_str());
+  std::snprintf(b, sizeof b, "performed %s (%s, %s) on %s\n", r.murml_path.c_str(),
+                r.condition.c_str(), r.forward_model ? "forward model" : "no forward model",
+                r.robot.c_str());
+  o << b;
+  if (r.utterance_text.empty())
+    // A gesture-only utterance: what waited is the motion's timeline, not speech.
+    std::snprintf(b, sizeof b,
+                  "  no speech (gesture-only utterance: timed by <timing> or as soon as "
+                  "prepared; its timeline starts %.3f s late for the first preparation)",
+                  r.pause_s);
+  else
+    std::snprintf(b, sizeof b,
+                  "  speech %.3f s by %s (%.3f s of inserted pauses: %.3f s before the first "
+                  "word, longest after it %.3f s)",
+                  r.audio_s, r.voice.c_str(), r.pause_s, r.pause_before_first_word_s,
+                  r.max_pause_after_first_word_s);
+  o << b;
+  std::snprintf(b, sizeof b, ", %zu chunks, %zu frames, simulated %.3f s\n  controller: %s\n",
+                r.chunks, r.frames, r.sim_s, r.controller.c_str());
   o << b;
   if (r.gestures.empty())
     o << "  no gestures (speech only)\n";
   else {
-    o << "  gesture              arms          affiliate   planned  executed    error  (ms, plan "
+    o << "  gesture              arms         onset goal   planned  executed    error  (ms, plan "
          "time)\n";
     for (const auto& g : r.gestures) {
       std::snprintf(
@@ -98,6 +108,8 @@ std::string summaryText(const PerformResult& r) {
           g.errorS() ? (std::string(*g.errorS() >= 0 ? "+" : "") + ms(*g.errorS())).c_str()
                      : (g.arms.empty() ? "n/a" : "MISSED"));
       o << b;
+      if (g.onset_goal != "affiliate")
+        o << (g.onset_goal == "timing" ? "  (<timing>)" : "  (untimed: as soon as prepared)");
       if (g.errorS())
         o << (std::abs(*g.errorS()) <= kStrokeOnsetBound_s ? "  ok (±20 ms)" : "  OUTSIDE ±20 ms");
       if (g.path_lag_s) {
@@ -187,7 +199,8 @@ std::string summaryJson(const PerformResult& r) {
     << ",\n  \"condition\": " << json::quote(r.condition)
     << ",\n  \"forward_model\": " << (r.forward_model ? "true" : "false")
     << ",\n  \"controller\": " << json::quote(r.controller)
-    << ",\n  \"text\": " << json::quote(r.utterance_text) << ",\n  \"audio_s\": " << jnum(r.audio_s)
+    << ",\n  \"text\": " << json::quote(r.utterance_text)
+    << ",\n  \"voice\": " << json::quote(r.voice) << ",\n  \"audio_s\": " << jnum(r.audio_s)
     << ",\n  \"inserted_pause_s\": " << jnum(r.pause_s)
     << ",\n  \"pause_before_first_word_s\": " << jnum(r.pause_before_first_word_s)
     << ",\n  \"max_pause_after_first_word_s\": " << jnum(r.max_pause_after_first_word_s)
@@ -215,6 +228,7 @@ std::string summaryJson(const PerformResult& r) {
     const double nan = std::nan("");
     o << (i ? "," : "") << "\n    {\"id\": " << json::quote(g.id)
       << ", \"effectors\": " << json::quote(g.effectors)
+      << ", \"onset_goal\": " << json::quote(g.onset_goal)
       << ", \"affiliate_onset_ms\": " << jms(g.affiliate_onset_s)
       << ", \"planned_stroke_onset_ms\": " << jms(g.planned_stroke_onset_s)
       << ", \"executed_stroke_onset_ms\": " << jms(g.executed_stroke_onset_s.value_or(nan))

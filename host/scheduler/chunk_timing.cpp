@@ -211,7 +211,10 @@ TimingPlan planTiming(std::span<const ChunkTimingInput> chunks, const TimingConf
                                       "preparation needs " + std::to_string(preparation) +
                                           " s but the effector is free only " +
                                           std::to_string(stroke_start_nominal - earliest) +
-                                          " s before the stroke; speech waits"});
+                                          " s before the stroke; " +
+                                          (in.speech_end_s > in.speech_start_s || spoken
+                                               ? "speech waits"
+                                               : "the utterance starts later (no speech yet)")});
           preparation_start += pause;
         }
         if (deficit() > 1e-9) {

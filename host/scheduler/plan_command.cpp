@@ -10,7 +10,7 @@
 #include "host/cli/commands.hpp"
 #include "host/murml/parser.hpp"
 #include "host/scheduler/utterance_planner.hpp"
-#include "host/speech/espeak_synthesizer.hpp"
+#include "host/speech/speech_source.hpp"
 #include "host/calibrate/calibration_lookup.hpp"
 #include "shared/config/hardware_config.hpp"
 
@@ -32,8 +32,7 @@ void planUsage(std::FILE* out) {
       "                         follow it (default: slowed, else smaller, each reported)\n"
       "  --stroke-lead S        stroke onset S seconds before the affiliate (default 0)\n"
       "  --max-speech-pause S   longest pause inserted after the first word (default 0.30)\n"
-      "  --voice NAME           espeak-ng voice (default en)\n"
-      "  --rate WPM             speech rate, words per minute (default 175)\n"
+      "%s"
       "  --sampling 1|2|3       frame sampling strategy (default 3, adaptive)\n"
       "  --frame-rate HZ        frame sampling rate r (default 20)\n"
       "  --urdf FILE --hardware FILE   robot description (default: the reference body)\n"
@@ -41,7 +40,8 @@ void planUsage(std::FILE* out) {
       "                         one beside --sim-config or the hardware file)\n"
       "  --sim-config FILE      the simulated plant to plan for (picks its calibration)\n"
       "  --target               plan for a coverbal-target (its calibration, made with\n"
-      "                         coverbal calibrate --target)\n");
+      "                         coverbal calibrate --target)\n",
+      speech::kSpeechOptionsHelp);
 }
 
 }  // namespace
@@ -50,7 +50,7 @@ int runPlan(const std::vector<std::string>& args) {
   std::string file, urdf = config::referenceUrdfPath(), hardware = config::referenceHardwarePath();
   bool as_json = false;
   scheduler::PlannerConfig cfg;
-  speech::EspeakVoice voice;
+  speech::SpeechSource source;
   std::map<std::string, std::string> bindings;
   calibrate::CalibrationRequest calibration;
   calibration.calibrate_if_missing = false;  // planning runs nothing
@@ -76,10 +76,7 @@ int runPlan(const std::vector<std::string>& args) {
           throw std::invalid_argument("--max-speech-pause must be >= 0 s");
       } else if (a == "--stroke-lead") {
         cfg.stroke_lead_s = std::stod(next());
-      } else if (a == "--voice") {
-        voice.name = next();
-      } else if (a == "--rate") {
-        voice.rate_wpm = std::stoi(next());
+      } else if (speech::readSpeechOption(a, next, source)) {
       } else if (a == "--sampling") {
         const int s = std::stoi(next());
         if (s < 1 || s > 3) throw std::invalid_argument("--sampling takes 1, 2 or 3");
@@ -147,8 +144,9 @@ int runPlan(const std::vector<std::string>& args) {
     scheduler::UtterancePlanner planner(robot, hw, cfg);
     for (std::size_t k = 0; k < doc.utterances.size(); ++k) {
       const auto& u = doc.utterances[k];
-      const scheduler::PlannedUtterance p =
-          planner.plan(u, speech::synthesize(scheduler::UtterancePlanner::speechInput(u), voice));
+      std::string spoken_by;
+      const scheduler::PlannedUtterance p = planner.plan(
+          u, speech::speak(scheduler::UtterancePlanner::speechInput(u), source, {}, &spoken_by));
       for (const auto& w : p.warnings) std::fprintf(stderr, "%s\n", w.c_str());
       if (as_json) {
         std::fputs(scheduler::UtterancePlanner::timelineJson(p).c_str(), stdout);
@@ -156,9 +154,9 @@ int runPlan(const std::vector<std::string>& args) {
       }
       std::printf(
           "utterance %zu of %s: %.3f s (audio %.3f s, %.3f s of inserted pauses), %zu chunks, %zu "
-          "frames\n",
+          "frames\n  speech: %s\n",
           k + 1, file.c_str(), p.end_s, p.speech.durationMs() / 1000.0, p.timing.total_pause_s,
-          p.chunks.size(), p.frames.size());
+          p.chunks.size(), p.frames.size(), spoken_by.c_str());
       for (std::size_t c = 0; c < p.chunks.size(); ++c) {
         const auto& ch = p.chunks[c];
         const auto& t = p.timing.chunks[c];

@@ -1,5 +1,7 @@
 #include "host/scheduler/utterance_planner.hpp"
 
+#include "host/murml/limits.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
@@ -19,6 +21,18 @@
 #include "shared/util/json.hpp"
 
 namespace coverbal::scheduler {
+
+const char* toString(OnsetGoal g) {
+  switch (g) {
+    case OnsetGoal::kAffiliate:
+      return "affiliate";
+    case OnsetGoal::kTiming:
+      return "timing";
+    case OnsetGoal::kNone:
+      return "none";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -149,6 +163,7 @@ UtterancePlanner::UtterancePlanner(const model::RobotModel& robot,
 
 speech::SpeechInput UtterancePlanner::speechInput(const murml::Utterance& u) {
   speech::SpeechInput in;
+  if (!u.speech.empty()) in.lang = u.speech.front().lang;
   for (const murml::Speech& s : u.speech) {
     std::size_t pos = 0;
     for (const murml::TimeMarker& m : s.markers) {
@@ -524,16 +539,24 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
   const speech::Utterance& sp = out.speech;
   const double rate = sp.sample_rate_hz > 0 ? sp.sample_rate_hz : 22050.0;
   auto seconds = [&](std::int64_t sample) { return static_cast<double>(sample) / rate; };
+  // The speech's length is known only now (the words are bounded by the parser, but not how
+  // slowly they are spoken): the utterance's bound (murml/limits.hpp) applies to it too.
+  if (sp.durationMs() > 1000.0 * murml::limits::kMaxUtterance_s)
+    throw std::runtime_error(at(u.where) + ": error: the speech lasts " +
+                             fmtS(sp.durationMs() / 1000.0) + "; an utterance lasts at most " +
+                             fmtS(murml::limits::kMaxUtterance_s) + " (10 minutes)");
 
   // 1. Gesture forms and their affiliates on the TTS timeline.
   struct Pending {
     const murml::Gesture* g;
     GestureForm form;
     double onset_s, end_s;
+    OnsetGoal goal;
   };
   std::vector<Pending> pending;
   for (const murml::Gesture& g : u.gestures) {
-    Pending p{&g, mapGesture(g, task_space_, robot_, motor_->skeleton()), 0.0, 0.0};
+    Pending p{&g, mapGesture(g, task_space_, robot_, motor_->skeleton()), 0.0, 0.0,
+              OnsetGoal::kAffiliate};
     if (p.form.spec.arms.empty() && !p.form.spec.keyframes && !p.form.spec.gaze) {
       out.warnings.insert(out.warnings.end(), p.form.warnings.begin(), p.form.warnings.end());
       continue;
@@ -549,13 +572,22 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       p.onset_s = seconds(on->sample);
       p.end_s = std::max(p.onset_s, seconds(en->sample));
     } else if (g.timing) {
+      // ACE's absolute <timing onset end> (s from the utterance's start): the stroke spans it.
+      // A moving stroke takes the author's duration instead of the amplitude law's (the stroke
+      // fit below may still lengthen it, and says so); a posture is held to the end. Keyframes
+      // keep their own key times.
+      p.goal = OnsetGoal::kTiming;
       p.onset_s = g.timing->onset_s;
       p.end_s = std::max(g.timing->onset_s, g.timing->end_s);
+      if (p.form.stroke_duration_s > 0.0 && !p.form.spec.keyframes && p.end_s > p.onset_s)
+        p.form.stroke_duration_s = p.end_s - p.onset_s;
     } else {
+      p.goal = OnsetGoal::kNone;
       p.onset_s = 0.0;
       p.end_s = p.form.stroke_duration_s;
       p.form.warnings.push_back(at(g.where) + ": warning: gesture '" + g.id +
-                                "' has neither an affiliate nor timing; performed at the start");
+                                "' has neither an affiliate nor timing; its stroke starts as soon "
+                                "as its preparation allows");
     }
     out.warnings.insert(out.warnings.end(), p.form.warnings.begin(), p.form.warnings.end());
     pending.push_back(std::move(p));
@@ -653,9 +685,11 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
         Chunk& prev = final_chunks.back();
         if (w <= prev.first_word) w = prev.first_word + 1;
         if (w >= prev.first_word + prev.word_count) {
-          // No word left to split at: the gesture shares the chunk's speech.
-          ch.first_word = prev.first_word + prev.word_count - 1;
-          ch.word_count = 1;
+          // No word left to split at (two gestures on one word, or an affiliate after the
+          // last word): the gesture gets a chunk without speech of its own right after the
+          // previous one (as a gesture beyond the audio does), so chunks stay in order.
+          ch.first_word = prev.first_word + prev.word_count;
+          ch.word_count = 0;
         } else {
           ch.first_word = w;
           ch.word_count = prev.first_word + prev.word_count - w;
@@ -701,7 +735,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       in.speech_start_s = std::max(last, p.onset_s);
       in.speech_end_s = in.speech_start_s;
     }
-    in.pause_allowed = ch.starts_phrase && ch.word_count > 0;
+    // Without any speech the first gesture's timing may wait as the first word would (the
+    // whole utterance starts later, every author's time kept relative to the others).
+    in.pause_allowed =
+        (ch.starts_phrase && ch.word_count > 0) || (sp.words.empty() && timing_in.empty());
     if (in.pause_allowed && ch.first_phrase < phrase_pauses_s.size())
       in.min_pause_s = phrase_pauses_s[ch.first_phrase];
     if (ch.gesture >= 0) {
@@ -797,6 +834,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       if (!f.changed()) continue;
       const GesturePhases& ph = *out.timing.chunks[c].gesture;
       const double past = ph.stroke_end_s - ph.affiliate_end_s;
+      const char* goal =
+          pending[static_cast<std::size_t>(final_chunks[c].gesture)].goal == OnsetGoal::kTiming
+              ? "its <timing> end"
+              : "its affiliate";
       const std::string errors = "the target's commands predicted " + fmtMm(f.error_m) +
                                  " RMS off its path, " + fmtMm(f.fitted_error_m) + " now";
       if (f.duration_s > f.natural_s + 1e-9)
@@ -804,10 +845,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
             {static_cast<int>(c), AdaptationKind::kSlowerStroke, f.duration_s - f.natural_s,
              "stroke time-scaled from " + fmtS(f.natural_s) + " to " + fmtS(f.duration_s) +
                  " for the joints' speed and acceleration limits (" + errors + "); " +
-                 (past > 1e-6
-                      ? "it now ends " + fmtS(past) + " after its affiliate, at " +
-                            fmtS(ph.stroke_end_s)
-                      : "it still ends within its affiliate, at " + fmtS(ph.stroke_end_s))});
+                 (past > 1e-6 ? "it now ends " + fmtS(past) + " after " + goal + ", at " +
+                                    fmtS(ph.stroke_end_s)
+                              : std::string("it still ends within ") + goal + ", at " +
+                                    fmtS(ph.stroke_end_s))});
       if (f.amplitude < 1.0)
         out.timing.adaptations.push_back(
             {static_cast<int>(c), AdaptationKind::kSmallerStroke, 0.0,
@@ -1124,6 +1165,16 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     placeArrivals();
   }
 
+  // A bare gesture of a speechless utterance asks for no onset: the wait for its preparation
+  // is where its stroke starts, not an adaptation of anything.
+  if (sp.words.empty())
+    std::erase_if(out.timing.adaptations, [&](const Adaptation& a) {
+      const int g = a.kind == AdaptationKind::kSpeechDelay
+                        ? final_chunks[static_cast<std::size_t>(a.chunk)].gesture
+                        : -1;
+      return g >= 0 && pending[static_cast<std::size_t>(g)].goal == OnsetGoal::kNone;
+    });
+
   // 4. Pauses into the speech, in order (each shifts what follows, as the plan assumed). The
   // audio grows once, not once per pause (each growth copies the whole utterance).
   {
@@ -1138,7 +1189,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     if (pause <= 0.0) continue;
     if (final_chunks[c].first_phrase < out.phrase_pauses_s.size())
       out.phrase_pauses_s[final_chunks[c].first_phrase] += pause;
-    speech::insertPauseBeforePhrase(out.speech, final_chunks[c].first_phrase, pause * 1000.0);
+    // Without speech (a gesture-only utterance) there is no audio to shift: the pause is the
+    // motion's late start alone.
+    if (final_chunks[c].word_count > 0)
+      speech::insertPauseBeforePhrase(out.speech, final_chunks[c].first_phrase, pause * 1000.0);
   }
 
   // Frames are sampled beside the feasibility check, from the plan as it stands; where the check
@@ -1161,6 +1215,7 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     pg.preparation_s = ph.stroke_start_s - ph.preparation_start_s;
     pg.arrival_s = arrival[k];
     pg.arrives_at_rest = arrivesAtRest(p.form);
+    pg.onset_goal = p.goal;
     out.gestures.push_back(std::move(pg));
   }
   for (auto& ch : final_chunks)

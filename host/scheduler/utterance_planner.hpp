@@ -60,6 +60,12 @@ struct Chunk {
   int gesture = -1;                            // index into PlannedUtterance::gestures
 };
 
+// What a gesture's stroke onset is timed by: its affiliate in the speech (ACE <affiliate>, BML
+// sync references), ACE's absolute <timing onset end> (s from the utterance's start), or
+// nothing (a bare gesture: its stroke starts as soon as its preparation allows).
+enum class OnsetGoal { kAffiliate, kTiming, kNone };
+const char* toString(OnsetGoal g);  // "affiliate", "timing", "none"
+
 struct PlannedGesture {
   std::string id;
   int chunk = -1;
@@ -74,6 +80,8 @@ struct PlannedGesture {
   // The preparation comes to rest in the stroke start (a posture, a keyframe animation's first
   // key) rather than flowing into a moving stroke: the forward model's rest arrival applies.
   bool arrives_at_rest = false;
+  // phases.affiliate_onset_s is the onset this goal asks for (shifted by inserted pauses).
+  OnsetGoal onset_goal = OnsetGoal::kAffiliate;
 };
 
 struct PlannedUtterance {

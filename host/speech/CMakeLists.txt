@@ -13,7 +13,7 @@ install(TARGETS coverbal-tts-worker RUNTIME DESTINATION bin)
 
 add_library(coverbal_speech
   speech_input.cpp utterance.cpp worker_protocol.cpp child_process.cpp synthesis_zygote.cpp espeak_synthesizer.cpp
-  external_durations.cpp pause_insertion.cpp wav_io.cpp live_playback.cpp)
+  external_durations.cpp pause_insertion.cpp wav_io.cpp live_playback.cpp speech_source.cpp)
 add_library(coverbal::speech ALIAS coverbal_speech)
 target_include_directories(coverbal_speech PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_speech PRIVATE PkgConfig::SNDFILE PkgConfig::ALSA coverbal_flags)

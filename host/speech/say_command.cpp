@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "host/speech/espeak_synthesizer.hpp"
+#include "host/speech/speech_source.hpp"
 #include "host/speech/live_playback.hpp"
 #include "host/speech/speech_error.hpp"
 #include "host/speech/wav_io.hpp"
@@ -43,18 +44,24 @@ speech::SpeechInput parseInline(const std::string& s) {
 void usage() {
   std::printf(
       "usage: coverbal say TEXT [--voice NAME] [--rate WPM] [--pitch 0..100] [--range 0..100]\n"
-      "                         [--data DIR] [--out FILE.wav] [--play] [--phonemes]\n"
+      "                         [--lang TAG] [--data DIR] [--out FILE.wav] [--play] [--phonemes]\n"
+      "       coverbal say TEXT --durations FILE --audio FILE.wav [--out FILE.wav] [--play]\n"
       "Synthesises TEXT with espeak-ng and prints words, phrases and markers (ms from the first\n"
       "sample). Markers inline: {id}, chunk border {id|}. --play plays live through ALSA (if\n"
-      "the machine has a sound device; otherwise it says so and carries on).\n");
+      "the machine has a sound device; otherwise it says so and carries on). --lang: the\n"
+      "text's language (as xml:lang: its voice speaks it). With --durations and --audio the\n"
+      "timeline is that of speech made by another TTS (MaryTTS REALISED_DURATIONS or an\n"
+      "MBROLA .pho), aligned to TEXT's words as perform and plan align it.\n");
 }
 }  // namespace
 
 int runSay(const std::vector<std::string>& args) {
   std::string text, out;
   bool play = false, phonemes = false;
-  speech::EspeakVoice voice;
+  speech::SpeechSource source;
+  speech::EspeakVoice& voice = source.voice;
   speech::EspeakOptions options;
+  std::string lang;
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
@@ -65,10 +72,9 @@ int runSay(const std::vector<std::string>& args) {
       if (a == "--help") {
         usage();
         return 0;
-      } else if (a == "--voice") {
-        voice.name = value();
-      } else if (a == "--rate") {
-        voice.rate_wpm = std::stoi(value());
+      } else if (speech::readSpeechOption(a, value, source)) {
+      } else if (a == "--lang") {
+        lang = value();
       } else if (a == "--pitch") {
         voice.pitch = std::stoi(value());
       } else if (a == "--range") {
@@ -95,8 +101,13 @@ int runSay(const std::vector<std::string>& args) {
     return 2;
   }
   try {
-    const speech::Utterance u = speech::synthesize(parseInline(text), voice, options);
-    std::printf("%zu samples at %d Hz, %.1f ms\n", u.pcm.size(), u.sample_rate_hz, u.durationMs());
+    speech::SpeechInput input = parseInline(text);
+    input.lang = lang;
+    if (!speech::hasWords(input)) throw speech::SpeechError("the text has no words to speak");
+    std::string spoken_by;
+    const speech::Utterance u = speech::speak(input, source, options, &spoken_by);
+    std::printf("%zu samples at %d Hz, %.1f ms, by %s\n", u.pcm.size(), u.sample_rate_hz,
+                u.durationMs(), spoken_by.c_str());
     for (const auto& p : u.phrases)
       std::printf("phrase  %8.1f %8.1f  words %zu..%zu\n", p.time.begin_ms, p.time.end_ms,
                   p.first_word, p.first_word + p.word_count - 1);

@@ -18,6 +18,9 @@ struct SpeechItem {
 
 struct SpeechInput {
   std::vector<SpeechItem> items;
+  // The language the text is written in (BCP 47, xml:lang of the MURML or BML), e.g. "de-DE";
+  // empty: not given (the voice chosen on the command line speaks it).
+  std::string lang;
 
   SpeechInput& text(std::string t) {
     items.push_back({SpeechItem::Kind::kText, std::move(t), {}, false});

@@ -32,6 +32,7 @@ perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, in
   o.out_dir = dir;
   o.condition = conditions::Condition::kCongruent;
   o.bindings = req.bindings;
+  o.speech = req.speech;
   return o;
 }
 

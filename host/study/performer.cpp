@@ -4,7 +4,7 @@
 
 #include "host/murml/parser.hpp"
 #include "host/scheduler/utterance_planner.hpp"
-#include "host/speech/espeak_synthesizer.hpp"
+#include "host/speech/speech_source.hpp"
 #include "shared/config/hardware_config.hpp"
 
 namespace coverbal::study {
@@ -60,8 +60,8 @@ class PlanOnlyPerformer final : public Performer {
           out.message = "aborted before planning";
           return out;
         }
-        const scheduler::PlannedUtterance p =
-            planner_.plan(u, speech::synthesize(scheduler::UtterancePlanner::speechInput(u)));
+        const scheduler::PlannedUtterance p = planner_.plan(
+            u, speech::speak(scheduler::UtterancePlanner::speechInput(u), req.speech));
         out.duration_s += p.end_s;
         for (const auto& g : p.gestures)
           out.sync.push_back(

@@ -15,6 +15,7 @@
 
 #include "host/conditions/conditions.hpp"
 #include "host/conditions/scenario.hpp"
+#include "host/speech/speech_source.hpp"
 
 namespace coverbal::study {
 
@@ -23,6 +24,7 @@ struct PerformRequest {
   std::string murml;                                 // the file's text with the condition applied
   conditions::Condition condition = conditions::Condition::kCongruent;
   std::map<std::string, std::string> bindings;  // `$place` → MURML value text
+  speech::SpeechSource speech;                  // espeak-ng's voice, or this utterance's own audio
   // What the performer is doing now ("scheduling", "target TRACKING", ...), for the display;
   // called from the performing thread. May be empty.
   std::function<void(const std::string&)> progress;

@@ -42,6 +42,7 @@ void usage(std::FILE* out) {
       "                          [--gestures ...| --seed N [--count K]]\n"
       "                          [--performer plan|sim|target [target options]]\n"
       "                          [--calibration FILE|none]\n"
+      "                          [--voice NAME] [--rate WPM] [--speech-dir DIR]\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
@@ -60,6 +61,10 @@ void usage(std::FILE* out) {
       "       utterance's output in P-performed/ beside the log and log the measured sync.\n"
       "       --calibration: the robot's calibration (default: the one beside the hardware\n"
       "       file measured on that plant or target; see coverbal calibrate).\n"
+      "       --voice, --rate: espeak-ng's voice for every utterance (an utterance's xml:lang\n"
+      "       of another language gets that language's voice). --speech-dir DIR: speech made\n"
+      "       by another TTS instead: DIR/ID.wav and DIR/ID.pho or DIR/ID.realised_durations\n"
+      "       for each utterance ID of the scenario.\n"
       "target options (--performer target):\n"
       "%s",
       kDefaultScenario, perform::kTargetOptionsHelp);
@@ -122,6 +127,8 @@ int runStudy(const std::vector<std::string>& args) {
   }
   std::string scenario_path = kDefaultScenario, out_dir, participant, log_path, performer = "plan";
   std::string calibration_path;
+  speech::SpeechSource speech_source;  // --voice, --rate
+  std::string speech_dir;              // --speech-dir: each utterance's own audio
   std::optional<conditions::Condition> condition;
   conditions::IncongruentSelection sel;
   bool have_seed = false, have_count = false;
@@ -150,6 +157,16 @@ int runStudy(const std::vector<std::string>& args) {
       log_path = args[++i];
     } else if (sub == "run" && a == "--calibration" && has_value) {
       calibration_path = args[++i];
+    } else if (sub == "run" && has_value && (a == "--voice" || a == "--rate")) {
+      try {
+        speech::readSpeechOption(
+            a, [&] { return args[++i]; }, speech_source);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "coverbal study run: %s\n", e.what());
+        return 2;
+      }
+    } else if (sub == "run" && a == "--speech-dir" && has_value) {
+      speech_dir = args[++i];
     } else if (sub == "run" && a == "--performer" && has_value) {
       performer = args[++i];
     } else if (sub == "run" && isTargetOption(args, i, target, sub)) {
@@ -248,6 +265,8 @@ int runStudy(const std::vector<std::string>& args) {
       cs.scenario = &s;
       cs.plan = &plan;
       cs.participant = participant;
+      cs.speech = speech_source;
+      cs.speech_dir = speech_dir;
       cs.bindings = conditions::placeBindings(s, ts);
       cs.performer = perf.get();
       cs.log = &log;

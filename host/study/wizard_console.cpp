@@ -1,6 +1,7 @@
 #include "host/study/wizard_console.hpp"
 
 #include <poll.h>
+#include <filesystem>
 #include <termios.h>
 #include <unistd.h>
 
@@ -17,6 +18,22 @@
 namespace coverbal::study {
 
 namespace {
+
+// An utterance's own speech in the study's speech folder: <id>.wav with <id>.pho (MBROLA) or
+// <id>.realised_durations (MaryTTS) beside it.
+speech::SpeechSource speechFromDir(speech::SpeechSource base, const std::string& dir,
+                                   const std::string& id) {
+  namespace fs = std::filesystem;
+  base.audio_path = (fs::path(dir) / (id + ".wav")).string();
+  for (const char* ext : {".pho", ".realised_durations"}) {
+    const fs::path d = fs::path(dir) / (id + ext);
+    if (fs::exists(d)) base.durations_path = d.string();
+  }
+  if (base.durations_path.empty())
+    throw std::runtime_error(dir + " has neither " + id + ".pho nor " + id +
+                             ".realised_durations for the audio " + base.audio_path);
+  return base;
+}
 
 class RawTerminal {
  public:
@@ -217,9 +234,11 @@ int runWizardConsole(const ConsoleSession& cs) {
     req.utterance = &u;
     req.condition = plan.condition;
     req.bindings = cs.bindings;
+    req.speech = cs.speech;
     req.progress = [&out](const std::string& stage) { out.print("  · " + stage + "\n"); };
     try {
       req.murml = conditions::applyToMurml(readText(u.file), plan, u.id);
+      if (!cs.speech_dir.empty()) req.speech = speechFromDir(cs.speech, cs.speech_dir, u.id);
     } catch (const std::exception& e) {
       out.print(std::string("cannot prepare ") + u.id + ": " + e.what() + "\n");
       return;

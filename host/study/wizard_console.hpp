@@ -32,6 +32,11 @@ struct ConsoleSession {
   const conditions::ConditionPlan* plan = nullptr;
   std::string participant;
   std::map<std::string, std::string> bindings;  // conditions::placeBindings()
+  // The speech: espeak-ng's voice for every utterance, or (speech_dir set) each utterance's own
+  // audio made by another TTS: speech_dir/<utterance id>.wav with its .pho or
+  // .realised_durations beside it.
+  speech::SpeechSource speech;
+  std::string speech_dir;
   Performer* performer = nullptr;
   SessionLog* log = nullptr;
   int in_fd = 0;   // keys (a terminal is put in non-canonical, no-echo mode while running)

@@ -27,6 +27,11 @@ murml_check_test(murml_check_cli_errors "tests/host/murml/fixtures/bad_affiliate
   "tests/host/murml/fixtures/bad_affiliate.murml:7:29: error: affiliate end 't3' names no <time id> of the speech \\(known: t1, t2\\) \\[/definition/utterance/behaviorspec/gesture/affiliate/@end\\]\ntests/host/murml/fixtures/bad_affiliate.murml:9:34: warning: unknown basic hand shape 'BSclaw'")
 murml_check_test(murml_check_cli_dump "--dump examples/bathroom.murml" 0
   "\"lateral\": \"LocCenterLeft\".*\"diagnostics\": \\[\\]" STREAM stdout)
+# One truth for errors (issue 22 item 4): what plan rejects for the file's sake, check rejects at
+# the same file:line:col.
+set(_no_path "tests/host/murml/fixtures/linear_without_end.murml:10:9: error: a linear movement needs an end, or a direction and a distance")
+murml_check_test(murml_check_cli_movement_without_path "tests/host/murml/fixtures/linear_without_end.murml" 1 "${_no_path}")
+# (plan's side: perform_cli_plan_movement_without_path in tests/host/perform)
 murml_check_test(murml_check_cli_usage "--bogus x" 2 "unknown option")
 murml_check_test(murml_check_cli_missing "/nonexistent.murml" 1 "/nonexistent.murml:0:0: error: cannot open")
 

@@ -622,5 +622,106 @@ TEST(MurmlDump, JsonIsParsableAndHoldsTypedValues) {
             std::string::npos);
 }
 
+// Issue 22 item 4: what `plan` would reject for the file's own sake, the parser rejects, at the
+// element's position (a movement of the hand without a path).
+TEST(MurmlParser, AMovementWithoutAPathIsAParseError) {
+  const auto dyn = [](const std::string& type, const std::string& values) {
+    return ace("<dynamic slot=\"HandLocation\"><dynamicElement type=\"" + type + "\">" + values +
+               "</dynamicElement></dynamic>");
+  };
+  const std::string start = "<value type=\"start\" name=\"LocChest LocCenterRight LocNorm\"/>";
+  expectOneError(dyn("linear", start + "<value type=\"direction\" name=\"DirU\"/>"),
+                 "t.murml:1:123: error: a linear movement needs an end, or a direction and a "
+                 "distance [/definition/utterance/behaviorspec/gesture/constraints/dynamic/"
+                 "dynamicElement]");
+  expectErrorContaining(dyn("curve", start), "a curve needs an end location");
+  expectErrorContaining(dyn("via", start), "a via movement needs via points or an end");
+  // With what they need, they parse.
+  for (const auto& ok :
+       {dyn("linear", start + "<value type=\"direction\" name=\"DirU\"/><value type=\"distance\" "
+                              "name=\"20\"/>"),
+        dyn("curve", start + "<value type=\"end\" name=\"LocChest LocCenterLeft LocNorm\"/>"),
+        dyn("via", start + "<value type=\"via\" name=\"LocChest LocCenterLeft LocNorm\"/>")}) {
+    const ParseResult r = parse(ok, "t.murml");
+    EXPECT_TRUE(r.ok()) << all(r);
+  }
+}
+
+// Issue 22 item 5: times, durations, distances, counts have bounds, each an error at its place.
+TEST(MurmlParser, ValuesBeyondTheirBoundsAreErrorsAtTheirPlace) {
+  const std::string posture =
+      "<parallel><static slot=\"HandLocation\" value=\"LocChest LocCenterRight LocNorm\"/>"
+      "</parallel>";
+  // The two that once ran away: 15 GB of plan, a million simulated seconds.
+  expectErrorContaining(ace(posture, "<timing onset=\"1\" end=\"1e300\"/>"),
+                        "t.murml:1:72: error: <timing> end 1e+300 s: an utterance lasts at most "
+                        "600 s");
+  expectErrorContaining(ace(posture, "<timing onset=\"1\" end=\"1000000\"/>"),
+                        "<timing> end 1e+06 s: an utterance lasts at most 600 s");
+  expectErrorContaining(ace(posture, "<timing onset=\"1\" end=\"120\"/>"),
+                        "<timing> spans 119 s: a gesture lasts at most 60 s");
+  EXPECT_TRUE(parse(ace(posture, "<timing onset=\"500\" end=\"559\"/>"), "t.murml").ok());
+  // Parallel/sequence times.
+  expectErrorContaining(ace("<parallel start=\"1e9\">" + posture + "</parallel>"),
+                        "'start' = 1e+09 s: expected a time in [0, 600] s");
+  // A movement's distance and a location given as numbers.
+  expectErrorContaining(
+      ace("<dynamic slot=\"HandLocation\"><dynamicElement type=\"linear\"><value type=\"start\" "
+          "name=\"LocChest LocCenterRight LocNorm\"/><value type=\"direction\" name=\"DirU\"/>"
+          "<value type=\"distance\" name=\"1e6\"/></dynamicElement></dynamic>"),
+      "a movement's distance is at most 500 cm");
+  expectErrorContaining(ace("<static slot=\"HandLocation\" value=\"1e9 0 0\"/>"),
+                        "a location's coordinates lie within 100000 cm of the body");
+  EXPECT_TRUE(parse(ace("<static slot=\"GazeDirection\" value=\"1000 0 0\" mode=\"pointTo\" "
+                        "scope=\"head\"/>"),
+                    "t.murml")
+                  .ok());
+  expectErrorContaining(
+      ace("<dynamic slot=\"HandLocation\"><dynamicElement type=\"curve\"><value type=\"start\" "
+          "name=\"LocChest LocCenterRight LocNorm\"/><value type=\"end\" name=\"LocChest "
+          "LocCenterLeft LocNorm\"/><value type=\"extent\" name=\"1e300\"/></dynamicElement>"
+          "</dynamic>"),
+      "lies within ±500");
+  // Keyframe times and spans.
+  const auto frames = [](const std::string& times) {
+    std::string f;
+    std::istringstream in(times);
+    for (std::string t; in >> t;)
+      f += "<frame ftime=\"" + t + "\"><posture>Humanoid (r_shoulder 3 0 0 0)</posture></frame>";
+    return "<definition><utterance><behaviorspec><gesture id=\"g\"><timing onset=\"1\" "
+           "end=\"2\"/><constraints><dynamic><keyframing><phase>" +
+           f +
+           "</phase></keyframing></dynamic></constraints></gesture></behaviorspec>"
+           "</utterance></definition>";
+  };
+  expectErrorContaining(frames("0 1e300"), "ftime 1e+300 s: expected a time in [-60, 600] s");
+  expectErrorContaining(frames("0 30 90 100"), "the keyframing spans 90 s here");
+  EXPECT_TRUE(parse(frames("0 30 59"), "t.murml").ok()) << all(parse(frames("0 30 59"), "t.murml"));
+  // BML sync times and offsets.
+  const auto bml = [](const std::string& stroke) {
+    return "<bml id=\"b\"><speech id=\"s1\"><text>Look <sync id=\"t1\"/> here.</text></speech>"
+           "<murmlgesture id=\"g1\" stroke=\"" +
+           stroke +
+           "\"><murml-description><parallel><static slot=\"HandLocation\" value=\"LocChest "
+           "LocCenterRight LocNorm\"/></parallel></murml-description></murmlgesture></bml>";
+  };
+  expectErrorContaining(bml("1e300"), "'stroke' = 1e+300 s: expected a time in [0, 600] s");
+  expectErrorContaining(bml("s1:t1 + 1e300"), "'stroke': offset 1e+300 s: expected at most 600 s");
+  EXPECT_TRUE(parse(bml("s1:t1 + 0.5"), "t.murml").ok());
+  // Counts: words of one utterance, gestures of one utterance.
+  std::string words;
+  for (int i = 0; i < 4501; ++i) words += "word ";
+  expectErrorContaining(ace(posture, "<timing onset=\"1\" end=\"2\"/>",
+                            "<specification>" + words + "</specification>"),
+                        "the speech has 4501 words; at most 4500");
+  std::string many = "<definition><utterance>";
+  for (int i = 0; i < 601; ++i)
+    many += "<behaviorspec><gesture id=\"g" + std::to_string(i) +
+            "\"><timing onset=\"1\" end=\"2\"/><constraints>" + posture +
+            "</constraints></gesture></behaviorspec>";
+  many += "</utterance></definition>";
+  expectErrorContaining(many, "an utterance holds at most 600 gestures");
+}
+
 }  // namespace
 }  // namespace coverbal::murml

@@ -39,6 +39,43 @@ set(_mesh ${PROJECT_SOURCE_DIR}/tests/fixtures/bodies/mesh_only/coverbal_upper_b
 perform_cli_test(perform_cli_mesh_only_body
                  "perform examples/beat.murml --urdf ${_mesh}.urdf --hardware ${_mesh}.hardware.json --calibration none --quiet --out ${_out}/mesh_only" 0
                  "mesh_only.urdf:[0-9]+: warning: link 'l_forearm' has only mesh collision geometry")
+# Real MURML by others performs as given (issue 22 item 1): ACE's gesture-only .us files (absolute
+# <timing>, no speech) and ASAP's bare <murml-description> gestures (no timing: as soon as
+# prepared). The corpus is third-party data beside the repository, read where it lies.
+set(_corpus ${PROJECT_SOURCE_DIR}/../shared/murml-corpus)
+foreach(_f 01_fo_reissverschluss 03_bae_pfeffermuehle 20_saluzafo_erde)
+  perform_cli_test(perform_cli_corpus_${_f} "perform ${_corpus}/${_f}.us --json --quiet --out ${_out}/corpus_${_f}" 0
+                   "\"audio_s\": 0[,.].*\"onset_goal\": \"timing\", \"affiliate_onset_ms\": [0-9]")
+endforeach()
+foreach(_f 09_geloro_giesskanne.us gestures_Ok.xml gestures_voila_center.xml gestures_single-wave.xml
+        gestures_offerInformationRight.xml)
+  perform_cli_test(perform_cli_corpus_${_f} "perform ${_corpus}/${_f} --json --quiet --out ${_out}/corpus_${_f}" 0
+                   "\"onset_goal\": \"none\", \"affiliate_onset_ms\": [0-9]")
+endforeach()
+perform_cli_test(perform_cli_corpus_placeholders_bound
+                 "perform ${_corpus}/gestures_Pnt-LocDir.xml --bind refdir=DirR --bind 'refloc=LocShoulder LocCCenterRight LocFar' --json --quiet --out ${_out}/corpus_pnt" 0
+                 "\"id\": \"gestures_Pnt-LocDir\", \"effectors\": \"right arm \\+ head\", \"onset_goal\": \"none\"")
+perform_cli_test(perform_cli_corpus_placeholder_unbound
+                 "perform ${_corpus}/gestures_Pnt-LocDir.xml --quiet --out ${_out}/corpus_pnt_unbound" 1
+                 "gestures_Pnt-LocDir.xml:5:43: error: placeholder '\\$refdir' is not bound: give it a direction value with --bind refdir=VALUE")
+perform_cli_test(plan_cli_corpus_timing "plan ${_corpus}/01_fo_reissverschluss.us" 0
+                 "audio 0.000 s.*gesture reissverschluss +prep +[0-9.]+ +stroke +1\\.[0-9]+")
+# One truth for errors (issue 22 item 4): plan stops at the same file:line:col as check.
+perform_cli_test(plan_cli_movement_without_path "plan tests/host/murml/fixtures/linear_without_end.murml" 1
+                 "tests/host/murml/fixtures/linear_without_end.murml:10:9: error: a linear movement needs an end, or a direction and a distance")
+perform_cli_test(perform_cli_movement_without_path "perform tests/host/murml/fixtures/linear_without_end.murml --quiet --out ${_out}/no_path" 1
+                 "tests/host/murml/fixtures/linear_without_end.murml:10:9: error: a linear movement needs an end")
+# Two gestures on one word and one after the last word: each gets a chunk, in order.
+perform_cli_test(plan_cli_two_gestures_one_word "plan tests/host/perform/fixtures/two_gestures_one_word.murml" 0
+                 "chunk 1 .*\"here\"\n +gesture g2 .*chunk 2 .*\"\"\n +gesture g3")
+# The text's language chooses the voice (issue 22 item 6), and the summary names it; no warning
+# for xml:lang.
+perform_cli_test(perform_cli_xml_lang "perform tests/host/perform/fixtures/german.murml --json --quiet --out ${_out}/german" 0
+                 "\"voice\": \"espeak-ng de at 175 wpm \\(xml:lang de-DE\\)\"")
+perform_cli_test(check_cli_xml_lang_no_warning "check tests/host/perform/fixtures/german.murml" 0 "^$")
+# Speech made by another TTS comes as a pair (issue 22 item 7).
+perform_cli_test(perform_cli_durations_need_audio "perform examples/beat.murml --durations tests/host/speech/data/hello_annotated.pho --quiet --out ${_out}/half" 1
+                 "--durations tests/host/speech/data/hello_annotated.pho needs --audio FILE.wav")
 # --help and exit codes of every subcommand.
 foreach(cmd robot check say buses analyze plan study perform calibrate)
   perform_cli_test(cli_help_${cmd} "${cmd} --help" 0 "usage: coverbal ${cmd}")

@@ -9,6 +9,7 @@
 #include "host/murml/parser.hpp"
 #include "host/scheduler/calibration.hpp"
 #include "host/speech/espeak_synthesizer.hpp"
+#include "host/speech/speech_source.hpp"
 #include "shared/util/json.hpp"
 
 namespace coverbal::scheduler {
@@ -440,6 +441,126 @@ TEST(UtterancePlanner, UnknownAffiliateIsAnError) {
   u.gestures[0].affiliate->onset = "t9";
   speech::Utterance audio = speech::synthesize(UtterancePlanner::speechInput(u));
   EXPECT_THROW(planner.plan(u, audio), std::runtime_error);
+}
+
+// ACE's gesture-only utterances (the corpus's .us files): no <specification>, absolute
+// <timing onset end> in seconds. A short, slow linear stroke (within every joint's limits at the
+// author's duration, so the stroke fit leaves it) and a posture held over its timing.
+const char* kGestureOnly = R"XML(<definition><utterance><behaviorspec>
+  <gesture id="lift" scope="right_arm">
+    <timing onset="1.5" end="3.0"/>
+    <constraints><parallel>
+      <static slot="HandShape" value="BSflat"/>
+      <dynamic slot="HandLocation"><dynamicElement type="linear">
+        <value type="start" name="LocChest LocCenterRight LocNorm"/>
+        <value type="end" name="LocUpperChest LocCenterRight LocNorm"/>
+      </dynamicElement></dynamic>
+    </parallel></constraints>
+  </gesture></behaviorspec>
+  <behaviorspec><gesture id="rest_left" scope="left_arm">
+    <timing onset="3.5" end="4.5"/>
+    <constraints><parallel>
+      <static slot="HandShape" value="BSfist"/>
+      <static slot="HandLocation" value="LocChest LocCenterLeft LocNorm"/>
+    </parallel></constraints>
+  </gesture></behaviorspec></utterance></definition>)XML";
+
+TEST(UtterancePlanner, GestureOnlyUtteranceSpansItsTimingWithoutSpeech) {
+  Fixture f;
+  PlannerConfig c = f.predicted();
+  c.fit_strokes = false;  // the author's timing as given (the fit is checked below)
+  UtterancePlanner planner(f.robot, f.hw, c);
+  const murml::Utterance u = parseUtterance(kGestureOnly);
+  const speech::SpeechInput in = UtterancePlanner::speechInput(u);
+  EXPECT_FALSE(speech::hasWords(in));
+  const PlannedUtterance p = planner.plan(u, speech::speak(in, {}));
+  EXPECT_TRUE(p.speech.words.empty());
+  EXPECT_TRUE(p.speech.pcm.empty());
+  ASSERT_EQ(p.gestures.size(), 2u);
+  const PlannedGesture& lift = p.gestures[0];
+  const PlannedGesture& left = p.gestures[1];
+  EXPECT_EQ(lift.onset_goal, OnsetGoal::kTiming);
+  // A preparation from rest fits before 1.5 s: no delay, the stroke spans the author's timing
+  // (its end honoured, not the amplitude law's duration).
+  EXPECT_NEAR(p.timing.total_pause_s, 0.0, 1e-9);
+  EXPECT_NEAR(lift.phases.stroke_start_s, 1.5, 1e-9);
+  EXPECT_NEAR(lift.phases.stroke_end_s, 3.0, 1e-9);
+  // The posture is held over its timing.
+  EXPECT_NEAR(left.phases.stroke_start_s, 3.5, 1e-9);
+  EXPECT_NEAR(left.phases.hold_end_s, 4.5, 1e-9);
+  EXPECT_GT(p.end_s, 4.5);
+
+  // With the stroke fit, the author's duration is what the fit starts from; where it lengthens
+  // the stroke it reports the new end against the timing's.
+  UtterancePlanner fitting(f.robot, f.hw, f.predicted());
+  const PlannedUtterance q = fitting.plan(u, speech::speak(in, {}));
+  const PlannedGesture& fitted = q.gestures.at(0);
+  EXPECT_NEAR(fitted.phases.stroke_start_s, 1.5, 1e-9);
+  double added_s = 0.0;
+  for (const Adaptation& a : q.timing.adaptations)
+    if (a.kind == AdaptationKind::kSlowerStroke) {
+      added_s += a.amount_s;
+      EXPECT_NE(a.reason.find("from 1.500 s"), std::string::npos) << a.reason;
+      EXPECT_NE(a.reason.find("after its <timing> end"), std::string::npos) << a.reason;
+    }
+  EXPECT_NEAR(fitted.phases.stroke_end_s, 3.0 + added_s, 1e-9);
+}
+
+TEST(UtterancePlanner, GestureOnlyUtteranceStartsLaterWhenItsFirstPreparationCannotFit) {
+  Fixture f;
+  PlannerConfig c = f.predicted();
+  c.fit_strokes = false;
+  UtterancePlanner planner(f.robot, f.hw, c);
+  std::string xml = kGestureOnly;
+  xml.replace(xml.find("onset=\"1.5\" end=\"3.0\""), 21, "onset=\"0.2\" end=\"1.7\"");
+  xml.replace(xml.find("onset=\"3.5\" end=\"4.5\""), 21, "onset=\"2.2\" end=\"3.2\"");
+  const murml::Utterance u = parseUtterance(xml);
+  const PlannedUtterance p = planner.plan(u, speech::speak(UtterancePlanner::speechInput(u), {}));
+  ASSERT_EQ(p.gestures.size(), 2u);
+  // The whole utterance waits for the first preparation (as speech waits before its first word):
+  // every author's time keeps its place relative to the others, and nothing is late.
+  const double d = p.timing.total_pause_s;
+  EXPECT_GT(d, 0.1);
+  EXPECT_NEAR(p.gestures[0].phases.stroke_start_s, 0.2 + d, 1e-9);
+  EXPECT_NEAR(p.gestures[0].phases.stroke_end_s, 1.7 + d, 1e-9);
+  EXPECT_NEAR(p.gestures[1].phases.stroke_start_s, 2.2 + d, 1e-9);
+  bool delayed = false;
+  for (const Adaptation& a : p.timing.adaptations) {
+    EXPECT_NE(a.kind, AdaptationKind::kLateStroke) << a.reason;
+    if (a.kind == AdaptationKind::kSpeechDelay) {
+      delayed = true;
+      EXPECT_NE(a.reason.find("the utterance starts later"), std::string::npos) << a.reason;
+    }
+  }
+  EXPECT_TRUE(delayed);
+}
+
+TEST(UtterancePlanner, ABareGestureStartsItsStrokeAsSoonAsItIsPrepared) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw, f.predicted());
+  // murml-description (the ASAP lexicon's form): no speech, no timing, no id.
+  murml::ParseResult r = murml::parse(
+      R"XML(<murml-description xmlns="http://www.techfak.uni-bielefeld.de/ags/soa/murml">
+        <parallel><static slot="HandShape" value="BSfist"/>
+        <static slot="HandLocation" value="LocChest LocCenterRight LocNorm"/></parallel>
+      </murml-description>)XML",
+      "dir/bare_fist.xml");
+  ASSERT_TRUE(r.ok());
+  const murml::Utterance& u = r.document->utterances.at(0);
+  EXPECT_EQ(u.gestures.at(0).id, "bare_fist");  // named after its file
+  const PlannedUtterance p = planner.plan(u, speech::speak(UtterancePlanner::speechInput(u), {}));
+  ASSERT_EQ(p.gestures.size(), 1u);
+  const PlannedGesture& g = p.gestures[0];
+  EXPECT_EQ(g.onset_goal, OnsetGoal::kNone);
+  // Its onset is where its preparation from rest ends (no adaptation: nothing asked for more).
+  EXPECT_NEAR(g.phases.stroke_start_s - g.phases.preparation_start_s, g.preparation_s, 1e-9);
+  EXPECT_NEAR(g.phases.preparation_start_s, g.command_lead_s, 1e-6);
+  for (const Adaptation& a : p.timing.adaptations)
+    EXPECT_NE(a.kind, AdaptationKind::kLateStroke) << a.reason;
+  bool warned = false;
+  for (const auto& w : p.warnings)
+    warned |= w.find("its stroke starts as soon as its preparation allows") != std::string::npos;
+  EXPECT_TRUE(warned);
 }
 
 }  // namespace

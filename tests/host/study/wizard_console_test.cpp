@@ -215,6 +215,62 @@ TEST(WizardConsole, AbortStopsTheRunningUtteranceAndDoesNotAdvance) {
   fs::remove_all(dir);
 }
 
+// Records what it was asked to speak with, and is done at once.
+class RecordingPerformer final : public Performer {
+ public:
+  std::string name() const override { return "recording test performer"; }
+  PerformResult perform(const PerformRequest& req, const std::atomic<bool>&) override {
+    speech.push_back(req.speech);
+    PerformResult r;
+    r.message = "recorded";
+    r.sync_source = "planned";
+    return r;
+  }
+  std::vector<speech::SpeechSource> speech;
+};
+
+// The session's speech reaches every performance: espeak-ng's voice as given, or each
+// utterance's own audio and durations from the speech folder (issue 22 item 7); an utterance
+// whose durations are missing there is not performed, and the console says why.
+TEST(WizardConsole, TheSessionsSpeechReachesEveryPerformance) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("coverbal-speech-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "tts");
+  for (const char* f : {"greeting.wav", "greeting.pho"}) std::ofstream(dir / "tts" / f) << "x";
+  const conditions::Scenario s = conditions::loadScenario("examples/kitchen/kitchen.scenario.json");
+  const conditions::ConditionPlan plan =
+      conditions::planCondition(s, conditions::Condition::kCongruent);
+  RecordingPerformer perf;
+  SessionLog log((dir / "P1.jsonl").string());
+  ConsoleSession cs;
+  cs.scenario = &s;
+  cs.plan = &plan;
+  cs.participant = "P1";
+  cs.performer = &perf;
+  cs.log = &log;
+  cs.speech.voice.name = "en-us";
+  cs.speech.voice.rate_wpm = 160;
+  cs.speech_dir = (dir / "tts").string();
+  {
+    PipedConsole console(cs);
+    ASSERT_TRUE(console.ok());
+    ASSERT_TRUE(console.waitFor("next: greeting", 30)) << console.out();
+    console.key('n');
+    ASSERT_TRUE(console.waitFor("done: greeting", 30)) << console.out();
+    console.key('n');  // the next utterance has no audio in the folder
+    ASSERT_TRUE(console.waitFor("has neither", 30)) << console.out();
+    console.key('q');
+    EXPECT_EQ(console.join(), 0);
+    EXPECT_NE(console.out().find("cannot prepare"), std::string::npos) << console.out();
+  }
+  ASSERT_EQ(perf.speech.size(), 1u);
+  EXPECT_EQ(perf.speech[0].audio_path, (dir / "tts" / "greeting.wav").string());
+  EXPECT_EQ(perf.speech[0].durations_path, (dir / "tts" / "greeting.pho").string());
+  EXPECT_EQ(perf.speech[0].voice.rate_wpm, 160);
+  fs::remove_all(dir);
+}
+
 // The sim performer in the console: an utterance performed on the simulated robot and measured
 // (sync errors from the executed wrists, its output folder), then one aborted while the
 // simulated robot is moving.
