@@ -1,5 +1,5 @@
 # MURML: parser (libxml2), form vocabulary, JSON dump, and the robot's task-space reading.
-add_library(coverbal_murml values.cpp document.cpp parser.cpp json_dump.cpp task_space.cpp)
+add_library(coverbal_murml values.cpp document.cpp parser.cpp lexicon.cpp json_dump.cpp task_space.cpp)
 add_library(coverbal::murml ALIAS coverbal_murml)
 target_include_directories(coverbal_murml PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_murml

@@ -20,6 +20,8 @@ const char* toString(Dialect d) {
       return "murml-description";
     case Dialect::kBml:
       return "bml";
+    case Dialect::kLexicon:
+      return "lexicon";
   }
   return "?";
 }

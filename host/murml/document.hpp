@@ -30,7 +30,9 @@ struct Diagnostic {
   std::string str() const;
 };
 
-enum class Dialect { kAceUtterance, kMurmlDescription, kBml };
+// kLexicon: Max's gesture lexicon (root <gestures>, one <gesture id scope> per entry with its
+// <function name>s and <constraints>), referred to by utterances (lexicon.hpp).
+enum class Dialect { kAceUtterance, kMurmlDescription, kBml, kLexicon };
 const char* toString(Dialect d);
 
 // A <time id/> marker (ACE) or <sync id/> (BML) in the speech text.
@@ -183,6 +185,11 @@ struct Gesture {
   std::optional<AbsoluteTiming> timing;
   std::map<std::string, TimeRef> bml_sync;      // BML murmlgesture: start, stroke, end, … refs
   std::map<std::string, std::string> function;  // ACE <function> attributes (+ "text")
+  // A reference into a gesture lexicon instead of constraints of its own: an entry's id or
+  // communicative function (ACE <gesture lexeme="…"> or <gesture function="…">, BML <gesture
+  // lexeme="…">); resolved by resolveLexicon (lexicon.hpp), which fills `constraints`.
+  std::string lexeme;
+  SourceLocation lexeme_where;
   std::vector<Constraint> constraints;
   SourceLocation where;
 };
@@ -198,6 +205,7 @@ struct Document {
   std::string file;
   std::string bml_id;
   std::vector<Utterance> utterances;
+  std::vector<Gesture> lexicon;  // kLexicon: the entries, in file order
 };
 
 // Binds `$name` placeholders to value texts ("refloc" -> "LocShoulder LocRight LocFar") and

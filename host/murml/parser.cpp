@@ -124,6 +124,16 @@ const std::set<std::string> kOtherBmlBehaviours = {
     "faceLexeme", "faceFacs",   "faceShift", "posture",  "postureShift",       "pointing",
     "locomotion", "constraint", "wait",      "required", "feedback",           "description"};
 
+// BML behaviours of body parts this robot lacks, and why they are not performed.
+const std::map<std::string, std::string> kBehavioursTheRobotLacks = {
+    {"face", "the robot has no face"},
+    {"faceLexeme", "the robot has no face"},
+    {"faceFacs", "the robot has no face"},
+    {"faceShift", "the robot has no face"},
+    {"locomotion", "the robot has no legs"},
+    {"posture", "the robot's torso and legs do not move"},
+    {"postureShift", "the robot's torso and legs do not move"}};
+
 class Reader {
  public:
   Reader(std::string file, const ParseOptions& options, std::vector<Diagnostic>& diags)
@@ -178,12 +188,28 @@ class Reader {
       // ("gestures_Ok" for gestures_Ok.xml) in every message and summary.
       if (u.gestures.back().id.empty()) u.gestures.back().id = fileStem(file_);
       d.utterances.push_back(std::move(u));
+    } else if (name == "gestures") {
+      d.dialect = Dialect::kLexicon;
+      checkAttributes(r, {"id", "name"});
+      std::set<std::string> ids;
+      for (const El& c : children(r)) {
+        if (c.name() != "gesture") {
+          unknownElement(c, {"gesture"});
+          continue;
+        }
+        Gesture g = readGesture(c, nullptr, /*in_lexicon=*/true);
+        if (!g.id.empty() && !ids.insert(g.id).second)
+          error(attrAt(c, "id"), "duplicate lexicon entry id '" + g.id + "'");
+        d.lexicon.push_back(std::move(g));
+      }
+      if (d.lexicon.empty()) error(at(r), "<gestures> holds no <gesture>");
     } else if (name == "bml") {
       d.dialect = Dialect::kBml;
       d.utterances.push_back(readBml(r, d.bml_id));
     } else {
       error(at(r),
-            "expected <definition> (ACE utterance), <murml-description> or <bml> as the root "
+            "expected <definition> (ACE utterance), <murml-description>, <bml> or <gestures> (a "
+            "gesture lexicon) as the root "
             "element, got <" +
                 name + ">");
     }
@@ -467,12 +493,28 @@ class Reader {
     return true;
   }
 
-  Gesture readGesture(const El& e, const Speech* speech) {
+  // `in_lexicon`: an entry of a <gestures> lexicon (no timing of its own, no reference).
+  Gesture readGesture(const El& e, const Speech* speech, bool in_lexicon = false) {
     Gesture g;
     g.where = at(e);
-    checkAttributes(e, {"id", "scope"});
+    if (in_lexicon)
+      checkAttributes(e, {"id", "scope", "name", "priority"});
+    else
+      checkAttributes(e, {"id", "scope", "lexeme", "function"});
     g.id = required(e, "id", "the gesture's name").value_or("");
     g.scope = attr(e, "scope").value_or("");
+    if (!in_lexicon) {
+      const auto lexeme = attr(e, "lexeme"), function = attr(e, "function");
+      if (lexeme && function)
+        error(attrAt(e, "function"),
+              "a <gesture> names a lexicon entry by lexeme or by "
+              "function, not both");
+      if (lexeme || function) {
+        g.lexeme = trimmed(lexeme ? *lexeme : *function);
+        g.lexeme_where = attrAt(e, lexeme ? "lexeme" : "function");
+        if (g.lexeme.empty()) error(g.lexeme_where, "empty lexicon reference");
+      }
+    }
     bool have_constraints = false;
     for (const El& c : children(e)) {
       const std::string n = c.name();
@@ -511,6 +553,9 @@ class Reader {
       } else if (n == "constraints") {
         checkAttributes(c, {});
         if (have_constraints) error(at(c), "a <gesture> has one <constraints>");
+        if (!g.lexeme.empty())
+          error(at(c), "gesture '" + g.id + "' refers to the lexicon ('" + g.lexeme +
+                           "') and has <constraints> of its own: one or the other");
         have_constraints = true;
         const auto kids = children(c);
         for (const El& k : kids) readConstraintInto(k, g.constraints);
@@ -519,7 +564,12 @@ class Reader {
         unknownElement(c, {"affiliate", "timing", "function", "constraints"});
       }
     }
-    if (!have_constraints) error(at(e), "<gesture> lacks <constraints>");
+    if (!have_constraints && g.lexeme.empty())
+      error(at(e), in_lexicon ? "lexicon entry <gesture> lacks <constraints>"
+                              : "<gesture> lacks <constraints> (or a lexeme=\"…\" or "
+                                "function=\"…\" naming a lexicon entry)");
+    if (in_lexicon && (g.affiliate || g.timing))
+      error(at(e), "a lexicon entry has no timing of its own: its utterance times it");
     return g;
   }
 
@@ -582,6 +632,166 @@ class Reader {
     return g;
   }
 
+  // --- BML behaviours as MURML forms -----------------------------------------------------
+  // Each becomes a Gesture whose constraints are what a MURML author would write for it, so
+  // the planner, the checks and the robot's limits treat it as any gesture.
+  Constraint staticConstraint(const El& e, const char* attr_name, Slot slot, ValueKind kind,
+                              const std::string& text, bool point_to = false) {
+    Constraint c;
+    c.type = ConstraintType::kStatic;
+    c.where = at(e);
+    c.slot = slot;
+    c.point_to = point_to;
+    c.value = readValue(e, attr_name, text, kind);
+    return c;
+  }
+
+  // A BML target: a point "x y z" (cm, body frame) as written, else a named target, bound as
+  // `$name` placeholders are (--bind name=…, a study's places).
+  std::string bmlTarget(const El& e) {
+    const std::string t = trimmed(required(e, "target", "what to look or point at").value_or(""));
+    if (t.empty() || parseValue(ValueKind::kLocation, t).data) return t;
+    return "$" + t;
+  }
+
+  // BML mode RIGHT_HAND | LEFT_HAND | BOTH_HANDS → a MURML scope.
+  std::string bmlHands(const El& e) {
+    const std::string m = attr(e, "mode").value_or("RIGHT_HAND");
+    if (m == "RIGHT_HAND") return "right_arm";
+    if (m == "LEFT_HAND") return "left_arm";
+    if (m == "BOTH_HANDS") return "both";
+    error(attrAt(e, "mode"), "mode='" + m + "': expected RIGHT_HAND, LEFT_HAND or BOTH_HANDS");
+    return "right_arm";
+  }
+
+  // <gesture lexeme="…"> (BML core: BEAT, POINT, … or a lexicon's id or function): resolved
+  // from the gesture lexicon (lexicon.hpp).
+  std::optional<Gesture> bmlGesture(const El& e) {
+    checkAttributes(e, {"id", "lexeme", "mode", "start", "ready", "strokeStart", "stroke",
+                        "strokeEnd", "relax", "end", "target", "amount", "repetition"});
+    Gesture g;
+    g.lexeme = trimmed(required(e, "lexeme", "the gesture's lexicon entry").value_or(""));
+    g.lexeme_where = attrAt(e, "lexeme");
+    if (attr(e, "mode")) g.scope = bmlHands(e);
+    if (g.lexeme.empty()) return std::nullopt;
+    return g;
+  }
+
+  // <pointing target="…" mode="…">: the index finger pointed at the target (a deictic).
+  std::optional<Gesture> bmlPointing(const El& e) {
+    checkAttributes(e, {"id", "target", "mode", "start", "ready", "strokeStart", "stroke",
+                        "strokeEnd", "relax", "end"});
+    Gesture g;
+    g.scope = bmlHands(e);
+    const std::string target = bmlTarget(e);
+    if (target.empty()) return std::nullopt;
+    Constraint par;
+    par.type = ConstraintType::kParallel;
+    par.where = at(e);
+    par.children.push_back(
+        staticConstraint(e, "mode", Slot::kHandShape, ValueKind::kHandShape, "BSifinger"));
+    par.children.push_back(staticConstraint(e, "target", Slot::kExtFingerOrientation,
+                                            ValueKind::kLocation, target, true));
+    g.constraints.push_back(std::move(par));
+    return g;
+  }
+
+  // <gaze target="…"> / <gazeShift>: the head turned to the target (the robot has no eyes to
+  // move; influence is the head's in any case).
+  std::optional<Gesture> bmlGaze(const El& e) {
+    checkAttributes(e, {"id", "target", "influence", "offsetAngle", "offsetDirection", "start",
+                        "ready", "strokeStart", "stroke", "strokeEnd", "relax", "end"});
+    Gesture g;
+    g.scope = "head";
+    const std::string target = bmlTarget(e);
+    if (target.empty()) return std::nullopt;
+    if (const auto inf = attr(e, "influence"))
+      if (*inf == "EYES")
+        warning(attrAt(e, "influence"),
+                "influence EYES: the robot has no eyes to move; the head turns instead");
+    g.constraints.push_back(
+        staticConstraint(e, "target", Slot::kGazeDirection, ValueKind::kLocation, target, true));
+    return g;
+  }
+
+  // <head lexeme="NOD|SHAKE" repetition="n" amount="0..1">: a keyframed head movement of the
+  // virtual human's neck and skull (as examples/head_nod.murml writes one): per repetition
+  // down (or left) and back up (right), 0.35 s a key. amount 0.5 is a 12-degree nod, the
+  // moderate one of the example; amount 1 is 24 degrees.
+  std::optional<Gesture> bmlHead(const El& e) {
+    checkAttributes(e, {"id", "lexeme", "repetition", "amount", "start", "ready", "strokeStart",
+                        "stroke", "strokeEnd", "relax", "end"});
+    const std::string lexeme = required(e, "lexeme", "NOD or SHAKE").value_or("");
+    if (lexeme != "NOD" && lexeme != "SHAKE") {
+      if (!lexeme.empty())
+        warning(attrAt(e, "lexeme"), "head lexeme '" + lexeme +
+                                         "': this robot nods (NOD) and shakes (SHAKE) its head "
+                                         "only; ignored");
+      return std::nullopt;
+    }
+    double amount = 0.5;
+    if (const auto a = numberAttr(e, "amount", false, "a number in [0, 1]")) {
+      if (*a < 0.0 || *a > 1.0)
+        error(attrAt(e, "amount"), "amount must lie in [0, 1]");
+      else
+        amount = *a;
+    }
+    int repetition = 1;
+    if (const auto r = numberAttr(e, "repetition", false, "a whole number 1..10")) {
+      if (*r < 1 || *r > 10 || *r != static_cast<double>(static_cast<int>(*r)))
+        error(attrAt(e, "repetition"), "repetition must be a whole number 1..10");
+      else
+        repetition = static_cast<int>(*r);
+    }
+    // Degrees of the whole movement, split 1:2 between the neck (vc4) and the skull as in the
+    // example; NOD is the Euler angles' second value (flexion: the face down), SHAKE the third
+    // (rotation about the up axis: the face to the left) (host/motor/data/virtual_human.json).
+    const double deg = 24.0 * amount;
+    const int axis = lexeme == "NOD" ? 1 : 2;
+    auto posture = [&](double d) {
+      Posture p;
+      p.skeleton = "Humanoid";
+      for (const auto& [joint, share] : {std::pair{"vc4", 1.0 / 3.0}, {"skullbase", 2.0 / 3.0}}) {
+        JointValue j;
+        j.joint = joint;
+        j.values_deg = {0.0, 0.0, 0.0};
+        j.values_deg[static_cast<std::size_t>(axis)] = d * share;
+        p.joints.push_back(std::move(j));
+      }
+      return p;
+    };
+    Keyframing k;
+    k.name = lexeme == "NOD" ? "bmlNod" : "bmlShake";
+    k.scope = "neck";
+    k.mode = "spline";
+    constexpr double kKey_s = 0.35;  // the head's acceleration allows keys this close
+    double t = 0.0;
+    auto key = [&](double d) {
+      Phase ph;
+      Frame f;
+      f.ftime_s = t;
+      f.posture = posture(d);
+      f.where = at(e);
+      ph.frames.push_back(std::move(f));
+      k.phases.push_back(std::move(ph));
+      t += kKey_s;
+    };
+    key(0.0);
+    for (int i = 0; i < repetition; ++i) {
+      key(lexeme == "NOD" ? deg : -deg);
+      key(lexeme == "NOD" ? -deg / 3.0 : deg);
+    }
+    key(0.0);
+    Constraint dyn;
+    dyn.type = ConstraintType::kDynamic;
+    dyn.where = at(e);
+    dyn.keyframing = std::move(k);
+    Gesture g;
+    g.scope = "head";
+    g.constraints.push_back(std::move(dyn));
+    return g;
+  }
+
   Utterance readBml(const El& e, std::string& bml_id) {
     Utterance u;
     u.where = at(e);
@@ -619,13 +829,12 @@ class Reader {
     for (const El& c : kids) {
       const std::string n = c.name();
       if (n == "speech") continue;
+      static const char* kSync[] = {"start",     "ready", "strokeStart", "stroke",
+                                    "strokeEnd", "relax", "end"};
+      std::optional<Gesture> g;
       if (n == "murmlgesture") {
-        static const char* kSync[] = {"start",     "ready", "strokeStart", "stroke",
-                                      "strokeEnd", "relax", "end"};
         checkAttributes(
             c, {"id", "start", "ready", "strokeStart", "stroke", "strokeEnd", "relax", "end"});
-        const std::string id = required(c, "id", "the gesture behaviour's id").value_or("");
-        std::optional<Gesture> g;
         for (const El& d : children(c)) {
           if (d.name() == "murml-description") {
             if (g) error(at(d), "a <murmlgesture> holds one <murml-description>");
@@ -638,33 +847,48 @@ class Reader {
           error(at(c), "<murmlgesture> lacks <murml-description>");
           continue;
         }
-        if (u.gestures.size() == limits::kMaxGestures) {
-          error(at(c),
-                "a BML block holds at most " + std::to_string(limits::kMaxGestures) + " gestures");
-          break;
-        }
-        g->id = id;
-        g->where = at(c);
-        for (const char* s : kSync) {
-          const auto v = attr(c, s);
-          if (!v) continue;
-          const auto ref = readSyncRef(*v);
-          if (!ref) {
-            error(attrAt(c, s), std::string("sync attribute '") + s + "' = '" + *v +
-                                    "': expected seconds or a reference 'id:syncpoint' with an "
-                                    "optional '+ s' offset");
-            continue;
-          }
-          if (!timeWithinBounds(*ref, attrAt(c, s), s)) continue;
-          g->bml_sync[s] = *ref;
-          if (!ref->id.empty()) refs.push_back({u.gestures.size(), ref->id, attrAt(c, s)});
-        }
-        u.gestures.push_back(std::move(*g));
+      } else if (n == "gesture") {
+        g = bmlGesture(c);
+      } else if (n == "head") {
+        g = bmlHead(c);
+      } else if (n == "gaze" || n == "gazeShift") {
+        g = bmlGaze(c);
+      } else if (n == "pointing") {
+        g = bmlPointing(c);
+      } else if (kBehavioursTheRobotLacks.count(n)) {
+        warning(at(c),
+                "BML behaviour <" + n + ">: " + kBehavioursTheRobotLacks.at(n) + "; ignored");
+        continue;
       } else if (kOtherBmlBehaviours.count(n)) {
-        warning(at(c), "BML behaviour <" + n + "> is not realised from MURML; ignored");
+        warning(at(c), "BML behaviour <" + n + "> is not realised by this robot; ignored");
+        continue;
       } else {
-        unknownElement(c, {"speech", "murmlgesture"});
+        unknownElement(c, {"speech", "murmlgesture", "gesture", "head", "gaze", "pointing"});
+        continue;
       }
+      if (!g) continue;
+      if (u.gestures.size() == limits::kMaxGestures) {
+        error(at(c),
+              "a BML block holds at most " + std::to_string(limits::kMaxGestures) + " gestures");
+        break;
+      }
+      g->id = required(c, "id", "the behaviour's id").value_or("");
+      g->where = at(c);
+      for (const char* s : kSync) {
+        const auto v = attr(c, s);
+        if (!v) continue;
+        const auto ref = readSyncRef(*v);
+        if (!ref) {
+          error(attrAt(c, s), std::string("sync attribute '") + s + "' = '" + *v +
+                                  "': expected seconds or a reference 'id:syncpoint' with an "
+                                  "optional '+ s' offset");
+          continue;
+        }
+        if (!timeWithinBounds(*ref, attrAt(c, s), s)) continue;
+        g->bml_sync[s] = *ref;
+        if (!ref->id.empty()) refs.push_back({u.gestures.size(), ref->id, attrAt(c, s)});
+      }
+      u.gestures.push_back(std::move(*g));
     }
     // Sync references: "speech:sync" must name a <sync id> of that speech; "behaviour:point"
     // must name a behaviour of this block and a standard sync point.

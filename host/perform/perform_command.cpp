@@ -38,6 +38,8 @@ void performUsage(std::FILE* out) {
       "                         FILE)\n"
       "  --scenario FILE        study scenario (*.scenario.json): variants and place bindings\n"
       "  --bind NAME=VALUE      bind a $NAME placeholder to a MURML value text (repeatable)\n"
+      "  --lexicon FILE         a gesture lexicon the utterance refers to (repeatable;\n"
+      "                         lexicon.xml and *.lexicon.xml beside FILE are read too)\n"
       "%s"
       "  --sampling 1|2|3       frame sampling strategy: segment ends, every n-th, adaptive\n"
       "                         (default 3; implies --batch: at run time every frame of the\n"
@@ -115,6 +117,8 @@ int runPerform(const std::vector<std::string>& args) {
         if (eq == std::string::npos || eq == 0)
           throw std::invalid_argument("--bind takes NAME=VALUE");
         o.bindings[b.substr(0, eq)] = b.substr(eq + 1);
+      } else if (a == "--lexicon") {
+        o.lexicons.push_back(next());
       } else if (speech::readSpeechOption(a, next, o.speech)) {
       } else if (a == "--sampling") {
         const std::string& v = next();

@@ -1,5 +1,7 @@
 #include "host/perform/perform_engine.hpp"
 
+#include "host/murml/lexicon.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -203,6 +205,16 @@ murml::Utterance conditionedUtterance(const PerformOptions& o, conditions::Condi
   }
   if (!parsed.ok()) throw PerformError(diagnostics);
   murml::Document doc = std::move(*parsed.document);
+  {
+    std::string errors;
+    for (const auto& d : murml::resolveLexiconFor(doc, o.murml_path, o.lexicons)) {
+      if (d.severity == murml::Severity::kError)
+        errors += (errors.empty() ? "" : "\n") + d.str();
+      else
+        warn(d.str());
+    }
+    if (!errors.empty()) throw PerformError(errors);
+  }
   {
     std::map<std::string, std::string> bindings = o.bindings;
     if (const auto& s = source.scenario())  // the study's places

@@ -54,6 +54,8 @@ struct PerformOptions {
   conditions::Condition condition = conditions::Condition::kCongruent;
   std::string scenario_path;  // incongruent: the study scenario naming the variants
   std::map<std::string, std::string> bindings;  // $NAME placeholders
+  // Gesture lexicons the utterance refers to (--lexicon), besides those next to murml_path.
+  std::vector<std::string> lexicons;
   // The speech: espeak-ng with a voice, or --durations/--audio made by another TTS.
   speech::SpeechSource speech;
   scheduler::PlannerConfig planner;

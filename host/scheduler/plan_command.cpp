@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "host/cli/commands.hpp"
+#include "host/murml/lexicon.hpp"
 #include "host/murml/parser.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/speech_source.hpp"
@@ -26,6 +27,8 @@ void planUsage(std::FILE* out) {
       "options:\n"
       "  --json                 print the timeline as JSON\n"
       "  --bind NAME=VALUE      bind a $NAME placeholder to a MURML value text (repeatable)\n"
+      "  --lexicon FILE         a gesture lexicon the utterance refers to (repeatable;\n"
+      "                         lexicon.xml and *.lexicon.xml beside FILE are read too)\n"
       "  --no-forward-model     plan as ACE did on a virtual body (no robot lag, nominal "
       "durations)\n"
       "  --no-stroke-fit        every stroke as given, even where the robot's joints cannot\n"
@@ -52,6 +55,7 @@ int runPlan(const std::vector<std::string>& args) {
   scheduler::PlannerConfig cfg;
   speech::SpeechSource source;
   std::map<std::string, std::string> bindings;
+  std::vector<std::string> lexicons;
   calibrate::CalibrationRequest calibration;
   calibration.calibrate_if_missing = false;  // planning runs nothing
   try {
@@ -89,6 +93,8 @@ int runPlan(const std::vector<std::string>& args) {
         if (eq == std::string::npos || eq == 0)
           throw std::invalid_argument("--bind takes NAME=VALUE");
         bindings[b.substr(0, eq)] = b.substr(eq + 1);
+      } else if (a == "--lexicon") {
+        lexicons.push_back(next());
       } else if (a == "--calibration") {
         calibration.explicit_path = next();
       } else if (a == "--sim-config") {
@@ -121,8 +127,9 @@ int runPlan(const std::vector<std::string>& args) {
     for (const auto& d : parsed.diagnostics) std::fprintf(stderr, "%s\n", d.str().c_str());
     if (!parsed.ok()) return 1;
     murml::Document doc = std::move(*parsed.document);
-    {  // placeholders: bound from --bind; unbound ones are errors
-      const auto diags = murml::bind(doc, bindings);
+    {  // lexicon references, then placeholders (bound from --bind; unbound ones are errors)
+      auto diags = murml::resolveLexiconFor(doc, file, lexicons);
+      for (auto& d : murml::bind(doc, bindings)) diags.push_back(std::move(d));
       bool error = false;
       for (const auto& d : diags) {
         std::fprintf(stderr, "%s\n", d.str().c_str());

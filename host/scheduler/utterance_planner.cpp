@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -571,6 +572,9 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
             (!on ? g.affiliate->onset : g.affiliate->end) + "', which the speech lacks");
       p.onset_s = seconds(on->sample);
       p.end_s = std::max(p.onset_s, seconds(en->sample));
+    } else if (!g.bml_sync.empty()) {
+      // BML sync references: resolved below, once every behaviour they may name is known.
+      p.goal = OnsetGoal::kAffiliate;
     } else if (g.timing) {
       // ACE's absolute <timing onset end> (s from the utterance's start): the stroke spans it.
       // A moving stroke takes the author's duration instead of the amplitude law's (the stroke
@@ -591,6 +595,100 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     }
     out.warnings.insert(out.warnings.end(), p.form.warnings.begin(), p.form.warnings.end());
     pending.push_back(std::move(p));
+  }
+  // BML: every behaviour's sync references (BML 1.0 core) drive its timing: to a speech's <sync>
+  // points and its start and end, to absolute seconds, and to other behaviours' sync points
+  // (resolved in dependency order). The scheduler times a stroke by its onset: strokeStart (or
+  // stroke, or ready) is the onset; strokeEnd (else relax, else end) where it ends — a moving
+  // stroke then spans the two, as ACE's <timing> does; start alone puts the onset one predicted
+  // preparation after it; an end alone, one stroke before it.
+  {
+    std::map<std::string, std::pair<std::size_t, std::size_t>> speech_words;  // first, count
+    std::size_t w0 = 0;
+    for (const murml::Speech& s : u.speech) {
+      speech_words[s.id] = {w0, s.words.size()};
+      w0 += s.words.size();
+    }
+    struct Known {
+      double start_s, onset_s, end_s;
+    };
+    std::map<std::string, Known> known;  // behaviours resolved so far
+    auto resolve = [&](const murml::TimeRef& r, bool& to_speech) -> std::optional<double> {
+      if (r.seconds) return *r.seconds + r.offset_s;
+      const std::size_t colon = r.id.find(':');
+      const std::string who = r.id.substr(0, colon), point = r.id.substr(colon + 1);
+      if (const auto sw = speech_words.find(who); sw != speech_words.end()) {
+        to_speech = true;
+        const auto [first, count] = sw->second;
+        if ((point == "start" || point == "end") && count > 0 && first + count <= sp.words.size())
+          return seconds(point == "start" ? sp.words[first].time.begin_sample
+                                          : sp.words[first + count - 1].time.end_sample) +
+                 r.offset_s;
+        if (const speech::Marker* m = sp.findMarker(point)) return seconds(m->sample) + r.offset_s;
+        throw std::runtime_error("speech '" + who + "' has no sync point '" + point + "'");
+      }
+      const auto k = known.find(who);
+      if (k == known.end()) return std::nullopt;  // not resolved yet
+      const double t = point == "start" ? k->second.start_s
+                       : (point == "strokeStart" || point == "stroke" || point == "ready")
+                           ? k->second.onset_s
+                           : k->second.end_s;
+      return t + r.offset_s;
+    };
+    std::vector<char> done(pending.size(), 0);
+    for (bool progress = true; progress;) {
+      progress = false;
+      for (std::size_t i = 0; i < pending.size(); ++i) {
+        Pending& p = pending[i];
+        const auto& sync = p.g->bml_sync;
+        if (done[i] || sync.empty() || p.g->affiliate || p.g->timing) continue;
+        std::map<std::string, double> at_s;
+        bool to_speech = false, all = true;
+        for (const auto& [point, ref] : sync) {
+          std::optional<double> t;
+          try {
+            t = resolve(ref, to_speech);
+          } catch (const std::exception& e) {
+            throw std::runtime_error(at(p.g->where) + ": error: behaviour '" + p.g->id +
+                                     "': " + point + "=\"" + ref.id + "\": " + e.what());
+          }
+          if (!t)
+            all = false;
+          else
+            at_s[point] = std::max(0.0, *t);
+        }
+        if (!all) continue;
+        auto first = [&](std::initializer_list<const char*> names) -> std::optional<double> {
+          for (const char* n : names)
+            if (const auto it = at_s.find(n); it != at_s.end()) return it->second;
+          return std::nullopt;
+        };
+        const auto onset = first({"strokeStart", "stroke", "ready"});
+        const auto end = first({"strokeEnd", "relax", "end"});
+        const auto start = first({"start"});
+        const double stroke_s = p.form.stroke_duration_s;
+        if (onset)
+          p.onset_s = *onset;
+        else if (start)
+          p.onset_s = *start + preparationDuration(p.form, false, nullptr);
+        else
+          p.onset_s = std::max(0.0, *end - stroke_s);
+        p.end_s = std::max(p.onset_s, end.value_or(p.onset_s + stroke_s));
+        if (end && p.form.stroke_duration_s > 0.0 && !p.form.spec.keyframes && p.end_s > p.onset_s)
+          p.form.stroke_duration_s = p.end_s - p.onset_s;
+        p.goal = to_speech ? OnsetGoal::kAffiliate : OnsetGoal::kTiming;
+        known[p.g->id] = {start.value_or(p.onset_s), p.onset_s, p.end_s};
+        done[i] = 1;
+        progress = true;
+      }
+    }
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      if (!done[i] && !pending[i].g->bml_sync.empty() && !pending[i].g->affiliate &&
+          !pending[i].g->timing)
+        throw std::runtime_error(at(pending[i].g->where) + ": error: behaviour '" +
+                                 pending[i].g->id +
+                                 "': its sync references name behaviours that wait for it (a "
+                                 "cycle) or that are not performed");
   }
   std::stable_sort(pending.begin(), pending.end(),
                    [](const Pending& a, const Pending& b) { return a.onset_s < b.onset_s; });
@@ -1044,6 +1142,19 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
     const double entry_target_c = onset_c + (rests ? forward_.config().rest_arrival_early_s : 0.0);
     motor::PlanSample at;
     out.motion.evaluate(start_c, at);
+    // A hand already in its stroke start when its preparation begins (the previous gesture
+    // ended there: the same posture again) has nothing to arrive: its onset is not moved by
+    // where the stroke's program starts, so there is no arrival to place.
+    bool all_in = true, any = false;
+    for (int side = 0; side < 2; ++side) {
+      const unsigned bit = side == 0 ? kLeftArm : kRightArm;
+      if (!(form.effectors & bit) || !at.arm[static_cast<std::size_t>(side)].active) continue;
+      any = true;
+      const auto p0 = wristAt(out.motion, side, ph.preparation_start_s - lead);
+      all_in = all_in && p0 &&
+               (*p0 - at.arm[static_cast<std::size_t>(side)].p_WH).norm() <= config_.onset_radius_m;
+    }
+    if (any && all_in) return std::nullopt;
     double error_s = -1e300;  // onset − the latest arm's entry (> 0: in too early)
     if (predict) {
       // The executed onset is the latest arm's predicted entry; it goes on the stroke onset.
@@ -1098,7 +1209,10 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utter
       const GesturePhases& ph = *out.timing.chunks[gesture_chunks[k]].gesture;
       const double floor_s = std::min(
           0.0, config_.forward.min_preparation_s - (ph.stroke_start_s - ph.preparation_start_s));
-      const double next = std::max(floor_s, arrival[k] + step);
+      // A hand not in 1 s after its onset is not arriving (the summary's onset check reports
+      // it); the search must not chase it along the rest of the plan.
+      constexpr double kMaxArrival_s = 1.0;
+      const double next = std::clamp(arrival[k] + step, floor_s, kMaxArrival_s);
       worst_s = std::max(worst_s, std::abs(next - arrival[k]));
       arrival[k] = next;
     }

@@ -151,9 +151,17 @@ Utterance buildTimeline(worker::Response&& resp, const std::string& ssml,
       case worker::EventType::kWord: {
         RawWord w;
         w.sample = s;
-        const auto b = static_cast<std::size_t>(std::max(ev.text_position - 1, 0));
-        w.cp = b;
+        auto b = static_cast<std::size_t>(std::max(ev.text_position - 1, 0));
         const auto e = std::min(n_cp, b + static_cast<std::size_t>(std::max(ev.length, 0)));
+        // espeak-ng reports a word after a sentence's end and a <mark/> one character late
+        // ("this big. <mark/>And" gives "nd"): the start moves back over the letters and
+        // digits (and UTF-8 sequences) the word began with.
+        while (b > 0 && b <= n_cp) {
+          const auto prev = static_cast<unsigned char>(ssml[cps[b - 1]]);
+          if (!(std::isalnum(prev) || prev >= 0x80)) break;
+          --b;
+        }
+        w.cp = b;
         if (b < e) w.text = stripPunctuation(ssml.substr(cps[b], cps[e] - cps[b]));
         w.phrase_break = pending_break;
         pending_break = false;

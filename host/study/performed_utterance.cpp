@@ -33,6 +33,7 @@ perform::PerformOptions prepareUtteranceFolder(const std::string& out_parent, in
   o.condition = conditions::Condition::kCongruent;
   o.bindings = req.bindings;
   o.speech = req.speech;
+  o.lexicons = req.lexicons;
   return o;
 }
 

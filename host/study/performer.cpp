@@ -2,6 +2,7 @@
 
 #include <exception>
 
+#include "host/murml/lexicon.hpp"
 #include "host/murml/parser.hpp"
 #include "host/scheduler/utterance_planner.hpp"
 #include "host/speech/speech_source.hpp"
@@ -45,7 +46,10 @@ class PlanOnlyPerformer final : public Performer {
         return out;
       }
       murml::Document doc = std::move(*parsed.document);
-      for (const auto& d : murml::bind(doc, req.bindings)) {
+      auto diags =
+          murml::resolveLexiconFor(doc, req.utterance ? req.utterance->file : source, req.lexicons);
+      for (auto& d : murml::bind(doc, req.bindings)) diags.push_back(std::move(d));
+      for (const auto& d : diags) {
         if (d.severity == murml::Severity::kError) {
           out.status = PerformResult::Status::kFailed;
           out.message += d.str() + "; ";

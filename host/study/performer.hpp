@@ -25,6 +25,8 @@ struct PerformRequest {
   conditions::Condition condition = conditions::Condition::kCongruent;
   std::map<std::string, std::string> bindings;  // `$place` → MURML value text
   speech::SpeechSource speech;                  // espeak-ng's voice, or this utterance's own audio
+  // Gesture lexicons its gestures may refer to (those beside the utterance's file included).
+  std::vector<std::string> lexicons;
   // What the performer is doing now ("scheduling", "target TRACKING", ...), for the display;
   // called from the performing thread. May be empty.
   std::function<void(const std::string&)> progress;

@@ -1,5 +1,7 @@
 #include "host/study/wizard_console.hpp"
 
+#include "host/murml/lexicon.hpp"
+
 #include <poll.h>
 #include <filesystem>
 #include <termios.h>
@@ -235,6 +237,9 @@ int runWizardConsole(const ConsoleSession& cs) {
     req.condition = plan.condition;
     req.bindings = cs.bindings;
     req.speech = cs.speech;
+    // The utterance is performed from a copy in its output folder: its lexicons are the ones
+    // beside the scenario's file.
+    req.lexicons = murml::lexiconsBeside(u.file);
     req.progress = [&out](const std::string& stage) { out.print("  · " + stage + "\n"); };
     try {
       req.murml = conditions::applyToMurml(readText(u.file), plan, u.id);

@@ -32,6 +32,24 @@ murml_check_test(murml_check_cli_dump "--dump examples/bathroom.murml" 0
 set(_no_path "tests/host/murml/fixtures/linear_without_end.murml:10:9: error: a linear movement needs an end, or a direction and a distance")
 murml_check_test(murml_check_cli_movement_without_path "tests/host/murml/fixtures/linear_without_end.murml" 1 "${_no_path}")
 # (plan's side: perform_cli_plan_movement_without_path in tests/host/perform)
+# Gesture lexicons (issue 22 item 3): a lexicon checks as a file of its own (ISO-8859-1 here);
+# an utterance's references resolve against the lexicons beside it, an entry of a scope the
+# robot lacks is reported where it is used, an unknown one names what the lexicons hold.
+set(_lex tests/host/murml/fixtures/lexicon)
+murml_check_test(murml_check_cli_lexicon "${_lex}/max.lexicon.xml" 0 "^$")
+murml_check_test(murml_check_cli_lexicon_used "${_lex}/uses_lexicon.murml" 0
+  "^${_lex}/uses_lexicon.murml:12:36: warning: gesture 'g4': lexicon entry 'smile' \\(${_lex}/max.lexicon.xml:28\\) is of scope 'face', which this robot lacks; the gesture is not performed[^\n]*\n$")
+murml_check_test(murml_check_cli_lexicon_unknown_entry "${_lex}/unknown_entry.murml" 1
+  "unknown_entry.murml:5:36: error: gesture 'g1': no lexicon entry has the id or function 'no_such_entry' \\(in ${_lex}/max.lexicon.xml: admonish_1, function signal_admonition, groesse, function show_größe")
+murml_check_test(murml_check_cli_lexicon_not_loaded "tests/host/perform/fixtures/uses_admonish.murml" 1
+  "uses_admonish.murml:6:38: error: gesture 'warn' names the lexicon entry 'admonish_1', and no lexicon is loaded")
+murml_check_test(murml_check_cli_lexicon_given "--lexicon ${_lex}/max.lexicon.xml tests/host/perform/fixtures/uses_admonish.murml" 0 "^$")
+murml_check_test(murml_check_cli_lexicon_not_a_lexicon "--lexicon examples/beat.murml tests/host/perform/fixtures/uses_admonish.murml" 1
+  "examples/beat.murml:1:1: error: not a gesture lexicon")
+# BML behaviours (issue 22 item 2): a behaviour of a body part the robot lacks is a warning naming
+# it; the rest check clean.
+murml_check_test(murml_check_cli_bml "tests/host/murml/fixtures/bml/kitchen_point.bml tests/host/murml/fixtures/bml/gesture_only.bml" 0
+  "^tests/host/murml/fixtures/bml/kitchen_point.bml:12:3: warning: BML behaviour <faceLexeme>: the robot has no face; ignored[^\n]*\n$")
 murml_check_test(murml_check_cli_usage "--bogus x" 2 "unknown option")
 murml_check_test(murml_check_cli_missing "/nonexistent.murml" 1 "/nonexistent.murml:0:0: error: cannot open")
 

@@ -338,8 +338,8 @@ TEST(MurmlErrors, UnknownElementsNameTheirPathAndWhatWasExpected) {
       "<sequence>, "
       "<symmetrical>, <static>, <dynamic> "
       "[/definition/utterance/behaviorspec/gesture/constraints/parallel/stattic]");
-  expectErrorContaining("<root/>",
-                        "expected <definition> (ACE utterance), <murml-description> or <bml>");
+  expectErrorContaining(
+      "<root/>", "expected <definition> (ACE utterance), <murml-description>, <bml> or <gestures>");
   expectErrorContaining(
       "<definition><utterance><speech/></utterance></definition>",
       "unknown element <speech> in <utterance>; expected <specification>, <behaviorspec>");

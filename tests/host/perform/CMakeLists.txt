@@ -76,6 +76,21 @@ perform_cli_test(check_cli_xml_lang_no_warning "check tests/host/perform/fixture
 # Speech made by another TTS comes as a pair (issue 22 item 7).
 perform_cli_test(perform_cli_durations_need_audio "perform examples/beat.murml --durations tests/host/speech/data/hello_annotated.pho --quiet --out ${_out}/half" 1
                  "--durations tests/host/speech/data/hello_annotated.pho needs --audio FILE.wav")
+# Gestures named from a lexicon perform (issue 22 item 3): by id and function from the lexicon
+# beside the file, one from --lexicon; the face entry is not performed.
+perform_cli_test(perform_cli_lexicon "perform tests/host/murml/fixtures/lexicon/uses_lexicon.murml --json --quiet --out ${_out}/lexicon" 0
+                 "\"id\": \"g1\", \"effectors\": \"right arm\".*\"id\": \"g2\", \"effectors\": \"both arms\".*\"id\": \"g3\"")
+perform_cli_test(plan_cli_lexicon_given "plan tests/host/perform/fixtures/uses_admonish.murml --lexicon tests/host/murml/fixtures/lexicon/max.lexicon.xml" 0
+                 "gesture warn +prep")
+# BML performs (issue 22 item 2): speech with sync points, pointing and gaze at a bound target, a
+# head nod timed by another behaviour, a MURML gesture; and BML without speech, a lexicon gesture
+# at absolute times and a head shake after it.
+perform_cli_test(perform_cli_bml "perform tests/host/murml/fixtures/bml/kitchen_point.bml --bind 'table=LocLowerChest LocPeripheryRight LocFar' --json --quiet --out ${_out}/bml" 0
+                 "\"id\": \"look1\", \"effectors\": \"head\".*\"id\": \"point1\", \"effectors\": \"right arm \\+ head\", \"onset_goal\": \"affiliate\".*\"id\": \"nod1\".*\"id\": \"plate1\", \"effectors\": \"left arm\"")
+perform_cli_test(perform_cli_bml_unbound_target "perform tests/host/murml/fixtures/bml/kitchen_point.bml --quiet --out ${_out}/bml_unbound" 1
+                 "kitchen_point.bml:9:[0-9]+: error: placeholder '\\$table' is not bound")
+perform_cli_test(perform_cli_bml_gesture_only "perform tests/host/murml/fixtures/bml/gesture_only.bml --json --quiet --out ${_out}/bml_gesture_only" 0
+                 "\"voice\": \"none \\(gesture-only utterance\\)\".*\"id\": \"warn1\", \"effectors\": \"right arm\", \"onset_goal\": \"timing\".*\"id\": \"shake1\", \"effectors\": \"head\", \"onset_goal\": \"timing\"")
 # --help and exit codes of every subcommand.
 foreach(cmd robot check say buses analyze plan study perform calibrate)
   perform_cli_test(cli_help_${cmd} "${cmd} --help" 0 "usage: coverbal ${cmd}")

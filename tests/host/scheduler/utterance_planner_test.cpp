@@ -563,5 +563,89 @@ TEST(UtterancePlanner, ABareGestureStartsItsStrokeAsSoonAsItIsPrepared) {
   EXPECT_TRUE(warned);
 }
 
+// The same posture twice in a row: the hand is in the second one's stroke start before its
+// preparation begins, so there is nothing to arrive. (The arrival search once chased it along
+// the plan: a 5 s utterance planned 2251 s long, and `perform` simulated all of it.)
+TEST(UtterancePlanner, TheSamePostureTwiceHasNothingToArriveAndEndsWithItsSpeech) {
+  Fixture f;
+  UtterancePlanner planner(f.robot, f.hw, f.predicted());
+  const std::string posture = R"XML(<constraints><parallel>
+      <static slot="HandShape" value="BSflat"/>
+      <static slot="HandLocation" value="LocChest LocCenterRight LocNorm"/>
+    </parallel></constraints>)XML";
+  const murml::Utterance u = parseUtterance(
+      "<definition><utterance><specification>It is <time id=\"t1\"/> this big. <time id=\"t2\"/> "
+      "And <time id=\"t3\"/> this.</specification><behaviorspec><gesture id=\"a\" "
+      "scope=\"right_arm\"><affiliate onset=\"t1\" end=\"t2\"/>" +
+      posture +
+      "</gesture></behaviorspec><behaviorspec><gesture id=\"b\" scope=\"right_arm\">"
+      "<affiliate onset=\"t3\"/>" +
+      posture + "</gesture></behaviorspec></utterance></definition>");
+  const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+  ASSERT_EQ(p.gestures.size(), 2u);
+  for (const PlannedGesture& g : p.gestures) EXPECT_LE(g.arrival_s, 1.0) << g.id;
+  EXPECT_EQ(p.gestures[1].arrival_s, 0.0);
+  EXPECT_LT(p.end_s, p.speech.durationMs() / 1000.0 + 3.0);
+}
+
+// BML 1.0 (issue 22 item 2): sync references drive the schedule — to the speech's sync points
+// and start, to absolute seconds, and to other behaviours (in dependency order, with offsets).
+TEST(UtterancePlanner, BmlSyncReferencesDriveTheSchedule) {
+  Fixture f;
+  PlannerConfig c = f.predicted();
+  c.fit_strokes = false;
+  UtterancePlanner planner(f.robot, f.hw, c);
+  murml::ParseResult r = murml::parse(
+      R"XML(<bml xmlns="http://www.bml-initiative.org/bml/bml-1.0" id="b1">
+        <speech id="s1"><text>Put the cup <sync id="t1"/> over there, <sync id="t2"/> next to
+          the plate.</text></speech>
+        <head id="nod1" lexeme="NOD" strokeStart="point1:strokeEnd + 0.25"/>
+        <pointing id="point1" target="100 -30 0" strokeStart="s1:t1" strokeEnd="s1:t2"/>
+        <gaze id="look1" target="100 0 0" start="s1:start"/>
+      </bml>)XML",
+      "t.bml");
+  for (const auto& d : r.diagnostics) ADD_FAILURE() << d.str();
+  ASSERT_TRUE(r.ok());
+  const murml::Utterance& u = r.document->utterances.at(0);
+  const PlannedUtterance p = planner.plan(u, speech::synthesize(UtterancePlanner::speechInput(u)));
+  ASSERT_EQ(p.gestures.size(), 3u);
+  auto find = [&](const std::string& id) -> const PlannedGesture& {
+    for (const PlannedGesture& g : p.gestures)
+      if (g.id == id) return g;
+    throw std::runtime_error("no gesture " + id);
+  };
+  // (The speech's markers after the pauses inserted before them; affiliates shift with them.)
+  const double t1 = p.speech.findMarker("t1")->time_ms / 1000.0;
+  const double t2 = p.speech.findMarker("t2")->time_ms / 1000.0;
+  const double tol = p.timing.total_pause_s + 1e-4;  // the 22.05 kHz sample grid
+  const PlannedGesture& point = find("point1");
+  EXPECT_EQ(point.onset_goal, OnsetGoal::kAffiliate);
+  EXPECT_NEAR(point.phases.affiliate_onset_s, t1, tol);
+  EXPECT_NEAR(point.phases.affiliate_end_s, t2, tol);
+  EXPECT_TRUE(point.form.deictic);
+  // The nod is timed by the pointing's stroke end (a behaviour after it in the file, and after it
+  // in the dependency order) plus its offset.
+  EXPECT_NEAR(find("nod1").phases.affiliate_onset_s, t2 + 0.25, tol);
+  // start="s1:start": the stroke one predicted preparation after the speech's first word.
+  EXPECT_GT(find("look1").phases.affiliate_onset_s, p.speech.words.front().time.begin_ms / 1000.0);
+
+  // A reference cycle is an error naming the behaviour.
+  murml::ParseResult cyc = murml::parse(
+      R"XML(<bml xmlns="http://www.bml-initiative.org/bml/bml-1.0" id="b2">
+        <head id="a" lexeme="NOD" strokeStart="b:strokeEnd"/>
+        <head id="b" lexeme="SHAKE" strokeStart="a:strokeEnd"/>
+      </bml>)XML",
+      "cycle.bml");
+  ASSERT_TRUE(cyc.ok());
+  const murml::Utterance& cu = cyc.document->utterances.at(0);
+  try {
+    planner.plan(cu, speech::speak(UtterancePlanner::speechInput(cu), {}));
+    ADD_FAILURE() << "a cycle was planned";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cycle.bml:2:9: error: behaviour 'a'"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace coverbal::scheduler

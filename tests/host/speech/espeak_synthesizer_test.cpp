@@ -89,6 +89,11 @@ TEST(EspeakSynthesizer, MarkersAfterASentenceEndTakeTheNextWord) {
   EXPECT_EQ(u.findMarker("c2")->sample, wordAt(u, "items").time.end_sample);
   EXPECT_EQ(u.findMarker("end")->sample, u.words.back().time.end_sample);
   EXPECT_NO_THROW(validateTimeline(u));
+  // The word after the mark keeps its first letter (espeak-ng reports it one character late).
+  std::vector<std::string> texts;
+  for (const Word& w : u.words) texts.push_back(w.text);
+  EXPECT_EQ(texts, (std::vector<std::string>{"Hello", "there", "In", "this", "box", "are", "items",
+                                             "Look", "at", "them"}));
 }
 
 TEST(EspeakSynthesizer, MarkerTimesFallOnPhonemeEventsAndMarksDoNotShiftTheSpeech) {
