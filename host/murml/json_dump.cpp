@@ -234,6 +234,7 @@ void writeConstraint(Out& o, const Constraint& c) {
 void writeSpeech(Out& o, const Speech& s) {
   o.open('{');
   if (!s.id.empty()) o.field("id", quote(s.id));
+  if (!s.lang.empty()) o.field("lang", quote(s.lang));
   o.field("text", quote(s.text));
   o.field("words", strings(s.words));
   o.key("markers");
@@ -254,6 +255,7 @@ void writeGesture(Out& o, const Gesture& g) {
   o.raw(", " + where(g.where));
   if (!g.scope.empty()) o.field("scope", quote(g.scope));
   if (!g.behaviorspec_id.empty()) o.field("behaviorspec", quote(g.behaviorspec_id));
+  if (!g.lexeme.empty()) o.field("lexeme", quote(g.lexeme));
   if (g.affiliate)
     o.field("affiliate", "{\"onset\": " + quote(g.affiliate->onset) +
                              ", \"end\": " + quote(g.affiliate->end) +
@@ -319,6 +321,15 @@ std::string toJson(const Document& doc, const std::vector<Diagnostic>& diagnosti
     o.close('}');
   }
   o.close(']');
+  if (doc.dialect == Dialect::kLexicon) {
+    o.key("lexicon");
+    o.open('[');
+    for (const auto& g : doc.lexicon) {
+      o.item();
+      writeGesture(o, g);
+    }
+    o.close(']');
+  }
   o.key("diagnostics");
   o.open('[');
   for (const auto& d : diagnostics) {

@@ -50,6 +50,8 @@ murml_check_test(murml_check_cli_lexicon_not_a_lexicon "--lexicon examples/beat.
 # it; the rest check clean.
 murml_check_test(murml_check_cli_bml "tests/host/murml/fixtures/bml/kitchen_point.bml tests/host/murml/fixtures/bml/gesture_only.bml" 0
   "^tests/host/murml/fixtures/bml/kitchen_point.bml:12:3: warning: BML behaviour <faceLexeme>: the robot has no face; ignored[^\n]*\n$")
+murml_check_test(murml_check_cli_dump_lexicon "--dump ${_lex}/max.lexicon.xml" 0
+  "\"dialect\": \"lexicon\".*\"lexicon\": \\[.*\"id\": \"groesse\".*\"name\": \"show_größe\"" STREAM stdout)
 murml_check_test(murml_check_cli_usage "--bogus x" 2 "unknown option")
 murml_check_test(murml_check_cli_missing "/nonexistent.murml" 1 "/nonexistent.murml:0:0: error: cannot open")
 
@@ -62,6 +64,7 @@ if(COVERBAL_CLANGXX AND NOT COVERBAL_SANITIZE)
       ${PROJECT_SOURCE_DIR}/host/murml/values.cpp
       ${PROJECT_SOURCE_DIR}/host/murml/document.cpp
       ${PROJECT_SOURCE_DIR}/host/murml/parser.cpp
+      ${PROJECT_SOURCE_DIR}/host/murml/lexicon.cpp
       ${PROJECT_SOURCE_DIR}/host/murml/json_dump.cpp
       ${PROJECT_SOURCE_DIR}/shared/util/json.cpp)
   set(_fuzz_dirs ${EIGEN3_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${LIBXML2_INCLUDE_DIRS} ${LIBXML2_INCLUDE_DIR})
@@ -78,6 +81,7 @@ if(COVERBAL_CLANGXX AND NOT COVERBAL_SANITIZE)
             ${LIBXML2_LIBRARIES} -o ${_fuzz_bin}
     DEPENDS ${_fuzz_src} ${PROJECT_SOURCE_DIR}/host/murml/values.hpp ${PROJECT_SOURCE_DIR}/host/murml/document.hpp
             ${PROJECT_SOURCE_DIR}/host/murml/parser.hpp ${PROJECT_SOURCE_DIR}/host/murml/json_dump.hpp
+            ${PROJECT_SOURCE_DIR}/host/murml/lexicon.hpp ${PROJECT_SOURCE_DIR}/host/murml/limits.hpp
     COMMENT "Building the MURML libFuzzer target with clang"
     VERBATIM)
   add_custom_target(murml_fuzz ALL DEPENDS ${_fuzz_bin})
