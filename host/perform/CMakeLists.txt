@@ -3,7 +3,7 @@
 add_library(coverbal_perform STATIC
   svg_writer.cpp trace_series.cpp stroke_onset.cpp stroke_fidelity.cpp planned_frame_source.cpp
   sim_controller_factory.cpp perform_engine.cpp perform_plots.cpp perform_report.cpp
-  target_performer.cpp)
+  target_performer.cpp bml_feedback.cpp)
 target_include_directories(coverbal_perform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_perform
   PUBLIC coverbal_scheduler coverbal_conditions coverbal_speech coverbal_sim_harness

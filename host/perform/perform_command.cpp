@@ -237,6 +237,11 @@ int runPerform(const std::vector<std::string>& args) {
       calibrate::applyChoice(choice, o.planner.forward);
     }
     if (use_target) {
+      // A BML block's progress as it happens, one JSON object per line (before the summary).
+      target.bml_feedback = [](const std::string& line) {
+        std::fprintf(stdout, "%s\n", line.c_str());
+        std::fflush(stdout);
+      };
       const perform::TargetRunResult t = perform::performOnTarget(o, target, progress);
       for (const auto& w : t.warnings) std::fprintf(stderr, "%s\n", w.c_str());
       std::fputs((as_json ? t.json : t.text).c_str(), stdout);

@@ -191,7 +191,8 @@ std::string conditionedMurml(const PerformOptions& o, conditions::Condition cond
 murml::Utterance conditionedUtterance(const PerformOptions& o, conditions::Condition condition,
                                       UtteranceSource& source,
                                       const scheduler::UtterancePlanner& planner,
-                                      std::vector<std::string>* warnings) {
+                                      std::vector<std::string>* warnings,
+                                      std::string* bml_block = nullptr) {
   auto warn = [&](std::string w) {
     if (warnings) warnings->push_back(std::move(w));
   };
@@ -205,6 +206,7 @@ murml::Utterance conditionedUtterance(const PerformOptions& o, conditions::Condi
   }
   if (!parsed.ok()) throw PerformError(diagnostics);
   murml::Document doc = std::move(*parsed.document);
+  if (bml_block && doc.dialect == murml::Dialect::kBml) *bml_block = doc.bml_id;
   {
     std::string errors;
     for (const auto& d : murml::resolveLexiconFor(doc, o.murml_path, o.lexicons)) {
@@ -302,7 +304,8 @@ PreparedUtterance prepareUtterance(const PerformOptions& o, PreparedUtterance re
   // 1. MURML, after the condition's transform; placeholders bound.
   UtteranceSource source(o);
   const murml::Utterance u =
-      conditionedUtterance(o, o.condition, source, *out.planner, &out.warnings);
+      conditionedUtterance(o, o.condition, source, *out.planner, &out.warnings, &out.bml_block);
+  out.utterance = u;
 
   // 2. Speech and plan.
   report("speech");
@@ -711,6 +714,11 @@ PerformResult perform(const PerformOptions& o, const ProgressFn& progress) {
   for (std::size_t i = 0; i < t_plan.size(); ++i) t_plan[i] = ts.actualTime(i) - r.epoch_s;
   measureMotion(p, t_plan, ts.p_act_W, o.onset, r, live ? &*live : nullptr);
   measureHeadKeys(p, t_plan, ts, head, r);
+  if (!prepared.bml_block.empty()) {
+    r.bml_feedback =
+        plannedBmlSyncPoints(prepared.bml_block, prepared.utterance, p, r.command_lead_s);
+    reachBmlSyncPoints(r.gestures, r.bml_feedback);
+  }
 
   // 6. Plots and summary.
   report("write");

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "host/conditions/conditions.hpp"
+#include "host/perform/bml_feedback.hpp"
 #include "host/perform/sim_controller_factory.hpp"
 #include "host/perform/stroke_fidelity.hpp"
 #include "host/perform/stroke_onset.hpp"
@@ -173,6 +174,8 @@ struct PerformResult {
   double frame_lead_s = 0.0;  // frames handed to the controller this long before their time
   std::size_t frames = 0, chunks = 0, trace_rows = 0;
   std::vector<GestureOutcome> gestures;
+  // A BML block's progress (bml_feedback.hpp): empty for MURML.
+  std::vector<BmlSyncPoint> bml_feedback;
   std::vector<TrackingError> tracking;  // per active arm, actual vs plan in executed time
   std::vector<std::string> warnings;    // the planner's, in order
   std::vector<std::string> adaptations;
@@ -212,7 +215,9 @@ struct PreparedUtterance {
   std::unique_ptr<scheduler::UtterancePlanner> planner;  // uses *robot
   scheduler::PlannedUtterance plan;
   std::string text;                   // the speech text
-  std::string voice;                  // what spoke it (speech::SpeechSource::describe), or none
+  std::string voice;                  // what spoke it (speech::speak's spoken_by), or none
+  std::string bml_block;              // a BML block's id (its feedback's prefix); empty otherwise
+  murml::Utterance utterance;         // as planned (after the condition and the lexicon)
   std::vector<std::string> warnings;  // parser, binding and planner warnings
   double command_lead_s = 0.0;        // frames run this much ahead of the executed motion
 };

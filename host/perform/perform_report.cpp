@@ -180,6 +180,17 @@ std::string summaryText(const PerformResult& r) {
     o << "\n";
   }
   for (const auto& a : r.adaptations) o << "  adaptation: " << a << "\n";
+  for (const auto& pt : r.bml_feedback) {
+    std::snprintf(b, sizeof b, "  bml %-36s planned %8.3f s, ", pt.id.c_str(), pt.planned_s);
+    o << b;
+    if (pt.reached_s) {
+      std::snprintf(b, sizeof b, "reached %.3f s%s\n", *pt.reached_s,
+                    pt.measured ? " (measured)" : "");
+      o << b;
+    } else {
+      o << "NOT REACHED\n";
+    }
+  }
   o << "  files: " << r.out_dir << "/ {";
   bool first = true;
   for (const auto& [role, path] : r.files) {
@@ -284,7 +295,10 @@ std::string summaryJson(const PerformResult& r) {
     }
     o << "]}";
   }
-  o << "\n  ],\n  \"tracking\": [";
+  o << "\n  ],\n  \"bml_feedback\": [";
+  for (std::size_t i = 0; i < r.bml_feedback.size(); ++i)
+    o << (i ? "," : "") << "\n    " << toJsonLine(r.bml_feedback[i]);
+  o << (r.bml_feedback.empty() ? "" : "\n  ") << "],\n  \"tracking\": [";
   for (std::size_t i = 0; i < r.tracking.size(); ++i) {
     const auto& t = r.tracking[i];
     o << (i ? ", " : "") << "\n    {\"side\": \"" << sideName(t.side)

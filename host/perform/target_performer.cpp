@@ -168,6 +168,10 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   for (const auto& j : robot.joints()) js << "," << j.name;
   js << "\n";
   std::vector<int> column;  // joint-state index → model joint
+  // A BML block's sync points, reported as they are reached.
+  std::vector<BmlSyncPoint> bml_points;
+  if (!prepared.bml_block.empty())
+    bml_points = plannedBmlSyncPoints(prepared.bml_block, prepared.utterance, p, r.command_lead_s);
   std::uint8_t last_state = 255;
   std::optional<coverbal_msgs_ControllerStatus> last_status;
   double last_speed_rad_s = 0.0;  // fastest joint of the newest joint state
@@ -209,6 +213,10 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
         if (!complete) qa.setConstant(std::numeric_limits<double>::quiet_NaN());
       }
       if (live) live->observe(tp, {p_act[0].back(), p_act[1].back()}, q_arms);
+      if (t.bml_feedback && !bml_points.empty())
+        for (const BmlSyncPoint* pt : observeBmlSyncPoints(tp, {p_act[0].back(), p_act[1].back()},
+                                                           o.onset.radius_m, bml_points))
+          t.bml_feedback(toJsonLine(*pt));
     }
     while (auto st = link.takeStatus()) {
       if (st->supervisor_state != last_state) {
@@ -323,6 +331,10 @@ TargetRunResult performOnTarget(const PerformOptions& o, const TargetOptions& t,
   r.trace_rows = t_plan.size();
   out.joint_states = t_plan.size();
   measureMotion(p, t_plan, p_act, o.onset, r, live ? &*live : nullptr);
+  if (!prepared.bml_block.empty()) {
+    r.bml_feedback = std::move(bml_points);
+    reachBmlSyncPoints(r.gestures, r.bml_feedback);
+  }
   file("summary", "summary.json");
   out.json = summaryJson(r);
   out.text = summaryText(r);

@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,9 @@ struct TargetOptions {
   double stop_wait_s = 10.0;   // abort: how long to wait for the target to report holding
   bool play_audio = true;
   std::string audio_device = "default";
+  // A BML block's feedback as it happens (bml_feedback.hpp): each sync point's JSON line when it
+  // is reached (perform --target writes them to stdout). Called from the performing thread.
+  std::function<void(const std::string&)> bml_feedback;
 };
 
 struct TargetRunResult {

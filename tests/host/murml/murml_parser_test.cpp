@@ -259,7 +259,7 @@ TEST(MurmlDialects, BmlEmbeddingMurmlDescription) {
 </bml>)";
   const ParseResult r = parse(xml, "b.bml");
   ASSERT_TRUE(r.ok()) << all(r);
-  EXPECT_EQ(r.warningCount(), 1) << all(r);  // <gaze> is ignored
+  EXPECT_EQ(r.warningCount(), 0) << all(r);  // <gaze> is realised (issue 22 item 2)
   const Document& d = doc(r);
   EXPECT_EQ(d.dialect, Dialect::kBml);
   EXPECT_EQ(d.bml_id, "bml1");
@@ -275,6 +275,16 @@ TEST(MurmlDialects, BmlEmbeddingMurmlDescription) {
   EXPECT_EQ(g.constraints.at(0).children.size(), 2u);
   EXPECT_NE(toJson(d, r.diagnostics).find("\"strokeStart\": {\"id\": \"s1:t1\"}"),
             std::string::npos);
+  // The gaze turns the head to its named target, a placeholder bound as $places are.
+  ASSERT_EQ(u.gestures.size(), 2u);
+  const Gesture& gz = u.gestures[1];
+  EXPECT_EQ(gz.id, "gz");
+  EXPECT_EQ(gz.scope, "head");
+  ASSERT_EQ(gz.constraints.size(), 1u);
+  EXPECT_EQ(gz.constraints[0].slot, Slot::kGazeDirection);
+  EXPECT_TRUE(gz.constraints[0].point_to);
+  EXPECT_EQ(gz.constraints[0].value->text, "$listener");
+  EXPECT_EQ(gz.bml_sync.at("start").id, "g1:start");
 }
 
 TEST(MurmlDialects, BmlSyncReferencesAreChecked) {

@@ -86,7 +86,7 @@ perform_cli_test(plan_cli_lexicon_given "plan tests/host/perform/fixtures/uses_a
 # head nod timed by another behaviour, a MURML gesture; and BML without speech, a lexicon gesture
 # at absolute times and a head shake after it.
 perform_cli_test(perform_cli_bml "perform tests/host/murml/fixtures/bml/kitchen_point.bml --bind 'table=LocLowerChest LocPeripheryRight LocFar' --json --quiet --out ${_out}/bml" 0
-                 "\"id\": \"look1\", \"effectors\": \"head\".*\"id\": \"point1\", \"effectors\": \"right arm \\+ head\", \"onset_goal\": \"affiliate\".*\"id\": \"nod1\".*\"id\": \"plate1\", \"effectors\": \"left arm\"")
+                 "\"id\": \"look1\", \"effectors\": \"head\".*\"id\": \"point1\", \"effectors\": \"right arm \\+ head\", \"onset_goal\": \"affiliate\".*\"id\": \"nod1\".*\"id\": \"plate1\", \"effectors\": \"left arm\".*\"bml_feedback\": \\[\n +{\"bml\": \"blockProgress\", \"id\": \"bml1:start\".*{\"bml\": \"syncPointProgress\", \"id\": \"bml1:point1:strokeStart\", \"planned_s\": [0-9.]+, \"t_s\": [0-9.]+, \"measured\": true}.*\"id\": \"bml1:s1:t2\".*\"id\": \"bml1:end\"")
 perform_cli_test(perform_cli_bml_unbound_target "perform tests/host/murml/fixtures/bml/kitchen_point.bml --quiet --out ${_out}/bml_unbound" 1
                  "kitchen_point.bml:9:[0-9]+: error: placeholder '\\$table' is not bound")
 perform_cli_test(perform_cli_bml_gesture_only "perform tests/host/murml/fixtures/bml/gesture_only.bml --json --quiet --out ${_out}/bml_gesture_only" 0

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "shared/util/json.hpp"
 #include "tests/support/dds_test_support.hpp"
@@ -54,6 +55,31 @@ TEST(PerformTarget, PerformsOnCoverbalTargetOverDds) {
   ASSERT_EQ(states.size(), 7u) << r.out;
   EXPECT_EQ(states.back().at("state").asString(), "Done");
   EXPECT_NE(states.at(5).at("why").asString().find("stroke onset"), std::string::npos);
+
+  // A BML block on the same target: its progress comes on stdout as JSON lines while it runs
+  // (issue 22 item 2), the stroke's onset as the joint states show it, the block's end last.
+  const std::string bml_out = std::string(COVERBAL_PERFORM_TEST_OUT) + "/target-bml";
+  std::filesystem::remove_all(bml_out);
+  const auto b = testing::runProcess(
+      {COVERBAL_BIN, "perform", "tests/host/murml/fixtures/bml/kitchen_point.bml", "--bind",
+       "table=LocLowerChest LocPeripheryRight LocFar", "--target", "--no-audio", "--quiet",
+       "--wait", "60", "--out", bml_out},
+      env, std::chrono::seconds(180), true);
+  ASSERT_EQ(b.exit_code, 0) << b.out << target.out();
+  std::vector<json::Value> lines;
+  std::istringstream in(b.out);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("{\"bml\": ", 0) == 0) lines.push_back(json::parse(line, "stdout"));
+  ASSERT_GE(lines.size(), 10u) << b.out;
+  EXPECT_EQ(lines.front().at("id").asString(), "bml1:start");
+  EXPECT_EQ(lines.back().at("id").asString(), "bml1:end");
+  bool onset = false;
+  for (const auto& l : lines)
+    if (l.at("id").asString() == "bml1:plate1:strokeStart") {
+      onset = l.at("measured").asBool();
+      EXPECT_NEAR(l.at("t_s").asNumber(), l.at("planned_s").asNumber(), 0.2) << b.out;
+    }
+  EXPECT_TRUE(onset) << b.out;
   target.signal(SIGTERM);
   const auto done = target.wait(std::chrono::seconds(60));
   EXPECT_EQ(done.exit_code, 0) << done.out;

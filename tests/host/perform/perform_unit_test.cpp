@@ -1,6 +1,8 @@
 // Unit tests of the perform engine's parts that need no simulation: the SVG writer, the
 // executed-stroke-onset definition, the trace reader.
 #include <gtest/gtest.h>
+
+#include "host/perform/bml_feedback.hpp"
 #include <libxml/parser.h>
 
 #include <algorithm>
@@ -247,6 +249,45 @@ TEST(TraceSeries, MalformedNamesFileAndLine) {
     EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
+}
+
+// BML feedback as the run goes (perform --target): a strokeStart is reached when every one of
+// its arms' wrists is within the radius of its stroke start after its preparation began; any
+// other point when its planned time has passed; each point once.
+TEST(BmlFeedback, SyncPointsAreReachedOnceAsTheRunGoes) {
+  std::vector<BmlSyncPoint> pts(3);
+  pts[0].id = "b:start";
+  pts[1].id = "b:g:strokeStart";
+  pts[1].planned_s = 1.0;
+  pts[1].after_s = 0.5;
+  pts[1].arms = scheduler::kLeftArm | scheduler::kRightArm;
+  pts[1].p_start_W = {Eigen::Vector3d(0.3, 0.2, 1.0), Eigen::Vector3d(0.3, -0.2, 1.0)};
+  pts[2].id = "b:end";
+  pts[2].planned_s = 2.0;
+  const double r = 0.01;
+  // Both hands already there before the preparation starts: the previous gesture's, not this.
+  auto now = observeBmlSyncPoints(0.1, pts[1].p_start_W, r, pts);
+  ASSERT_EQ(now.size(), 1u);
+  EXPECT_EQ(now[0]->id, "b:start");
+  // One hand in, the other 2 cm off: not yet.
+  EXPECT_TRUE(
+      observeBmlSyncPoints(
+          0.9, {pts[1].p_start_W[0], pts[1].p_start_W[1] + Eigen::Vector3d(0, 0.02, 0)}, r, pts)
+          .empty());
+  now = observeBmlSyncPoints(1.02, pts[1].p_start_W, r, pts);
+  ASSERT_EQ(now.size(), 1u);
+  EXPECT_EQ(now[0]->id, "b:g:strokeStart");
+  EXPECT_TRUE(now[0]->measured);
+  EXPECT_DOUBLE_EQ(*now[0]->reached_s, 1.02);
+  EXPECT_TRUE(observeBmlSyncPoints(1.5, pts[1].p_start_W, r, pts).empty());  // once only
+  now = observeBmlSyncPoints(2.0, pts[1].p_start_W, r, pts);
+  ASSERT_EQ(now.size(), 1u);
+  EXPECT_EQ(toJsonLine(*now[0]),
+            "{\"bml\": \"blockProgress\", \"id\": \"b:end\", \"planned_s\": 2.0000, \"t_s\": "
+            "2.0000, \"measured\": false}");
+  EXPECT_EQ(toJsonLine(pts[1]),
+            "{\"bml\": \"syncPointProgress\", \"id\": \"b:g:strokeStart\", \"planned_s\": 1.0000, "
+            "\"t_s\": 1.0200, \"measured\": true}");
 }
 
 }  // namespace
