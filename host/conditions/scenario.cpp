@@ -1,5 +1,7 @@
 #include "host/conditions/scenario.hpp"
 
+#include <stdexcept>
+
 #include <libxml/parser.h>
 #include <libxml/tree.h>
 
@@ -338,6 +340,45 @@ std::vector<std::string> checkScenarioFiles(const Scenario& s) {
         problems.push_back(where + "placeholder " + v + " is not a place of the scenario");
   }
   return problems;
+}
+
+std::optional<Scenario> scenarioListing(const std::string& murml_path,
+                                        const std::string& scenario_path,
+                                        std::string* utterance_id) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  if (!scenario_path.empty()) {
+    candidates.push_back(scenario_path);
+  } else {
+    std::error_code ec;
+    const fs::path dir = fs::path(murml_path).parent_path().empty()
+                             ? fs::path(".")
+                             : fs::path(murml_path).parent_path();
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 14 && name.ends_with(".scenario.json")) candidates.push_back(e.path());
+    }
+    std::sort(candidates.begin(), candidates.end());
+  }
+  std::error_code ec;
+  const fs::path me = fs::weakly_canonical(murml_path, ec);
+  for (const auto& c : candidates) {
+    Scenario s;
+    try {
+      s = loadScenario(c.string());
+    } catch (const std::exception&) {
+      if (!scenario_path.empty()) throw;
+      continue;
+    }
+    for (const auto& u : s.utterances)
+      if (fs::weakly_canonical(u.file, ec) == me) {
+        if (utterance_id) *utterance_id = u.id;
+        return s;
+      }
+  }
+  if (!scenario_path.empty())
+    throw std::runtime_error(scenario_path + ": error: the scenario does not list " + murml_path);
+  return std::nullopt;
 }
 
 }  // namespace coverbal::conditions

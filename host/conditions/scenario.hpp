@@ -88,6 +88,14 @@ struct Scenario {
 // Throws json::Error naming file:line:col.
 Scenario loadScenario(const std::string& path);
 
+// The study scenario that lists `murml_path` as one of its utterances: `scenario_path` if given
+// (std::runtime_error when it cannot be read or does not list the file), else the first
+// *.scenario.json beside the file that does (unreadable ones there are skipped). *utterance_id
+// gets the utterance's id in it. nullopt: none lists it.
+std::optional<Scenario> scenarioListing(const std::string& murml_path,
+                                        const std::string& scenario_path,
+                                        std::string* utterance_id = nullptr);
+
 // Checks the scenario against its MURML files (read with libxml2, no external DTDs): each
 // gesture stands in its utterance's file with the same id, <function type>, the chunk its
 // affiliate onset falls in, its target as a `$placeholder`; every substitution's `from` occurs in

@@ -46,40 +46,14 @@ std::string readText(const std::string& path) {
 // *.scenario.json beside the MURML file that lists it.
 std::optional<conditions::Scenario> findScenario(const PerformOptions& o,
                                                  std::string* utterance_id) {
-  std::vector<fs::path> candidates;
-  if (!o.scenario_path.empty()) {
-    candidates.push_back(o.scenario_path);
-  } else {
-    std::error_code ec;
-    const fs::path dir = fs::path(o.murml_path).parent_path().empty()
-                             ? fs::path(".")
-                             : fs::path(o.murml_path).parent_path();
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      const std::string name = e.path().filename().string();
-      if (name.size() > 14 && name.ends_with(".scenario.json")) candidates.push_back(e.path());
-    }
-    std::sort(candidates.begin(), candidates.end());
+  try {
+    return conditions::scenarioListing(o.murml_path, o.scenario_path, utterance_id);
+  } catch (const std::exception& e) {
+    // Only a scenario given with --scenario can fail: a usage error when it does not list the
+    // file (as before), a failed job when it cannot be read.
+    const bool not_listed = std::string(e.what()).find("does not list") != std::string::npos;
+    throw PerformError(e.what(), not_listed);
   }
-  std::error_code ec;
-  const fs::path me = fs::weakly_canonical(o.murml_path, ec);
-  for (const auto& c : candidates) {
-    conditions::Scenario s;
-    try {
-      s = conditions::loadScenario(c.string());
-    } catch (const std::exception& e) {
-      if (!o.scenario_path.empty()) throw PerformError(e.what());
-      continue;
-    }
-    for (const auto& u : s.utterances)
-      if (fs::weakly_canonical(u.file, ec) == me) {
-        *utterance_id = u.id;
-        return s;
-      }
-    if (!o.scenario_path.empty())
-      throw PerformError(o.scenario_path + ": error: the scenario does not list " + o.murml_path,
-                         true);
-  }
-  return std::nullopt;
 }
 
 // What every condition of one utterance is made from, read once when first needed: the MURML

@@ -7,5 +7,6 @@ target_link_libraries(coverbal_scheduler PUBLIC coverbal_model coverbal_config c
 # `coverbal plan`
 add_library(coverbal_scheduler_cli OBJECT plan_command.cpp)
 target_include_directories(coverbal_scheduler_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_scheduler_cli PRIVATE coverbal_scheduler coverbal_calibrate coverbal_flags)
+target_link_libraries(coverbal_scheduler_cli PRIVATE coverbal_scheduler coverbal_calibrate coverbal_conditions
+                      coverbal_flags)
 target_link_libraries(coverbal PRIVATE coverbal_scheduler_cli coverbal_scheduler)

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "host/cli/commands.hpp"
+#include "host/conditions/place_bindings.hpp"
+#include "host/conditions/scenario.hpp"
 #include "host/murml/lexicon.hpp"
 #include "host/murml/parser.hpp"
 #include "host/scheduler/utterance_planner.hpp"
@@ -27,6 +29,9 @@ void planUsage(std::FILE* out) {
       "options:\n"
       "  --json                 print the timeline as JSON\n"
       "  --bind NAME=VALUE      bind a $NAME placeholder to a MURML value text (repeatable)\n"
+      "  --scenario FILE        study scenario whose places bind the $place placeholders (as\n"
+      "                         perform binds them; default: a *.scenario.json beside FILE\n"
+      "                         listing it)\n"
       "  --lexicon FILE         a gesture lexicon the utterance refers to (repeatable;\n"
       "                         lexicon.xml and *.lexicon.xml beside FILE are read too)\n"
       "  --no-forward-model     plan as ACE did on a virtual body (no robot lag, nominal "
@@ -56,6 +61,7 @@ int runPlan(const std::vector<std::string>& args) {
   speech::SpeechSource source;
   std::map<std::string, std::string> bindings;
   std::vector<std::string> lexicons;
+  std::string scenario_path;
   calibrate::CalibrationRequest calibration;
   calibration.calibrate_if_missing = false;  // planning runs nothing
   try {
@@ -95,6 +101,8 @@ int runPlan(const std::vector<std::string>& args) {
         bindings[b.substr(0, eq)] = b.substr(eq + 1);
       } else if (a == "--lexicon") {
         lexicons.push_back(next());
+      } else if (a == "--scenario") {
+        scenario_path = next();
       } else if (a == "--calibration") {
         calibration.explicit_path = next();
       } else if (a == "--sim-config") {
@@ -127,6 +135,12 @@ int runPlan(const std::vector<std::string>& args) {
     for (const auto& d : parsed.diagnostics) std::fprintf(stderr, "%s\n", d.str().c_str());
     if (!parsed.ok()) return 1;
     murml::Document doc = std::move(*parsed.document);
+    const config::HardwareConfig hw = config::loadHardwareConfig(hardware);
+    const model::RobotModel robot = config::loadRobot(urdf, hw);
+    // The study's places bind as perform binds them (a --bind of the same name wins).
+    if (const auto s = conditions::scenarioListing(file, scenario_path))
+      for (const auto& [name, value] : conditions::placeBindings(*s, murml::TaskSpace(robot)))
+        bindings.emplace(name, value);
     {  // lexicon references, then placeholders (bound from --bind; unbound ones are errors)
       auto diags = murml::resolveLexiconFor(doc, file, lexicons);
       for (auto& d : murml::bind(doc, bindings)) diags.push_back(std::move(d));
@@ -137,8 +151,6 @@ int runPlan(const std::vector<std::string>& args) {
       }
       if (error) return 1;
     }
-    const config::HardwareConfig hw = config::loadHardwareConfig(hardware);
-    const model::RobotModel robot = config::loadRobot(urdf, hw);
     for (const auto& w : robot.warnings()) std::fprintf(stderr, "%s\n", w.c_str());
     if (cfg.use_forward_model) {
       calibration.urdf_path = urdf;

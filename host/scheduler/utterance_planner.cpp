@@ -534,6 +534,17 @@ PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u,
 
 PlannedUtterance UtterancePlanner::plan(const murml::Utterance& u, speech::Utterance synthesized,
                                         const std::vector<double>& phrase_pauses_s) const {
+  // Every error names the file position it comes from: the timing's own checks (chunk_timing's
+  // std::invalid_argument, "chunk 3: …") know only chunk indices.
+  try {
+    return planAt(u, std::move(synthesized), phrase_pauses_s);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(at(u.where) + ": error: the utterance cannot be timed: " + e.what());
+  }
+}
+
+PlannedUtterance UtterancePlanner::planAt(const murml::Utterance& u, speech::Utterance synthesized,
+                                          const std::vector<double>& phrase_pauses_s) const {
   PlannedUtterance out;
   motor_->clearSettledCache();  // each utterance is planned from scratch (and timed so)
   out.speech = std::move(synthesized);

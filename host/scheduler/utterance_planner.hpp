@@ -135,6 +135,9 @@ class UtterancePlanner {
                                   const std::vector<Adaptation>& runtime_adaptations);
 
  private:
+  // plan() without the file position its errors are given.
+  PlannedUtterance planAt(const murml::Utterance& u, speech::Utterance synthesized,
+                          const std::vector<double>& phrase_pauses_s) const;
   // An arm's goal in a gesture: where its stroke starts (wrist and hand, W) and ends, and the
   // orientation task weights (hand frame) the target tracks it with.
   struct ArmGoal {

@@ -91,6 +91,12 @@ perform_cli_test(perform_cli_bml_unbound_target "perform tests/host/murml/fixtur
                  "kitchen_point.bml:9:[0-9]+: error: placeholder '\\$table' is not bound")
 perform_cli_test(perform_cli_bml_gesture_only "perform tests/host/murml/fixtures/bml/gesture_only.bml --json --quiet --out ${_out}/bml_gesture_only" 0
                  "\"voice\": \"none \\(gesture-only utterance\\)\".*\"id\": \"warn1\", \"effectors\": \"right arm\", \"onset_goal\": \"timing\".*\"id\": \"shake1\", \"effectors\": \"head\", \"onset_goal\": \"timing\"")
+# plan binds the study's places as perform does (issue 25): the scenario beside the file, or
+# --scenario; one that does not list the file is an error naming both.
+perform_cli_test(plan_cli_binds_the_scenarios_places "plan examples/kitchen/instruction5.murml" 0
+                 "gesture g11_pantomimic_sieve +prep +[0-9.]+ +stroke +1.280")
+perform_cli_test(plan_cli_scenario_not_listing "plan examples/beat.murml --scenario examples/kitchen/kitchen.scenario.json" 1
+                 "kitchen.scenario.json: error: the scenario does not list examples/beat.murml")
 # --help and exit codes of every subcommand.
 foreach(cmd robot check say buses analyze plan study perform calibrate)
   perform_cli_test(cli_help_${cmd} "${cmd} --help" 0 "usage: coverbal ${cmd}")
