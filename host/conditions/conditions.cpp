@@ -10,16 +10,14 @@
 
 namespace coverbal::conditions {
 
-namespace {
-
-// SplitMix64 (Steele, Lea, Flood 2014): fully specified, so a seed selects the same subset on
-// every platform and library (std::shuffle and the std distributions are not).
 std::uint64_t splitmix64(std::uint64_t& state) {
   std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
+
+namespace {
 
 std::vector<std::string> eligible(const Scenario& s) {
   std::vector<std::string> out;

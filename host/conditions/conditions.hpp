@@ -18,6 +18,11 @@
 
 namespace coverbal::conditions {
 
+// SplitMix64 (Steele, Lea, Flood 2014): the next number of the sequence `state` seeds. Fully
+// specified, so a seed gives the same draws on every platform and library (std::shuffle and the
+// std distributions are not): the incongruent subset, the study's assignment.
+std::uint64_t splitmix64(std::uint64_t& state);
+
 enum class Condition { kUnimodal, kCongruent, kIncongruent };
 const char* toString(Condition c);
 // "unimodal" | "congruent" | "incongruent" or 1 | 2 | 3.

@@ -1,10 +1,10 @@
 # The kitchen study's tools: questionnaire analysis (`coverbal analyze`). The scenario and the
 # condition transforms live below perform, in host/conditions.
 find_package(Boost 1.74 REQUIRED CONFIG)  # header-only Boost.Math distributions
-add_library(coverbal_study csv.cpp questionnaire.cpp t_test.cpp analysis.cpp report.cpp)
+add_library(coverbal_study csv.cpp questionnaire.cpp t_test.cpp analysis.cpp report.cpp assignment.cpp)
 add_library(coverbal::study ALIAS coverbal_study)
 target_include_directories(coverbal_study PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverbal_study PRIVATE Boost::headers coverbal_flags)
+target_link_libraries(coverbal_study PRIVATE Boost::headers coverbal_conditions coverbal_flags)
 
 # The Wizard-of-Oz session: the console, its session log and the performers it drives.
 find_package(Threads REQUIRED)

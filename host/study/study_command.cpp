@@ -19,7 +19,9 @@
 #include "host/conditions/scenario.hpp"
 #include "host/murml/task_space.hpp"
 #include "host/perform/target_performer.hpp"
+#include "host/study/assignment.hpp"
 #include "host/study/dds_performer.hpp"
+#include "host/study/questionnaire.hpp"
 #include "host/study/performer.hpp"
 #include "host/study/session_log.hpp"
 #include "host/study/sim_performer.hpp"
@@ -36,19 +38,30 @@ void usage(std::FILE* out) {
   std::fprintf(
       out,
       "usage: coverbal study check [--scenario FILE]\n"
+      "       coverbal study assign --participants N --seed S [--conditions 3]\n"
+      "                             [--balance gender | --strata A,B,...] [--out FILE|-] "
+      "[--force]\n"
       "       coverbal study plan --condition unimodal|congruent|incongruent [--scenario FILE]\n"
       "                           [--gestures ID,ID,... | --seed N [--count K]] [--out DIR]\n"
-      "       coverbal study run --condition C --participant P [--scenario FILE] [--log FILE]\n"
+      "       coverbal study run [--condition C] --participant P [--scenario FILE] [--log FILE]\n"
       "                          [--gestures ...| --seed N [--count K]]\n"
       "                          [--performer plan|sim|target [target options]]\n"
       "                          [--calibration FILE|none]\n"
       "                          [--voice NAME] [--rate WPM] [--speech-dir DIR]\n"
+      "                          [--assignment FILE]\n"
+      "assign: assigns the participants to the conditions by blocked randomisation (per\n"
+      "       stratum, blocks of one per condition in random order: equal counts), reproducibly\n"
+      "       from the seed; writes the file once (default study-sessions/assignment.csv).\n"
+      "       --balance gender: strata female and male (ids F01…, M01…).\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
       "       deictic and iconic gestures reproducibly. --out DIR writes every utterance as the\n"
       "       condition performs it.\n"
-      "run:   the Wizard-of-Oz console: n/space/Enter performs the next utterance of the fixed\n"
+      "run:   the participant's condition comes from the assignment (--assignment, default\n"
+      "       assignment.csv beside the log) where there is one; a --condition that\n"
+      "       contradicts it is refused.\n"
+      "       The Wizard-of-Oz console: n/space/Enter performs the next utterance of the fixed\n"
       "       sequence, r repeats the last, a aborts the running one safely, s skips the next,\n"
       "       q quits. Every event\n"
       "       is appended to the session log (JSON lines, flushed per line; default\n"
@@ -104,6 +117,77 @@ bool isTargetOption(const std::vector<std::string>& args, std::size_t& i,
   }
 }
 
+std::string readFile(const std::string& path);
+
+// `coverbal study assign`: the participants' conditions, made once before the study.
+int runAssign(const std::vector<std::string>& args) {
+  study::AssignmentOptions o;
+  std::string out = "study-sessions/assignment.csv";
+  bool have_n = false, have_seed = false, force = false;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    unsigned long long n = 0;
+    if (a == "--participants" && has_value && parseUnsigned(args[i + 1], n) && n <= 100000) {
+      o.participants = static_cast<int>(n);
+      have_n = true;
+      ++i;
+    } else if (a == "--conditions" && has_value && parseUnsigned(args[i + 1], n) && n <= 9) {
+      o.conditions = static_cast<int>(n);
+      ++i;
+    } else if (a == "--seed" && has_value && parseUnsigned(args[i + 1], n)) {
+      o.seed = n;
+      have_seed = true;
+      ++i;
+    } else if (a == "--balance" && has_value && args[i + 1] == "gender") {
+      o.strata = {"female", "male"};
+      ++i;
+    } else if (a == "--strata" && has_value) {
+      o.strata = splitList(args[++i]);
+    } else if (a == "--out" && has_value) {
+      out = args[++i];
+    } else if (a == "--force") {
+      force = true;
+    } else {
+      std::fprintf(stderr, "coverbal study assign: unexpected argument '%s'\n", a.c_str());
+      usage(stderr);
+      return 2;
+    }
+  }
+  if (!have_n || !have_seed) {
+    std::fprintf(stderr, "coverbal study assign: --participants N and --seed S are required\n");
+    return 2;
+  }
+  try {
+    const std::string csv = study::toCsv(study::assign(o));
+    if (out == "-") {
+      std::fputs(csv.c_str(), stdout);
+      return 0;
+    }
+    if (std::filesystem::exists(out) && !force && readFile(out) != csv) {
+      std::fprintf(stderr,
+                   "coverbal study assign: %s exists with another assignment; the study's "
+                   "assignment is made once (--force replaces it, --out another file)\n",
+                   out.c_str());
+      return 1;
+    }
+    const auto dir = std::filesystem::path(out).parent_path();
+    if (!dir.empty()) std::filesystem::create_directories(dir);
+    std::ofstream f(out, std::ios::binary);
+    f << csv;
+    if (!f) throw std::runtime_error(out + ": error: cannot write the file");
+    std::printf("wrote %s: %d participants, %d conditions%s\n", out.c_str(), o.participants,
+                o.conditions, o.strata.empty() ? "" : ", balanced over the strata");
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "coverbal study assign: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coverbal study assign: %s\n", e.what());
+    return 1;
+  }
+}
+
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": error: cannot open the file for reading");
@@ -120,6 +204,7 @@ int runStudy(const std::vector<std::string>& args) {
     return args.empty() ? 2 : 0;
   }
   const std::string sub = args[0];
+  if (sub == "assign") return runAssign(args);
   if (sub != "check" && sub != "plan" && sub != "run") {
     std::fprintf(stderr, "coverbal study: unknown subcommand '%s'\n", sub.c_str());
     usage(stderr);
@@ -129,6 +214,7 @@ int runStudy(const std::vector<std::string>& args) {
   std::string calibration_path;
   speech::SpeechSource speech_source;  // --voice, --rate
   std::string speech_dir;              // --speech-dir: each utterance's own audio
+  std::string assignment_path;         // --assignment (default: assignment.csv beside the log)
   std::optional<conditions::Condition> condition;
   conditions::IncongruentSelection sel;
   bool have_seed = false, have_count = false;
@@ -151,6 +237,8 @@ int runStudy(const std::vector<std::string>& args) {
                      sub.c_str());
         return 2;
       }
+    } else if (sub == "run" && a == "--assignment" && has_value) {
+      assignment_path = args[++i];
     } else if (sub == "run" && a == "--participant" && has_value) {
       participant = args[++i];
     } else if (sub == "run" && a == "--log" && has_value) {
@@ -212,6 +300,43 @@ int runStudy(const std::vector<std::string>& args) {
                   scenario_path.c_str(), s.utterances.size(), gestures, s.places.size(),
                   problems.empty() ? "consistent with its MURML files" : "INCONSISTENT");
       return problems.empty() ? 0 : 1;
+    }
+    if (sub == "run") {
+      // The participant's condition from the study's assignment, where there is one.
+      std::string path = assignment_path;
+      if (path.empty()) {
+        const std::filesystem::path dir = log_path.empty()
+                                              ? std::filesystem::path("study-sessions")
+                                              : std::filesystem::path(log_path).parent_path();
+        if (std::filesystem::exists(dir / "assignment.csv"))
+          path = (dir / "assignment.csv").string();
+      }
+      if (!path.empty()) {
+        const study::Assignment as = study::readAssignment(path);
+        const study::Assignment::Row* row = as.find(participant);
+        if (as.options.conditions != study::kNumConditions || !row) {
+          std::fprintf(stderr, "coverbal study run: %s\n",
+                       (!row ? "participant '" + participant + "' is not in the assignment " + path
+                             : path + " assigns " + std::to_string(as.options.conditions) +
+                                   " conditions; the kitchen study has 3")
+                           .c_str());
+          return 2;
+        }
+        const auto assigned = conditions::parseConditionArg(
+            study::conditionLabel(row->condition, as.options.conditions));
+        if (condition && assigned && *condition != *assigned) {
+          std::fprintf(stderr,
+                       "coverbal study run: --condition %s contradicts the assignment: %s is in "
+                       "condition %s (%s)\n",
+                       conditions::toString(*condition), participant.c_str(),
+                       conditions::toString(*assigned), path.c_str());
+          return 2;
+        }
+        condition = assigned;
+        std::fprintf(stderr, "%s: condition %s (assignment %s%s)\n", participant.c_str(),
+                     conditions::toString(*condition), path.c_str(),
+                     row->stratum.empty() ? "" : (", stratum " + row->stratum).c_str());
+      }
     }
     if (!condition) {
       std::fprintf(stderr, "coverbal study %s: --condition is required\n", sub.c_str());

@@ -1,4 +1,5 @@
 coverbal_add_test(NAME study_t_test_test SOURCES t_test_test.cpp LIBS coverbal_study LABELS unit)
+coverbal_add_test(NAME study_assignment_test SOURCES assignment_test.cpp LIBS coverbal_study LABELS unit)
 coverbal_add_test(NAME study_questionnaire_test SOURCES questionnaire_test.cpp LIBS coverbal_study LABELS unit)
 coverbal_add_test(NAME study_report_test SOURCES report_test.cpp
                   LIBS coverbal_study LibXml2::LibXml2 LABELS unit)
@@ -57,3 +58,25 @@ add_test(NAME study_run_cli_unknown_performer
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(study_run_cli_unknown_performer PROPERTIES LABELS unit
                      PASS_REGULAR_EXPRESSION "unknown --performer 'robot' \\(plan, sim or target\\)")
+
+# `study run` takes the participant's condition from the assignment and refuses a contradiction
+# (issue 25 item 1); the file `study assign` writes is the committed one, byte for byte.
+set(_assign ${PROJECT_SOURCE_DIR}/tests/host/study/fixtures/assignment_12_seed7_gender.csv)
+add_test(NAME study_assign_cli
+         COMMAND coverbal study assign --participants 12 --seed 7 --balance gender --out -
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+file(READ ${_assign} _assign_text)
+string(REGEX REPLACE "([][+.*()^$?|\\])" "\\\\\\1" _assign_re "${_assign_text}")
+set_tests_properties(study_assign_cli PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "^${_assign_re}$")
+add_test(NAME study_run_cli_condition_contradicts_assignment
+         COMMAND coverbal study run --participant F01 --assignment ${_assign} --condition incongruent
+                 --log ${CMAKE_CURRENT_BINARY_DIR}/assign_run/F01.jsonl
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_run_cli_condition_contradicts_assignment PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "--condition incongruent contradicts the assignment: F01 is in condition unimodal")
+add_test(NAME study_run_cli_participant_not_assigned
+         COMMAND coverbal study run --participant P99 --assignment ${_assign}
+                 --log ${CMAKE_CURRENT_BINARY_DIR}/assign_run/P99.jsonl
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_run_cli_participant_not_assigned PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "participant 'P99' is not in the assignment")
