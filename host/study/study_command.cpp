@@ -25,6 +25,7 @@
 #include "host/study/performer.hpp"
 #include "host/study/session_log.hpp"
 #include "host/study/sim_performer.hpp"
+#include "host/study/study_form.hpp"
 #include "host/study/wizard_console.hpp"
 #include "shared/config/hardware_config.hpp"
 
@@ -43,6 +44,8 @@ void usage(std::FILE* out) {
       "[--force]\n"
       "       coverbal study plan --condition unimodal|congruent|incongruent [--scenario FILE]\n"
       "                           [--gestures ID,ID,... | --seed N [--count K]] [--out DIR]\n"
+      "       coverbal study questionnaire --participant P [--condition C | --assignment FILE]\n"
+      "                                    [--study FILE] [--answers FILE]\n"
       "       coverbal study run [--condition C] --participant P [--scenario FILE] [--log FILE]\n"
       "                          [--gestures ...| --seed N [--count K]]\n"
       "                          [--performer plan|sim|target [target options]]\n"
@@ -53,6 +56,9 @@ void usage(std::FILE* out) {
       "       stratum, blocks of one per condition in random order: equal counts), reproducibly\n"
       "       from the seed; writes the file once (default study-sessions/assignment.csv).\n"
       "       --balance gender: strata female and male (ids F01…, M01…).\n"
+      "questionnaire: asks the study's questionnaire (default kitchen.study.json beside the\n"
+      "       scenario) on the terminal, one answer per line, each validated as typed and\n"
+      "       written (fsync'd) to study-sessions/P.answers.jsonl; resumes where it stopped.\n"
       "check: loads the scenario (default %s) and checks it against its MURML files.\n"
       "plan:  prints each gesture's treatment in the condition; incongruent uses the scenario's\n"
       "       default set unless --gestures names one or --seed picks --count (default 11) of the\n"
@@ -118,6 +124,93 @@ bool isTargetOption(const std::vector<std::string>& args, std::size_t& i,
 }
 
 std::string readFile(const std::string& path);
+
+// The participant's condition (1-based) from the assignment at `path` (or, `path` empty, the
+// one in `dir` if there is one), checked against `given`; 0 with a message on stderr for a
+// contradiction or a participant not assigned; `given` where there is no assignment.
+int assignedCondition(const std::string& who, const std::string& path, const std::string& dir,
+                      int given, const char* command) {
+  std::string p = path;
+  if (p.empty() && std::filesystem::exists(std::filesystem::path(dir) / "assignment.csv"))
+    p = (std::filesystem::path(dir) / "assignment.csv").string();
+  if (p.empty()) return given;
+  const study::Assignment as = study::readAssignment(p);
+  const study::Assignment::Row* row = as.find(who);
+  if (!row) {
+    std::fprintf(stderr, "coverbal study %s: participant '%s' is not in the assignment %s\n",
+                 command, who.c_str(), p.c_str());
+    return 0;
+  }
+  if (given != 0 && given != row->condition) {
+    std::fprintf(stderr,
+                 "coverbal study %s: --condition %s contradicts the assignment: %s is in "
+                 "condition %s (%s)\n",
+                 command, study::conditionLabel(given, as.options.conditions).c_str(), who.c_str(),
+                 study::conditionLabel(row->condition, as.options.conditions).c_str(), p.c_str());
+    return 0;
+  }
+  return row->condition;
+}
+
+// `coverbal study questionnaire`: the participant answers the study's questionnaire.
+int runQuestionnaireCommand(const std::vector<std::string>& args) {
+  std::string participant, assignment, answers,
+      form_path =
+          (std::filesystem::path(kDefaultScenario).parent_path() / "kitchen.study.json").string();
+  int condition = 0;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const bool has_value = i + 1 < args.size();
+    if (a == "--participant" && has_value) {
+      participant = args[++i];
+    } else if (a == "--condition" && has_value) {
+      const auto c = study::parseCondition(args[++i]);
+      if (!c) {
+        std::fprintf(stderr, "coverbal study questionnaire: --condition needs 1-3 or a name\n");
+        return 2;
+      }
+      condition = *c + 1;
+    } else if (a == "--assignment" && has_value) {
+      assignment = args[++i];
+    } else if (a == "--study" && has_value) {
+      form_path = args[++i];
+    } else if (a == "--answers" && has_value) {
+      answers = args[++i];
+    } else {
+      std::fprintf(stderr, "coverbal study questionnaire: unexpected argument '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  if (participant.empty() || participant.find_first_of("/\\ \t\n") != std::string::npos) {
+    std::fprintf(stderr,
+                 "coverbal study questionnaire: --participant ID is required (no spaces or "
+                 "slashes)\n");
+    return 2;
+  }
+  if (answers.empty()) answers = "study-sessions/" + participant + ".answers.jsonl";
+  try {
+    condition = assignedCondition(participant, assignment,
+                                  std::filesystem::path(answers).parent_path().string(), condition,
+                                  "questionnaire");
+    if (condition == 0) {
+      std::fprintf(stderr,
+                   "coverbal study questionnaire: the participant's condition is needed "
+                   "(--condition, or an assignment)\n");
+      return 2;
+    }
+    const study::StudyForm form = study::loadStudyForm(form_path);
+    study::SessionLog log(answers);
+    study::QuestionnaireSession qs;
+    qs.form = &form;
+    qs.participant = participant;
+    qs.condition = condition;
+    qs.log = &log;
+    return study::runQuestionnaire(qs);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coverbal study questionnaire: %s\n", e.what());
+    return 1;
+  }
+}
 
 // `coverbal study assign`: the participants' conditions, made once before the study.
 int runAssign(const std::vector<std::string>& args) {
@@ -205,6 +298,7 @@ int runStudy(const std::vector<std::string>& args) {
   }
   const std::string sub = args[0];
   if (sub == "assign") return runAssign(args);
+  if (sub == "questionnaire") return runQuestionnaireCommand(args);
   if (sub != "check" && sub != "plan" && sub != "run") {
     std::fprintf(stderr, "coverbal study: unknown subcommand '%s'\n", sub.c_str());
     usage(stderr);
@@ -303,40 +397,16 @@ int runStudy(const std::vector<std::string>& args) {
     }
     if (sub == "run") {
       // The participant's condition from the study's assignment, where there is one.
-      std::string path = assignment_path;
-      if (path.empty()) {
-        const std::filesystem::path dir = log_path.empty()
-                                              ? std::filesystem::path("study-sessions")
-                                              : std::filesystem::path(log_path).parent_path();
-        if (std::filesystem::exists(dir / "assignment.csv"))
-          path = (dir / "assignment.csv").string();
-      }
-      if (!path.empty()) {
-        const study::Assignment as = study::readAssignment(path);
-        const study::Assignment::Row* row = as.find(participant);
-        if (as.options.conditions != study::kNumConditions || !row) {
-          std::fprintf(stderr, "coverbal study run: %s\n",
-                       (!row ? "participant '" + participant + "' is not in the assignment " + path
-                             : path + " assigns " + std::to_string(as.options.conditions) +
-                                   " conditions; the kitchen study has 3")
-                           .c_str());
-          return 2;
-        }
-        const auto assigned = conditions::parseConditionArg(
-            study::conditionLabel(row->condition, as.options.conditions));
-        if (condition && assigned && *condition != *assigned) {
-          std::fprintf(stderr,
-                       "coverbal study run: --condition %s contradicts the assignment: %s is in "
-                       "condition %s (%s)\n",
-                       conditions::toString(*condition), participant.c_str(),
-                       conditions::toString(*assigned), path.c_str());
-          return 2;
-        }
-        condition = assigned;
-        std::fprintf(stderr, "%s: condition %s (assignment %s%s)\n", participant.c_str(),
-                     conditions::toString(*condition), path.c_str(),
-                     row->stratum.empty() ? "" : (", stratum " + row->stratum).c_str());
-      }
+      const std::string dir = log_path.empty()
+                                  ? std::string("study-sessions")
+                                  : std::filesystem::path(log_path).parent_path().string();
+      const int given = condition ? static_cast<int>(*condition) + 1 : 0;
+      const int c = assignedCondition(participant, assignment_path, dir, given, "run");
+      if (c == 0 && given != 0) return 2;
+      if (c == 0 && (!assignment_path.empty() ||
+                     std::filesystem::exists(std::filesystem::path(dir) / "assignment.csv")))
+        return 2;
+      if (c != 0) condition = static_cast<conditions::Condition>(c - 1);
     }
     if (!condition) {
       std::fprintf(stderr, "coverbal study %s: --condition is required\n", sub.c_str());

@@ -1,5 +1,7 @@
 coverbal_add_test(NAME study_t_test_test SOURCES t_test_test.cpp LIBS coverbal_study LABELS unit)
 coverbal_add_test(NAME study_assignment_test SOURCES assignment_test.cpp LIBS coverbal_study LABELS unit)
+coverbal_add_test(NAME study_form_test SOURCES study_form_test.cpp
+                  LIBS coverbal_study_session coverbal_util LABELS unit)
 coverbal_add_test(NAME study_questionnaire_test SOURCES questionnaire_test.cpp LIBS coverbal_study LABELS unit)
 coverbal_add_test(NAME study_report_test SOURCES report_test.cpp
                   LIBS coverbal_study LibXml2::LibXml2 LABELS unit)
