@@ -1,6 +1,10 @@
 #include "host/study/analysis.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
+
+#include <boost/math/distributions/normal.hpp>
 
 namespace coverbal::study {
 
@@ -20,7 +24,37 @@ PairComparison compare(int a, int b, const GroupSummary& ga, const GroupSummary&
   pc.b = b;
   pc.student = studentTTest(ga, gb, o.confidence);
   pc.welch = welchTTest(ga, gb, o.confidence);
+  const double na = ga.n, nb = gb.n;
+  if (ga.n >= 2 && gb.n >= 2) {
+    const double pooled =
+        std::sqrt(((na - 1.0) * ga.sd * ga.sd + (nb - 1.0) * gb.sd * gb.sd) / (na + nb - 2.0));
+    if (pooled > 0.0) {
+      pc.d_valid = true;
+      pc.d = (ga.mean - gb.mean) / pooled;
+      const double se = std::sqrt((na + nb) / (na * nb) + pc.d * pc.d / (2.0 * (na + nb)));
+      const double z = boost::math::quantile(boost::math::normal(), 0.5 + 0.5 * o.confidence);
+      pc.d_ci_low = pc.d - z * se;
+      pc.d_ci_high = pc.d + z * se;
+    }
+  }
   return pc;
+}
+
+// Holm's step-down correction over one item's comparisons: the k-th smallest of m p values is
+// multiplied by m − k + 1, kept monotone, capped at 1.
+void holm(std::vector<PairComparison>& pairs) {
+  std::vector<std::size_t> order(pairs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return pairs[x].reported().p < pairs[y].reported().p;
+  });
+  double running = 0.0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const double adj =
+        std::min(1.0, static_cast<double>(order.size() - k) * pairs[order[k]].reported().p);
+    running = std::max(running, adj);
+    pairs[order[k]].p_holm = running;
+  }
 }
 
 }  // namespace
@@ -50,6 +84,7 @@ Analysis analyze(const Responses& responses, const AnalysisOptions& options) {
                       : ChosenTest::kWelch;
       ia.pairs.push_back(pc);
     }
+    holm(ia.pairs);
     an.items.push_back(std::move(ia));
   }
   return an;
@@ -72,6 +107,7 @@ Analysis analyze(const Summaries& summaries, const AnalysisOptions& options) {
       pc.chosen = ChosenTest::kBoth;
       ia.pairs.push_back(pc);
     }
+    holm(ia.pairs);
     an.items.push_back(std::move(ia));
   }
   return an;

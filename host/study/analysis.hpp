@@ -22,6 +22,14 @@ struct PairComparison {
   TTestResult welch;
   std::optional<VarianceTestResult> variance;  // raw data only
   ChosenTest chosen = ChosenTest::kBoth;
+  // Cohen's d: the difference over the pooled SD (the effect size the paper omits), with its
+  // approximate CI at the analysis' confidence (Hedges & Olkin 1985: SE² = (n_a + n_b)/(n_a n_b) +
+  // d²/(2 (n_a + n_b)), normal quantiles). Not valid without variance or with a group of one.
+  bool d_valid = false;
+  double d = 0.0, d_ci_low = 0.0, d_ci_high = 0.0;
+  // The reported test's p after Holm's step-down correction over the item's comparisons (the
+  // three pairs, or as many as both groups have data for).
+  double p_holm = 1.0;
   // The reported test (Welch's when both are shown: it is valid either way).
   const TTestResult& reported() const { return chosen == ChosenTest::kStudent ? student : welch; }
 };

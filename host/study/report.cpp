@@ -72,6 +72,21 @@ std::string varianceText(const std::optional<VarianceTestResult>& v) {
          formatP(v->p);
 }
 
+// "  d = -1.42 [-2.11, -0.73], Holm p = .003": the effect size and the corrected p.
+std::string dText(const PairComparison& pc) {
+  if (!pc.d_valid) return "n/a";
+  std::string s = fmt("%.2f", pc.d);  // appended piecewise (GCC 12's -Wrestrict misfires)
+  s.append(" [").append(fmt("%.2f", pc.d_ci_low)).append(", ");
+  s.append(fmt("%.2f", pc.d_ci_high)).append("]");
+  return s;
+}
+
+std::string effectText(const PairComparison& pc) {
+  std::string s = "  d = ";
+  s.append(dText(pc)).append(", Holm ").append(formatP(pc.p_holm));
+  return s;
+}
+
 // Rows to print for a pair: the chosen test, or both for summary data.
 std::vector<std::pair<bool, const TTestResult*>> shownTests(const PairComparison& pc) {
   if (pc.chosen == ChosenTest::kStudent) return {{false, &pc.student}};
@@ -196,6 +211,7 @@ std::string formatText(const Analysis& an) {
         s += formatT(*r) + ", " + formatP(r->p) + " " + significanceMark(r->p) + "  diff " +
              fmt("%.2f", r->diff) + ", CI " + ciText(*r);
         if (pc.variance) s += "  (Brown–Forsythe " + varianceText(pc.variance) + ")";
+        s += effectText(pc);
         s += "\n";
       }
     }
@@ -224,8 +240,8 @@ std::string formatMarkdown(const Analysis& an) {
   }
   s += "\n## Independent-samples t-tests\n\n| Item | Pair | Test | t(df) | p | Sig. | M diff | " +
        fmt("%.0f", an.options.confidence * 100) + " % CI |" +
-       (an.from_raw ? " Brown–Forsythe |" : "") + "\n|---|---|---|---|---|---|---|---|" +
-       (an.from_raw ? "---|" : "") + "\n";
+       (an.from_raw ? " Brown–Forsythe |" : "") + " Cohen's d [CI] | p (Holm) |" +
+       "\n|---|---|---|---|---|---|---|---|" + (an.from_raw ? "---|" : "") + "---|---|\n";
   for (const auto& it : an.items) {
     for (const auto& pc : it.pairs) {
       for (const auto& [welch, r] : shownTests(pc)) {
@@ -240,7 +256,11 @@ std::string formatMarkdown(const Analysis& an) {
           s += varianceText(pc.variance);
           s += " |";
         }
-        s += "\n";
+        s += ' ';
+        s += dText(pc);
+        s += " | ";
+        s += pValue(pc.p_holm);
+        s += " |\n";
       }
     }
   }
@@ -263,7 +283,7 @@ std::string descriptivesCsv(const Analysis& an) {
 std::string testsCsv(const Analysis& an) {
   std::string s =
       "item,condition_a,condition_b,test,reported,diff,se,t,df,p,ci_low,ci_high,confidence,mark,"
-      "bf_F,bf_df1,bf_df2,bf_p\n";
+      "bf_F,bf_df1,bf_df2,bf_p,cohens_d,d_ci_low,d_ci_high,p_holm\n";
   for (const auto& it : an.items)
     for (const auto& pc : it.pairs)
       for (bool welch : {false, true}) {
@@ -283,7 +303,14 @@ std::string testsCsv(const Analysis& an) {
                num(pc.variance->df1) + "," + num(pc.variance->df2) + "," + num(pc.variance->p);
         else
           s += ",,,";
-        s += "\n";
+        s += ",";
+        if (pc.d_valid)
+          s += num(pc.d) + "," + num(pc.d_ci_low) + "," + num(pc.d_ci_high);
+        else
+          s += ",,";
+        s += ',';
+        s += num(pc.p_holm);
+        s += '\n';
       }
   return s;
 }

@@ -8,6 +8,8 @@
 #include <libxml/xpath.h>
 #include <libxml/xpathInternals.h>
 
+#include <array>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -130,6 +132,39 @@ TEST(StudyReport, PFormatting) {
   EXPECT_EQ(formatT(r), "t(38) = -2.31");
   r.df = 33.714;
   EXPECT_EQ(formatT(r), "t(33.71) = -2.31");
+}
+
+// Effect sizes and Holm's correction (issue 25 item 3), against a hand computation from the
+// fixture's sympathetic item: M (SD) 3.65 (0.67), 3.85 (0.81), 4.50 (0.51), n = 20 each.
+TEST(Analysis, CohensDWithItsIntervalAndHolmCorrectedP) {
+  const Analysis an = fixtureAnalysis();
+  const ItemAnalysis* it = nullptr;
+  for (const auto& x : an.items)
+    if (x.item == "sympathetic") it = &x;
+  ASSERT_NE(it, nullptr);
+  ASSERT_EQ(it->pairs.size(), 3u);
+  const PairComparison& p13 = it->pairs[1];
+  ASSERT_EQ(p13.a, 0);
+  ASSERT_EQ(p13.b, 2);
+  const auto& g1 = *it->groups[0];
+  const auto& g3 = *it->groups[2];
+  const double pooled = std::sqrt((19.0 * g1.sd * g1.sd + 19.0 * g3.sd * g3.sd) / 38.0);
+  const double d = (g1.mean - g3.mean) / pooled;
+  EXPECT_TRUE(p13.d_valid);
+  EXPECT_NEAR(p13.d, d, 1e-12);
+  EXPECT_NEAR(d, -1.43, 0.01);
+  const double se = std::sqrt(40.0 / 400.0 + d * d / 80.0);
+  EXPECT_NEAR(p13.d_ci_low, d - 1.959963984540054 * se, 1e-9);
+  EXPECT_NEAR(p13.d_ci_high, d + 1.959963984540054 * se, 1e-9);
+  // Holm over the three pairs: smallest p × 3, next × 2, largest × 1, kept monotone.
+  std::array<double, 3> p{};
+  for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(k)] = it->pairs[k].reported().p;
+  EXPECT_NEAR(it->pairs[1].p_holm, std::min(1.0, 3.0 * p[1]), 1e-12);  // 1–3 smallest
+  EXPECT_NEAR(it->pairs[2].p_holm, std::max(it->pairs[1].p_holm, std::min(1.0, 2.0 * p[2])), 1e-12);
+  EXPECT_NEAR(it->pairs[0].p_holm, std::max(it->pairs[2].p_holm, p[0]), 1e-12);
+  const std::string csv = testsCsv(an);
+  EXPECT_NE(csv.find(",cohens_d,d_ci_low,d_ci_high,p_holm\n"), std::string::npos);
+  EXPECT_NE(formatText(an).find("d = -1.42 [-2.12, -0.73], Holm p < .001"), std::string::npos);
 }
 
 }  // namespace
