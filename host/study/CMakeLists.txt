@@ -8,12 +8,12 @@ target_link_libraries(coverbal_study PRIVATE Boost::headers coverbal_conditions 
 
 # The Wizard-of-Oz session: the console, its session log and the performers it drives.
 find_package(Threads REQUIRED)
-add_library(coverbal_study_session session_log.cpp study_form.cpp performer.cpp performed_utterance.cpp
+add_library(coverbal_study_session session_log.cpp study_form.cpp study_dir.cpp performer.cpp performed_utterance.cpp
             sim_performer.cpp dds_performer.cpp
             wizard_console.cpp)
 target_include_directories(coverbal_study_session PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverbal_study_session
-  PUBLIC coverbal_conditions coverbal_util coverbal_perform
+  PUBLIC coverbal_conditions coverbal_util coverbal_perform coverbal_study
   PRIVATE coverbal_scheduler coverbal_murml coverbal_speech coverbal_config
           Threads::Threads
           coverbal_flags)

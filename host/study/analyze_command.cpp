@@ -3,6 +3,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "host/study/csv.hpp"
 #include "host/study/questionnaire.hpp"
 #include "host/study/report.hpp"
+#include "host/study/study_dir.hpp"
 
 namespace coverbal::cli {
 
@@ -47,7 +49,7 @@ bool parseLevel(const std::string& s, double& out) {
 }  // namespace
 
 int runAnalyze(const std::vector<std::string>& args) {
-  std::string input, out_dir;
+  std::string input, out_dir, form_path = "examples/kitchen/kitchen.study.json";
   bool summary = false;
   std::vector<std::string> chart_items;
   study::AnalysisOptions options;
@@ -58,6 +60,7 @@ int runAnalyze(const std::vector<std::string>& args) {
       std::printf(
           "usage: coverbal analyze RESPONSES.csv [options]\n"
           "       coverbal analyze --summary SUMMARY.csv [options]\n"
+          "       coverbal analyze STUDYDIR [--study FILE] [options]\n"
           "Analyses the kitchen study's questionnaire: M (SD) per condition and item, and the\n"
           "independent-samples t-tests 1-2, 1-3, 2-3 (t, df, two-sided p, CI of the difference,\n"
           "marks + p<=.10 * p<=.05 ** p<=.01 *** p<=.001).\n\n"
@@ -66,7 +69,13 @@ int runAnalyze(const std::vector<std::string>& args) {
           "  unimodal|congruent|incongruent; items integers 1-5, empty where not asked. Per pair,\n"
           "  Welch's test is used where a Brown-Forsythe test finds unequal variances, else "
           "Student's.\n"
-          "SUMMARY.csv: header item,condition,mean,sd,n; both tests are shown.\n\n"
+          "SUMMARY.csv: header item,condition,mean,sd,n; both tests are shown.\n"
+          "STUDYDIR: the study's folder (default study-sessions/): the answers of\n"
+          "  `study questionnaire` (P.answers.jsonl, items from --study, default\n"
+          "  examples/kitchen/kitchen.study.json), checked against assignment.csv and the\n"
+          "  session logs (P.jsonl), whose executed sync errors are shown beside each\n"
+          "  participant; mixed or duplicate participants are refused.\n"
+          "Every pair also gets Cohen's d with its CI and the Holm-corrected p.\n\n"
           "options:\n"
           "  --out DIR              write analysis.md, descriptives.csv, t_tests.csv, "
           "perception.svg\n"
@@ -79,6 +88,8 @@ int runAnalyze(const std::vector<std::string>& args) {
     } else if (a == "--summary" && has_value) {
       summary = true;
       input = args[++i];
+    } else if (a == "--study" && has_value) {
+      form_path = args[++i];
     } else if (a == "--out" && has_value) {
       out_dir = args[++i];
     } else if (a == "--chart-items" && has_value) {
@@ -108,12 +119,22 @@ int runAnalyze(const std::vector<std::string>& args) {
     return 2;
   }
   try {
-    const study::CsvTable csv = study::parseCsvFile(input);
-    const study::Analysis an = summary ? study::analyze(study::readSummaries(csv), options)
-                                       : study::analyze(study::readResponses(csv), options);
+    std::optional<study::StudyForm> form;
+    std::optional<study::StudyData> data;
+    study::Analysis an;
+    if (!summary && std::filesystem::is_directory(input)) {
+      form = study::loadStudyForm(form_path);
+      data = study::readStudyDir(input, *form);
+      an = study::analyze(data->responses, options);
+    } else {
+      const study::CsvTable csv = study::parseCsvFile(input);
+      an = summary ? study::analyze(study::readSummaries(csv), options)
+                   : study::analyze(study::readResponses(csv), options);
+    }
     if (chart_items.empty()) chart_items = study::defaultChartItems(an);
     const std::string svg = study::barChartSvg(an, chart_items);  // validates the item names
     std::fputs(study::formatText(an).c_str(), stdout);
+    if (data) std::fputs(study::participantsText(*data).c_str(), stdout);
     if (!out_dir.empty()) {
       const std::filesystem::path dir(out_dir);
       std::filesystem::create_directories(dir);
@@ -121,6 +142,7 @@ int runAnalyze(const std::vector<std::string>& args) {
       writeFile(dir / "descriptives.csv", study::descriptivesCsv(an));
       writeFile(dir / "t_tests.csv", study::testsCsv(an));
       writeFile(dir / "perception.svg", svg);
+      if (data) writeFile(dir / "participants.csv", study::participantsCsv(*data, *form));
       std::printf("\nwrote %s/{analysis.md, descriptives.csv, t_tests.csv, perception.svg}\n",
                   out_dir.c_str());
     }

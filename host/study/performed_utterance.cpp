@@ -62,6 +62,8 @@ void takeMeasurements(const perform::PerformResult& r, PerformResult& out,
       out.warnings.push_back("gesture " + g.id + ": not reached (stopped before its stroke)");
     else if (g.executed_stroke_onset_s)
       out.sync.push_back({g.id, (*g.executed_stroke_onset_s - g.affiliate_onset_s) * 1000.0});
+    else if (!g.arms.empty())  // an arm gesture whose stroke onset was missed
+      out.sync.push_back({g.id, 0.0, true});
     else
       out.warnings.push_back("gesture " + g.id + ": no executed stroke onset (" + g.note + ")");
   }

@@ -36,6 +36,7 @@ struct PerformRequest {
 struct SyncError {
   std::string gesture;
   double stroke_minus_affiliate_ms = 0.0;
+  bool missed = false;  // the wrist never reached its stroke start: no error to give
 };
 
 struct PerformResult {

@@ -277,9 +277,9 @@ int runWizardConsole(const ConsoleSession& cs) {
       sync += "{\"gesture\":";
       sync += json::quote(r.sync[k].gesture);
       sync += ",\"stroke_minus_affiliate_ms\":";
-      sync += buf;
+      sync += r.sync[k].missed ? "null,\"missed\":true" : buf;
       sync += '}';
-      worst = std::max(worst, std::abs(r.sync[k].stroke_minus_affiliate_ms));
+      if (!r.sync[k].missed) worst = std::max(worst, std::abs(r.sync[k].stroke_minus_affiliate_ms));
     }
     sync += "]";
     log.append(LogLine(toString(r.status))

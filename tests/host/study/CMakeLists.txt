@@ -2,6 +2,9 @@ coverbal_add_test(NAME study_t_test_test SOURCES t_test_test.cpp LIBS coverbal_s
 coverbal_add_test(NAME study_assignment_test SOURCES assignment_test.cpp LIBS coverbal_study LABELS unit)
 coverbal_add_test(NAME study_form_test SOURCES study_form_test.cpp
                   LIBS coverbal_study_session coverbal_util LABELS unit)
+coverbal_add_test(NAME study_end_to_end_test SOURCES study_end_to_end_test.cpp
+                  LIBS coverbal_study_session coverbal_study coverbal_conditions coverbal_murml
+                       coverbal_config coverbal_util LABELS "unit;sim" TIMEOUT 900)
 coverbal_add_test(NAME study_questionnaire_test SOURCES questionnaire_test.cpp LIBS coverbal_study LABELS unit)
 coverbal_add_test(NAME study_report_test SOURCES report_test.cpp
                   LIBS coverbal_study LibXml2::LibXml2 LABELS unit)
@@ -82,3 +85,8 @@ add_test(NAME study_run_cli_participant_not_assigned
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(study_run_cli_participant_not_assigned PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "participant 'P99' is not in the assignment")
+# analyze STUDYDIR: a folder without answers says so (once a misleading "empty file").
+add_test(NAME study_analyze_cli_folder_without_answers
+         COMMAND coverbal analyze tests/host/study/fixtures WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_analyze_cli_folder_without_answers PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "tests/host/study/fixtures: error: no questionnaire answers \\(\\*.answers.jsonl\\) in the folder")
