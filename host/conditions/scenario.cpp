@@ -377,7 +377,7 @@ std::optional<Scenario> scenarioListing(const std::string& murml_path,
       }
   }
   if (!scenario_path.empty())
-    throw std::runtime_error(scenario_path + ": error: the scenario does not list " + murml_path);
+    throw ScenarioDoesNotList(scenario_path + ": error: the scenario does not list " + murml_path);
   return std::nullopt;
 }
 

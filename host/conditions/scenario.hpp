@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -88,8 +89,14 @@ struct Scenario {
 // Throws json::Error naming file:line:col.
 Scenario loadScenario(const std::string& path);
 
+// Thrown by scenarioListing when the scenario given does not list the file.
+struct ScenarioDoesNotList : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // The study scenario that lists `murml_path` as one of its utterances: `scenario_path` if given
-// (std::runtime_error when it cannot be read or does not list the file), else the first
+// (std::runtime_error when it cannot be read, ScenarioDoesNotList when it does not list the
+// file), else the first
 // *.scenario.json beside the file that does (unreadable ones there are skipped). *utterance_id
 // gets the utterance's id in it. nullopt: none lists it.
 std::optional<Scenario> scenarioListing(const std::string& murml_path,

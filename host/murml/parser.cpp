@@ -8,6 +8,8 @@
 #include <libxml/tree.h>
 
 #include <algorithm>
+#include <span>
+#include <array>
 #include <cctype>
 #include <cstring>
 #include <deque>
@@ -123,6 +125,10 @@ const std::set<std::string> kOtherBmlBehaviours = {
     "gesture",    "gaze",       "gazeShift", "head",     "headDirectionShift", "face",
     "faceLexeme", "faceFacs",   "faceShift", "posture",  "postureShift",       "pointing",
     "locomotion", "constraint", "wait",      "required", "feedback",           "description"};
+
+// BML 1.0's standard sync points of a behaviour.
+constexpr std::array<const char*, 7> kBmlSyncPoints = {
+    "start", "ready", "strokeStart", "stroke", "strokeEnd", "relax", "end"};
 
 // BML behaviours of body parts this robot lacks, and why they are not performed.
 const std::map<std::string, std::string> kBehavioursTheRobotLacks = {
@@ -295,7 +301,9 @@ class Reader {
   }
 
   // Unknown attributes are ignored with a warning: real files carry engine-specific extras.
-  void checkAttributes(const El& e, std::initializer_list<const char*> allowed) {
+  // `also` (may be empty) is allowed beside `allowed`.
+  void checkAttributes(const El& e, std::initializer_list<const char*> allowed,
+                       std::span<const char* const> also = {}) {
     for (xmlAttrPtr a = e.node->properties; a; a = a->next) {
       // xml:lang, xml:space, xml:id, xml:base belong to XML itself (xml:lang is read where
       // speech is: it chooses the voice).
@@ -303,6 +311,7 @@ class Reader {
       const std::string n = str(a->name);
       bool known = false;
       for (const char* k : allowed) known = known || n == k;
+      for (const char* k : also) known = known || n == k;
       if (!known)
         warning(attrAt(e, n.c_str()),
                 "attribute '" + n + "' of <" + e.name() + "> is not used; ignored");
@@ -667,8 +676,7 @@ class Reader {
   // <gesture lexeme="…"> (BML core: BEAT, POINT, … or a lexicon's id or function): resolved
   // from the gesture lexicon (lexicon.hpp).
   std::optional<Gesture> bmlGesture(const El& e) {
-    checkAttributes(e, {"id", "lexeme", "mode", "start", "ready", "strokeStart", "stroke",
-                        "strokeEnd", "relax", "end", "target", "amount", "repetition"});
+    checkAttributes(e, {"id", "lexeme", "mode", "target", "amount", "repetition"}, kBmlSyncPoints);
     Gesture g;
     g.lexeme = trimmed(required(e, "lexeme", "the gesture's lexicon entry").value_or(""));
     g.lexeme_where = attrAt(e, "lexeme");
@@ -679,8 +687,7 @@ class Reader {
 
   // <pointing target="…" mode="…">: the index finger pointed at the target (a deictic).
   std::optional<Gesture> bmlPointing(const El& e) {
-    checkAttributes(e, {"id", "target", "mode", "start", "ready", "strokeStart", "stroke",
-                        "strokeEnd", "relax", "end"});
+    checkAttributes(e, {"id", "target", "mode"}, kBmlSyncPoints);
     Gesture g;
     g.scope = bmlHands(e);
     const std::string target = bmlTarget(e);
@@ -699,8 +706,8 @@ class Reader {
   // <gaze target="…"> / <gazeShift>: the head turned to the target (the robot has no eyes to
   // move; influence is the head's in any case).
   std::optional<Gesture> bmlGaze(const El& e) {
-    checkAttributes(e, {"id", "target", "influence", "offsetAngle", "offsetDirection", "start",
-                        "ready", "strokeStart", "stroke", "strokeEnd", "relax", "end"});
+    checkAttributes(e, {"id", "target", "influence", "offsetAngle", "offsetDirection"},
+                    kBmlSyncPoints);
     Gesture g;
     g.scope = "head";
     const std::string target = bmlTarget(e);
@@ -719,8 +726,7 @@ class Reader {
   // down (or left) and back up (right), 0.35 s a key. amount 0.5 is a 12-degree nod, the
   // moderate one of the example; amount 1 is 24 degrees.
   std::optional<Gesture> bmlHead(const El& e) {
-    checkAttributes(e, {"id", "lexeme", "repetition", "amount", "start", "ready", "strokeStart",
-                        "stroke", "strokeEnd", "relax", "end"});
+    checkAttributes(e, {"id", "lexeme", "repetition", "amount"}, kBmlSyncPoints);
     const std::string lexeme = required(e, "lexeme", "NOD or SHAKE").value_or("");
     if (lexeme != "NOD" && lexeme != "SHAKE") {
       if (!lexeme.empty())
@@ -829,12 +835,9 @@ class Reader {
     for (const El& c : kids) {
       const std::string n = c.name();
       if (n == "speech") continue;
-      static const char* kSync[] = {"start",     "ready", "strokeStart", "stroke",
-                                    "strokeEnd", "relax", "end"};
       std::optional<Gesture> g;
       if (n == "murmlgesture") {
-        checkAttributes(
-            c, {"id", "start", "ready", "strokeStart", "stroke", "strokeEnd", "relax", "end"});
+        checkAttributes(c, {"id"}, kBmlSyncPoints);
         for (const El& d : children(c)) {
           if (d.name() == "murml-description") {
             if (g) error(at(d), "a <murmlgesture> holds one <murml-description>");
@@ -874,7 +877,7 @@ class Reader {
       }
       g->id = required(c, "id", "the behaviour's id").value_or("");
       g->where = at(c);
-      for (const char* s : kSync) {
+      for (const char* s : kBmlSyncPoints) {
         const auto v = attr(c, s);
         if (!v) continue;
         const auto ref = readSyncRef(*v);
@@ -892,8 +895,7 @@ class Reader {
     }
     // Sync references: "speech:sync" must name a <sync id> of that speech; "behaviour:point"
     // must name a behaviour of this block and a standard sync point.
-    static const std::set<std::string> kPoints = {"start",     "ready", "strokeStart", "stroke",
-                                                  "strokeEnd", "relax", "end"};
+    static const std::set<std::string> kPoints(kBmlSyncPoints.begin(), kBmlSyncPoints.end());
     for (const auto& r : refs) {
       const std::size_t colon = r.sync.find(':');
       const std::string who = r.sync.substr(0, colon);

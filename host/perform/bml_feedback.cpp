@@ -21,17 +21,27 @@ std::vector<BmlSyncPoint> plannedBmlSyncPoints(const std::string& block, const m
                                                const scheduler::PlannedUtterance& p,
                                                double lead_s) {
   std::vector<BmlSyncPoint> out;
-  out.push_back({block + ":start", 0.0, {}, false, 0, {}, 0.0});
+  // A point of the block (no behaviour), of a speech (`who` its id) or of a behaviour.
+  auto add = [&](const std::string& who, const std::string& point, double t_s,
+                 bool behaviour) -> BmlSyncPoint& {
+    BmlSyncPoint pt;
+    pt.id = block + ":" + (who.empty() ? "" : who + ":") + point;
+    pt.planned_s = t_s;
+    if (behaviour) {
+      pt.behaviour = who;
+      pt.point = point;
+    }
+    return out.emplace_back(std::move(pt));
+  };
+  add("", "start", 0.0, false);
   for (const murml::Speech& s : u.speech)
     for (const murml::TimeMarker& m : s.markers)
       if (const speech::Marker* sm = p.speech.findMarker(m.id))
-        out.push_back(
-            {block + ":" + s.id + ":" + m.id, sm->time_ms / 1000.0, {}, false, 0, {}, 0.0});
+        add(s.id, m.id, sm->time_ms / 1000.0, false);
   for (const scheduler::PlannedGesture& g : p.gestures) {
     const scheduler::GesturePhases& ph = g.phases;
-    const std::string b = block + ":" + g.id + ":";
-    out.push_back({b + "start", ph.preparation_start_s, {}, false, 0, {}, 0.0});
-    BmlSyncPoint onset{b + "strokeStart", ph.stroke_start_s, {}, false, 0, {}, 0.0};
+    add(g.id, "start", ph.preparation_start_s, true);
+    BmlSyncPoint& onset = add(g.id, "strokeStart", ph.stroke_start_s, true);
     onset.after_s = ph.preparation_start_s;
     // Where the motor program's stroke begins (the preparation's arrival after the onset).
     motor::PlanSample at;
@@ -42,11 +52,10 @@ std::vector<BmlSyncPoint> plannedBmlSyncPoints(const std::string& block, const m
       onset.arms |= bit;
       onset.p_start_W[static_cast<std::size_t>(s)] = at.arm[static_cast<std::size_t>(s)].p_WH;
     }
-    out.push_back(onset);
-    out.push_back({b + "strokeEnd", ph.stroke_end_s + g.arrival_s, {}, false, 0, {}, 0.0});
-    out.push_back({b + "end", std::max(ph.retraction_end_s, ph.hold_end_s), {}, false, 0, {}, 0.0});
+    add(g.id, "strokeEnd", ph.stroke_end_s + g.arrival_s, true);
+    add(g.id, "end", std::max(ph.retraction_end_s, ph.hold_end_s), true);
   }
-  out.push_back({block + ":end", std::max(p.end_s, lead_s), {}, false, 0, {}, 0.0});
+  add("", "end", std::max(p.end_s, lead_s), false);
   std::stable_sort(
       out.begin() + 1, out.end() - 1,
       [](const BmlSyncPoint& a, const BmlSyncPoint& b) { return a.planned_s < b.planned_s; });
@@ -59,15 +68,11 @@ void reachBmlSyncPoints(const std::vector<GestureOutcome>& gestures,
     pt.reached_s = pt.planned_s;
     pt.measured = false;
     for (const GestureOutcome& g : gestures) {
-      const std::string tail = ":" + g.id + ":";
-      const auto at = pt.id.find(tail);
-      if (at == std::string::npos) continue;
-      const std::string point = pt.id.substr(at + tail.size());
-      if (point == "strokeStart") {
+      if (g.id != pt.behaviour) continue;
+      if (pt.point == "strokeStart" && !g.arms.empty()) {
         pt.reached_s = g.executed_stroke_onset_s;  // empty: missed
-        pt.measured = !g.arms.empty();
-        if (g.arms.empty()) pt.reached_s = pt.planned_s;
-      } else if (point == "strokeEnd" && g.executed_stroke_end_s) {
+        pt.measured = true;
+      } else if (pt.point == "strokeEnd" && g.executed_stroke_end_s) {
         pt.reached_s = g.executed_stroke_end_s;
         pt.measured = true;
       }

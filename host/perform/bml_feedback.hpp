@@ -22,6 +22,9 @@ struct GestureOutcome;
 
 struct BmlSyncPoint {
   std::string id;  // "bml1:start", "bml1:s1:t1", "bml1:point1:strokeStart", "bml1:end"
+  // A behaviour's point: the behaviour (gesture id) and the point ("strokeStart", …); empty for
+  // the block's and the speech's points.
+  std::string behaviour, point;
   double planned_s = 0.0;
   std::optional<double> reached_s;
   bool measured = false;  // reached_s from the robot's motion (else the plan's time)

@@ -46,13 +46,14 @@ std::string readText(const std::string& path) {
 // *.scenario.json beside the MURML file that lists it.
 std::optional<conditions::Scenario> findScenario(const PerformOptions& o,
                                                  std::string* utterance_id) {
+  // Only a scenario given with --scenario can fail: a usage error when it does not list the
+  // file, a failed job when it cannot be read.
   try {
     return conditions::scenarioListing(o.murml_path, o.scenario_path, utterance_id);
+  } catch (const conditions::ScenarioDoesNotList& e) {
+    throw PerformError(e.what(), true);
   } catch (const std::exception& e) {
-    // Only a scenario given with --scenario can fail: a usage error when it does not list the
-    // file (as before), a failed job when it cannot be read.
-    const bool not_listed = std::string(e.what()).find("does not list") != std::string::npos;
-    throw PerformError(e.what(), not_listed);
+    throw PerformError(e.what());
   }
 }
 

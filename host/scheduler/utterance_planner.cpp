@@ -566,6 +566,13 @@ PlannedUtterance UtterancePlanner::planAt(const murml::Utterance& u, speech::Utt
     OnsetGoal goal;
   };
   std::vector<Pending> pending;
+  // A stroke given its end by the author (ACE's <timing>, BML's strokeEnd) spans onset to end: a
+  // moving stroke takes that duration instead of the amplitude law's (the stroke fit below may
+  // still lengthen it, and says so); a posture is held to the end; keyframes keep their times.
+  auto spanStroke = [](Pending& p) {
+    if (p.form.stroke_duration_s > 0.0 && !p.form.spec.keyframes && p.end_s > p.onset_s)
+      p.form.stroke_duration_s = p.end_s - p.onset_s;
+  };
   for (const murml::Gesture& g : u.gestures) {
     Pending p{&g, mapGesture(g, task_space_, robot_, motor_->skeleton()), 0.0, 0.0,
               OnsetGoal::kAffiliate};
@@ -584,18 +591,14 @@ PlannedUtterance UtterancePlanner::planAt(const murml::Utterance& u, speech::Utt
       p.onset_s = seconds(on->sample);
       p.end_s = std::max(p.onset_s, seconds(en->sample));
     } else if (!g.bml_sync.empty()) {
-      // BML sync references: resolved below, once every behaviour they may name is known.
-      p.goal = OnsetGoal::kAffiliate;
+      // BML sync references: resolved below (onset, end and goal), once every behaviour they
+      // may name is known.
     } else if (g.timing) {
       // ACE's absolute <timing onset end> (s from the utterance's start): the stroke spans it.
-      // A moving stroke takes the author's duration instead of the amplitude law's (the stroke
-      // fit below may still lengthen it, and says so); a posture is held to the end. Keyframes
-      // keep their own key times.
       p.goal = OnsetGoal::kTiming;
       p.onset_s = g.timing->onset_s;
       p.end_s = std::max(g.timing->onset_s, g.timing->end_s);
-      if (p.form.stroke_duration_s > 0.0 && !p.form.spec.keyframes && p.end_s > p.onset_s)
-        p.form.stroke_duration_s = p.end_s - p.onset_s;
+      spanStroke(p);
     } else {
       p.goal = OnsetGoal::kNone;
       p.onset_s = 0.0;
@@ -685,8 +688,7 @@ PlannedUtterance UtterancePlanner::planAt(const murml::Utterance& u, speech::Utt
         else
           p.onset_s = std::max(0.0, *end - stroke_s);
         p.end_s = std::max(p.onset_s, end.value_or(p.onset_s + stroke_s));
-        if (end && p.form.stroke_duration_s > 0.0 && !p.form.spec.keyframes && p.end_s > p.onset_s)
-          p.form.stroke_duration_s = p.end_s - p.onset_s;
+        if (end) spanStroke(p);
         p.goal = to_speech ? OnsetGoal::kAffiliate : OnsetGoal::kTiming;
         known[p.g->id] = {start.value_or(p.onset_s), p.onset_s, p.end_s};
         done[i] = 1;

@@ -91,6 +91,41 @@ LogLine& LogLine::raw(std::string_view k, std::string_view j) {
   return *this;
 }
 
+std::vector<json::Value> readLogLines(const std::string& path, bool* dropped_cut_off,
+                                      bool* ends_with_newline) {
+  std::vector<json::Value> lines;
+  if (dropped_cut_off) *dropped_cut_off = false;
+  if (ends_with_newline) *ends_with_newline = true;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return lines;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (ends_with_newline) *ends_with_newline = text.empty() || text.back() == '\n';
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const bool last = nl == std::string::npos;
+    const std::string line = text.substr(pos, last ? std::string::npos : nl - pos);
+    ++line_no;
+    pos = last ? text.size() : nl + 1;
+    if (line.empty()) continue;
+    try {
+      json::Value v = json::parse(line, path + ":" + std::to_string(line_no));
+      if (v.kind() != json::Value::Kind::kObject)
+        throw json::Error(v.error("a session log line must be a JSON object"));
+      lines.push_back(std::move(v));
+    } catch (const json::Error&) {
+      // Only the last line may be cut off (killed mid-write); anything else is damage the
+      // experimenter must look at.
+      if (!(last || (pos >= text.size()))) throw;
+      if (dropped_cut_off) *dropped_cut_off = true;
+    }
+  }
+  return lines;
+}
+
 SessionLog::SessionLog(const std::string& path) : path_(path) {
   const std::filesystem::path p(path);
   if (p.has_parent_path()) {
@@ -100,36 +135,7 @@ SessionLog::SessionLog(const std::string& path) : path_(path) {
   }
   // Read what is there (resume).
   bool ends_with_newline = true;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (in) {
-      std::stringstream ss;
-      ss << in.rdbuf();
-      const std::string text = ss.str();
-      ends_with_newline = text.empty() || text.back() == '\n';
-      std::size_t pos = 0;
-      int line_no = 0;
-      while (pos < text.size()) {
-        const std::size_t nl = text.find('\n', pos);
-        const bool last = nl == std::string::npos;
-        const std::string line = text.substr(pos, last ? std::string::npos : nl - pos);
-        ++line_no;
-        pos = last ? text.size() : nl + 1;
-        if (line.empty()) continue;
-        try {
-          json::Value v = json::parse(line, path + ":" + std::to_string(line_no));
-          if (v.kind() != json::Value::Kind::kObject)
-            throw json::Error(v.error("a session log line must be a JSON object"));
-          previous_.push_back(std::move(v));
-        } catch (const json::Error&) {
-          // Only the last line may be cut off (killed mid-write); anything else is damage the
-          // experimenter must look at.
-          if (!(last || (pos >= text.size()))) throw;
-          dropped_ = true;
-        }
-      }
-    }
-  }
+  previous_ = readLogLines(path, &dropped_, &ends_with_newline);
   seq_ = static_cast<long long>(previous_.size());
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(ioError(path, "cannot open the session log"));

@@ -59,6 +59,14 @@ class SessionLog {
   std::vector<json::Value> previous_;
 };
 
+// The lines of a session log (or answers log), read only: no file is created or changed, so a
+// finished study's folder can be analysed where it is archived. A last line cut off mid-write is
+// dropped (*dropped_cut_off set); any other line that is not a JSON object throws
+// std::runtime_error naming file:line. A missing file has no lines. `ends_with_newline` (if given)
+// says whether the text ends with one (an empty text does).
+std::vector<json::Value> readLogLines(const std::string& path, bool* dropped_cut_off = nullptr,
+                                      bool* ends_with_newline = nullptr);
+
 // "2026-12-14T20:41:07.123Z".
 std::string utcNow();
 

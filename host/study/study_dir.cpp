@@ -84,12 +84,12 @@ StudyData readStudyDir(const std::string& dir, const StudyForm& form) {
       p.complete = a.complete;
       p.answers = a.values;
     } else if (endsWith(name, ".jsonl")) {
-      SessionLog log(f.string());
+      const std::vector<json::Value> lines = readLogLines(f.string());
       const std::string stem = name.substr(0, name.size() - 6);
       std::string who;
       int condition = 0;
       ParticipantRecord scratch;
-      for (const json::Value& line : log.previous()) {
+      for (const json::Value& line : lines) {
         const std::string event = line.stringOr("event", "");
         if (event == "session_start") {
           who = line.at("participant").asString();

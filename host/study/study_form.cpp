@@ -195,10 +195,12 @@ std::optional<std::string> validateAnswer(const FormQuestion& q, std::string_vie
   return std::nullopt;
 }
 
-Answers readAnswers(const std::string& log_path) {
-  SessionLog log(log_path);
+namespace {
+
+// What the lines of an answers log say (the last answer to each question counts).
+Answers answersOf(const std::vector<json::Value>& lines) {
   Answers a;
-  for (const json::Value& line : log.previous()) {
+  for (const json::Value& line : lines) {
     const std::string event = line.stringOr("event", "");
     if (event == "questionnaire_start") {
       a.participant = line.at("participant").asString();
@@ -212,20 +214,18 @@ Answers readAnswers(const std::string& log_path) {
   return a;
 }
 
+}  // namespace
+
+Answers readAnswers(const std::string& log_path) {
+  return answersOf(readLogLines(log_path));
+}
+
 int runQuestionnaire(const QuestionnaireSession& s) {
   const StudyForm& form = *s.form;
-  std::map<std::string, std::string> answered;
-  std::string logged_participant;
-  int logged_condition = 0;
-  for (const json::Value& line : s.log->previous()) {
-    const std::string event = line.stringOr("event", "");
-    if (event == "questionnaire_start") {
-      logged_participant = line.at("participant").asString();
-      logged_condition = static_cast<int>(line.at("condition").asInt());
-    } else if (event == "answer") {
-      answered[line.at("item").asString()] = line.at("value").asString();
-    }
-  }
+  const Answers before = answersOf(s.log->previous());
+  std::map<std::string, std::string> answered = before.values;
+  const std::string& logged_participant = before.participant;
+  const int logged_condition = before.condition;
   if (!logged_participant.empty() &&
       (logged_participant != s.participant || logged_condition != s.condition)) {
     say(s.out_fd, s.log->path() + " belongs to participant '" + logged_participant +

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
+#include <fstream>
 #include <string>
 
 namespace coverbal::study {
@@ -102,6 +104,33 @@ TEST(StudyForm, AnswersAreValidatedLoggedAndASessionCutOffResumes) {
   // Condition 1 skips the gesture items but quantity.
   std::tie(rc, shown) = answer(f, "P05", 1, (dir / "P05.answers.jsonl").string(), "q\n");
   EXPECT_NE(shown.find("14 questions"), std::string::npos) << shown;
+  fs::remove_all(dir);
+}
+
+// Reading answers for the analysis changes nothing: a missing file is not created, a cut-off
+// last line is dropped from what is read but stays in the file (an archived study folder may be
+// read-only).
+TEST(StudyForm, ReadingAnswersLeavesTheFilesAsTheyAre) {
+  const fs::path dir = fs::temp_directory_path() / ("coverbal-read-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path missing = dir / "nobody.answers.jsonl";
+  const Answers none = readAnswers(missing.string());
+  EXPECT_TRUE(none.values.empty());
+  EXPECT_FALSE(fs::exists(missing));
+  const fs::path cut = dir / "P01.answers.jsonl";
+  const std::string text =
+      "{\"seq\":1,\"event\":\"questionnaire_start\",\"participant\":\"P01\",\"condition\":2}\n"
+      "{\"seq\":2,\"event\":\"answer\",\"item\":\"friendly\",\"value\":\"4\"}\n"
+      "{\"seq\":3,\"event\":\"answ";
+  { std::ofstream(cut, std::ios::binary) << text; }
+  const Answers a = readAnswers(cut.string());
+  EXPECT_EQ(a.participant, "P01");
+  EXPECT_EQ(a.values.at("friendly"), "4");
+  std::ifstream in(cut, std::ios::binary);
+  std::stringstream back;
+  back << in.rdbuf();
+  EXPECT_EQ(back.str(), text);
   fs::remove_all(dir);
 }
 
